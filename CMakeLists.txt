@@ -1,0 +1,77 @@
+cmake_minimum_required(VERSION 3.18)
+project(tidewatch VERSION 0.1.0 LANGUAGES CXX)
+
+# No forced build type: the Makefile passes Release; a bare cmake gets whatever the user asks for.
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(TIDEWATCH_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(TIDEWATCH_BUILD_BENCH "Build the Google Benchmark suites" ON)
+option(TIDEWATCH_WITH_PCL "Build the PCL side-by-side benchmark (needs libpcl-dev)" OFF)
+
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d ximgproc)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+find_package(Threads REQUIRED)
+
+# Warnings as errors on the project's own targets only.
+set(TIDEWATCH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Werror)
+
+# ---- the library -------------------------------------------------------------------------------
+# Sources are globbed per directory so a new stage is a new file, not an edit to this list.
+file(GLOB_RECURSE TIDEWATCH_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/tidewatch/*.cpp)
+add_library(tidewatch STATIC ${TIDEWATCH_LIB_SOURCES})
+target_include_directories(tidewatch PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(tidewatch PUBLIC ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json
+                      yaml-cpp PkgConfig::MATIO Threads::Threads)
+target_include_directories(tidewatch SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_compile_options(tidewatch PRIVATE ${TIDEWATCH_WARNINGS})
+
+# ---- the CLI -----------------------------------------------------------------------------------
+file(GLOB TIDEWATCH_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/tidewatch/*.cpp)
+add_executable(tidewatch_cli ${TIDEWATCH_APP_SOURCES})
+set_target_properties(tidewatch_cli PROPERTIES OUTPUT_NAME tidewatch)
+target_link_libraries(tidewatch_cli PRIVATE tidewatch)
+target_compile_options(tidewatch_cli PRIVATE ${TIDEWATCH_WARNINGS})
+
+# ---- tests: one executable per source module, tests/<module>/*.cpp --------------------------------
+if(TIDEWATCH_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  file(GLOB TIDEWATCH_TEST_DIRS LIST_DIRECTORIES true ${PROJECT_SOURCE_DIR}/tests/*)
+  foreach(dir ${TIDEWATCH_TEST_DIRS})
+    if(IS_DIRECTORY ${dir})
+      get_filename_component(module ${dir} NAME)
+      file(GLOB module_tests CONFIGURE_DEPENDS ${dir}/*.cpp)
+      if(module_tests)
+        add_executable(test_${module} ${module_tests})
+        target_link_libraries(test_${module} PRIVATE tidewatch GTest::gtest GTest::gtest_main)
+        target_include_directories(test_${module} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+        target_compile_options(test_${module} PRIVATE ${TIDEWATCH_WARNINGS})
+        target_compile_definitions(test_${module} PRIVATE
+          TIDEWATCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+          TIDEWATCH_CLI_PATH="$<TARGET_FILE:tidewatch_cli>")
+        add_dependencies(test_${module} tidewatch_cli)
+        gtest_discover_tests(test_${module} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+      endif()
+    endif()
+  endforeach()
+endif()
+
+# ---- benchmarks --------------------------------------------------------------------------------
+if(TIDEWATCH_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  file(GLOB TIDEWATCH_BENCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/*.cpp)
+  foreach(src ${TIDEWATCH_BENCH_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE tidewatch benchmark::benchmark)
+    target_compile_options(${name} PRIVATE ${TIDEWATCH_WARNINGS})
+  endforeach()
+endif()

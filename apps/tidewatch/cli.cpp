@@ -1,0 +1,85 @@
+#include "cli.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+namespace tidewatch::cli {
+
+std::vector<RegisteredCommand>& registered_commands() {
+  static std::vector<RegisteredCommand> commands;
+  return commands;
+}
+
+bool register_command(CommandSetup setup, const std::string& group) {
+  registered_commands().push_back({group, std::move(setup)});
+  return true;
+}
+
+std::vector<std::pair<std::string, ConfigDumper>>& registered_configs() {
+  static std::vector<std::pair<std::string, ConfigDumper>> configs;
+  return configs;
+}
+
+bool register_config(const std::string& name, ConfigDumper dumper) {
+  registered_configs().emplace_back(name, std::move(dumper));
+  return true;
+}
+
+void ConfigOptions::add_to(CLI::App& sub) {
+  sub.add_option("-c,--config", file, "YAML config file (see `tidewatch config --dump`)");
+  sub.add_option("--set", sets, "override one parameter: key=value (repeatable)");
+}
+
+void ConfigOptions::apply(ParamList& list) const {
+  try {
+    if (!file.empty()) list.load_yaml_file(file);
+    for (const auto& s : sets) list.set_assignment(s);
+  } catch (const ConfigError& e) {
+    throw UserError(kExitConfig, e.what());
+  }
+}
+
+void prepare_output_dir(const std::string& dir, bool overwrite) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(dir, ec)) {
+    if (!fs::is_directory(dir, ec)) throw UserError(kExitOutput, dir + ": exists and is not a directory");
+    if (!fs::is_empty(dir, ec) && !overwrite) {
+      throw UserError(kExitOutput, dir + ": output directory is not empty (pass --overwrite to replace it)");
+    }
+  }
+  fs::create_directories(dir, ec);
+  if (ec) throw UserError(kExitOutput, dir + ": cannot create output directory: " + ec.message());
+}
+
+Progress::Progress(std::string what, long total, bool enabled)
+    : what_(std::move(what)), total_(total), enabled_(enabled && isatty(STDERR_FILENO) != 0) {
+  start_ = last_ = std::chrono::steady_clock::now();
+}
+
+double Progress::elapsed_s() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
+void Progress::update(long done) {
+  done_ = done;
+  const auto now = std::chrono::steady_clock::now();
+  if (!enabled_ || now - last_ < std::chrono::milliseconds(250)) return;
+  last_ = now;
+  const double rate = static_cast<double>(done) / std::max(1e-9, elapsed_s());
+  if (total_ > 0) {
+    std::fprintf(stderr, "\r%s %ld/%ld  %.1f frames/s   ", what_.c_str(), done, total_, rate);
+  } else {
+    std::fprintf(stderr, "\r%s %ld  %.1f frames/s   ", what_.c_str(), done, rate);
+  }
+  std::fflush(stderr);
+}
+
+void Progress::finish() {
+  if (enabled_) std::fprintf(stderr, "\n");
+}
+
+}  // namespace tidewatch::cli

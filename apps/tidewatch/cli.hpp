@@ -1,0 +1,86 @@
+#pragma once
+// Shared pieces of the `tidewatch` command line: the subcommand registry, exit codes,
+// config loading (-c FILE, --set key=value) and the progress line.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tidewatch/core/params.hpp"
+
+namespace tidewatch::cli {
+
+/// Documented exit codes (README "Exit codes").
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitFailure = 1,      ///< unexpected internal error
+  kExitUsage = 2,        ///< bad command line
+  kExitInput = 3,        ///< unreadable / missing input (file, camera, directory without images)
+  kExitOutput = 4,       ///< cannot write the output directory
+  kExitConfig = 5,       ///< config file or --set value invalid
+  kExitPartial = 6,      ///< ran to the end but skipped frames (counted in the summary)
+};
+
+/// An error a command reports to the user: message printed on stderr, process exits with `code`.
+struct UserError : std::runtime_error {
+  UserError(int exit_code, const std::string& message) : std::runtime_error(message), code(exit_code) {}
+  int code;
+};
+
+/// A subcommand adds itself to `parent` (the app, or a group such as `sim`) and returns the
+/// function to run when it was chosen on the command line.
+using CommandSetup = std::function<std::function<int()>(CLI::App& parent)>;
+struct RegisteredCommand {
+  std::string group;  ///< "" for a top-level command, else e.g. "sim" for `tidewatch sim NAME`
+  CommandSetup setup;
+};
+/// Called from a static initialiser in each cmd_*.cpp. `group` names a parent command.
+bool register_command(CommandSetup setup, const std::string& group = "");
+std::vector<RegisteredCommand>& registered_commands();
+
+/// A pipeline config that `tidewatch config --dump` can print: name -> YAML text of the defaults.
+using ConfigDumper = std::function<std::string(const std::string& file, const std::vector<std::string>& sets)>;
+bool register_config(const std::string& name, ConfigDumper dumper);
+std::vector<std::pair<std::string, ConfigDumper>>& registered_configs();
+
+/// Standard -c/--set options shared by every pipeline command.
+struct ConfigOptions {
+  std::string file;
+  std::vector<std::string> sets;
+  void add_to(CLI::App& sub);
+  /// Applies file then overrides to `list`; throws UserError(kExitConfig) with the library's message.
+  void apply(ParamList& list) const;
+};
+
+template <class Config>
+Config load_config(const ConfigOptions& options) {
+  Config config;
+  ParamList list = describe(config);
+  options.apply(list);
+  return config;
+}
+
+/// Creates `dir` (and parents); fails with kExitOutput if it exists and is non-empty unless overwrite.
+void prepare_output_dir(const std::string& dir, bool overwrite);
+
+/// Rate-limited progress line on stderr: "frame 120/300  57.3 frames/s".
+class Progress {
+ public:
+  Progress(std::string what, long total, bool enabled);
+  void update(long done);
+  void finish();
+  double elapsed_s() const;
+
+ private:
+  std::string what_;
+  long total_;
+  bool enabled_;
+  std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point last_;
+  long done_ = 0;
+};
+
+}  // namespace tidewatch::cli

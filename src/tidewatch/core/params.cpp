@@ -1,0 +1,278 @@
+#include "tidewatch/core/params.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <sstream>
+
+namespace tidewatch {
+namespace {
+
+std::string format_number(double v) {
+  std::ostringstream os;
+  os << std::setprecision(10) << v;
+  return os.str();
+}
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r\n");
+  return s.substr(b, e - b + 1);
+}
+
+bool parse_double(const std::string& text, double& out) {
+  const std::string t = trim(text);
+  if (t.empty()) return false;
+  char* end = nullptr;
+  out = std::strtod(t.c_str(), &end);
+  return end == t.c_str() + t.size() && std::isfinite(out);
+}
+
+[[noreturn]] void fail(const Param& p, const std::string& text, const std::string& source,
+                       const std::string& what) {
+  throw ConfigError(source + ": " + p.key + " = '" + text + "': " + what + " (expected " +
+                    p.range_text() + ")");
+}
+
+std::vector<std::string> split_list(const std::string& text) {
+  std::string t = trim(text);
+  if (!t.empty() && t.front() == '[' && t.back() == ']') t = t.substr(1, t.size() - 2);
+  std::vector<std::string> out;
+  std::stringstream ss(t);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!trim(item).empty()) out.push_back(trim(item));
+  }
+  return out;
+}
+
+void flatten(const YAML::Node& node, const std::string& prefix, std::map<std::string, YAML::Node>& out,
+             const std::string& source) {
+  if (!node.IsMap()) throw ConfigError(source + ": expected a mapping at '" + prefix + "'");
+  for (const auto& kv : node) {
+    const std::string key = prefix.empty() ? kv.first.as<std::string>()
+                                           : prefix + "." + kv.first.as<std::string>();
+    if (kv.second.IsMap()) {
+      flatten(kv.second, key, out, source);
+    } else {
+      out[key] = kv.second;
+    }
+  }
+}
+
+}  // namespace
+
+std::string Param::range_text() const {
+  if (std::holds_alternative<bool*>(value)) return "true or false";
+  if (std::holds_alternative<std::string*>(value)) {
+    std::string s = "one of:";
+    for (const auto& c : choices) s += " " + c;
+    return s;
+  }
+  if (std::holds_alternative<int*>(value)) {
+    return "an integer in [" + format_number(min) + ", " + format_number(max) + "]";
+  }
+  if (std::holds_alternative<std::vector<double>*>(value)) {
+    return "a list of " + std::to_string(min_size) + ".." + std::to_string(max_size) +
+           " numbers each in [" + format_number(min) + ", " + format_number(max) + "]";
+  }
+  return "a number in [" + format_number(min) + ", " + format_number(max) + "]";
+}
+
+std::string Param::value_text() const {
+  struct V {
+    std::string operator()(double* v) const { return format_number(*v); }
+    std::string operator()(int* v) const { return std::to_string(*v); }
+    std::string operator()(bool* v) const { return *v ? "true" : "false"; }
+    std::string operator()(std::string* v) const { return *v; }
+    std::string operator()(std::vector<double>* v) const {
+      std::string s = "[";
+      for (std::size_t i = 0; i < v->size(); ++i) s += (i ? ", " : "") + format_number((*v)[i]);
+      return s + "]";
+    }
+  };
+  return std::visit(V{}, value);
+}
+
+void ParamList::add(std::string key, double* v, double lo, double hi, std::string unit, std::string doc) {
+  Param p{prefix + key, std::move(unit), std::move(doc), v, 0.0, 0.0, {}, 0, 0};
+  p.min = lo;
+  p.max = hi;
+  params_.push_back(std::move(p));
+}
+void ParamList::add(std::string key, int* v, int lo, int hi, std::string unit, std::string doc) {
+  Param p{prefix + key, std::move(unit), std::move(doc), v, 0.0, 0.0, {}, 0, 0};
+  p.min = lo;
+  p.max = hi;
+  params_.push_back(std::move(p));
+}
+void ParamList::add(std::string key, bool* v, std::string doc) {
+  Param p{prefix + key, "", std::move(doc), v, 0.0, 0.0, {}, 0, 0};
+  params_.push_back(std::move(p));
+}
+void ParamList::add(std::string key, std::string* v, std::vector<std::string> choices, std::string doc) {
+  Param p{prefix + key, "", std::move(doc), v, 0.0, 0.0, {}, 0, 0};
+  p.choices = std::move(choices);
+  params_.push_back(std::move(p));
+}
+void ParamList::add(std::string key, std::vector<double>* v, double lo, double hi, std::size_t min_size,
+                    std::size_t max_size, std::string unit, std::string doc) {
+  Param p{prefix + key, std::move(unit), std::move(doc), v, 0.0, 0.0, {}, 0, 0};
+  p.min = lo;
+  p.max = hi;
+  p.min_size = min_size;
+  p.max_size = max_size;
+  params_.push_back(std::move(p));
+}
+
+const Param* ParamList::find(const std::string& key) const {
+  for (const auto& p : params_) {
+    if (p.key == key) return &p;
+  }
+  return nullptr;
+}
+
+void ParamList::set(const std::string& key, const std::string& raw, const std::string& source) {
+  const Param* p = find(key);
+  if (!p) {
+    std::string near;
+    const auto dot = key.find('.');
+    for (const auto& q : params_) {
+      if (dot != std::string::npos && q.key.compare(0, dot + 1, key, 0, dot + 1) == 0) {
+        near += (near.empty() ? "" : ", ") + q.key;
+      }
+    }
+    throw ConfigError(source + ": unknown key '" + key + "'" +
+                      (near.empty() ? std::string(" (see `tidewatch config --dump`)")
+                                    : " (keys in that section: " + near + ")"));
+  }
+  const std::string text = trim(raw);
+  if (auto* d = std::get_if<double*>(&p->value)) {
+    double v = 0;
+    if (!parse_double(text, v)) fail(*p, text, source, "not a finite number");
+    if (v < p->min || v > p->max) fail(*p, text, source, "out of range");
+    **d = v;
+  } else if (auto* i = std::get_if<int*>(&p->value)) {
+    double v = 0;
+    if (!parse_double(text, v) || std::floor(v) != v) fail(*p, text, source, "not an integer");
+    if (v < p->min || v > p->max) fail(*p, text, source, "out of range");
+    **i = static_cast<int>(v);
+  } else if (auto* b = std::get_if<bool*>(&p->value)) {
+    if (text == "true" || text == "1" || text == "yes" || text == "on") {
+      **b = true;
+    } else if (text == "false" || text == "0" || text == "no" || text == "off") {
+      **b = false;
+    } else {
+      fail(*p, text, source, "not a boolean");
+    }
+  } else if (auto* s = std::get_if<std::string*>(&p->value)) {
+    bool ok = p->choices.empty();
+    for (const auto& c : p->choices) ok = ok || c == text;
+    if (!ok) fail(*p, text, source, "not an allowed value");
+    **s = text;
+  } else if (auto* l = std::get_if<std::vector<double>*>(&p->value)) {
+    std::vector<double> out;
+    for (const auto& item : split_list(text)) {
+      double v = 0;
+      if (!parse_double(item, v)) fail(*p, text, source, "element '" + item + "' is not a number");
+      if (v < p->min || v > p->max) fail(*p, text, source, "element " + item + " out of range");
+      out.push_back(v);
+    }
+    if (out.size() < p->min_size || out.size() > p->max_size) {
+      fail(*p, text, source, "wrong number of elements (" + std::to_string(out.size()) + ")");
+    }
+    **l = out;
+  }
+}
+
+void ParamList::set_assignment(const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw ConfigError("--set '" + assignment + "': expected key=value");
+  }
+  set(trim(assignment.substr(0, eq)), assignment.substr(eq + 1), "--set");
+}
+
+void ParamList::load_yaml_text(const std::string& text, const std::string& source_name) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(source_name + ": not valid YAML: " + e.what());
+  }
+  if (root.IsNull()) return;  // an empty file changes nothing
+  std::map<std::string, YAML::Node> flat;
+  flatten(root, "", flat, source_name);
+  for (const auto& [key, node] : flat) {
+    std::string value;
+    if (node.IsSequence()) {
+      for (std::size_t i = 0; i < node.size(); ++i) {
+        if (!node[i].IsScalar()) throw ConfigError(source_name + ": " + key + ": nested lists not allowed");
+        value += (i ? "," : "") + node[i].as<std::string>();
+      }
+    } else if (node.IsScalar()) {
+      value = node.as<std::string>();
+    } else {
+      throw ConfigError(source_name + ": " + key + ": expected a value");
+    }
+    set(key, value, source_name);
+  }
+}
+
+void ParamList::load_yaml_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open config file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  load_yaml_text(ss.str(), path);
+}
+
+void ParamList::validate() const {
+  for (const auto& p : params_) {
+    const auto out_of_range = [&](double v) { return !std::isfinite(v) || v < p.min || v > p.max; };
+    bool bad = false;
+    if (auto* d = std::get_if<double*>(&p.value)) bad = out_of_range(**d);
+    if (auto* i = std::get_if<int*>(&p.value)) bad = out_of_range(**i);
+    if (auto* s = std::get_if<std::string*>(&p.value)) {
+      bad = !p.choices.empty();
+      for (const auto& c : p.choices) bad = bad && c != **s;
+    }
+    if (auto* l = std::get_if<std::vector<double>*>(&p.value)) {
+      bad = (*l)->size() < p.min_size || (*l)->size() > p.max_size;
+      for (double v : **l) bad = bad || out_of_range(v);
+    }
+    if (bad) fail(p, p.value_text(), "config", "invalid value");
+  }
+}
+
+std::string ParamList::dump_yaml() const {
+  std::ostringstream os;
+  std::vector<std::string> open;  // currently open section path
+  for (const auto& p : params_) {
+    std::vector<std::string> parts;
+    std::stringstream ss(p.key);
+    std::string part;
+    while (std::getline(ss, part, '.')) parts.push_back(part);
+    const std::string leaf = parts.back();
+    parts.pop_back();
+    std::size_t common = 0;
+    while (common < open.size() && common < parts.size() && open[common] == parts[common]) ++common;
+    open.resize(common);
+    for (std::size_t i = common; i < parts.size(); ++i) {
+      os << std::string(2 * i, ' ') << parts[i] << ":\n";
+      open.push_back(parts[i]);
+    }
+    const std::string indent(2 * parts.size(), ' ');
+    os << indent << leaf << ": " << p.value_text() << "  # " << p.doc;
+    if (!p.unit.empty() && p.unit != "1") os << " [" << p.unit << "]";
+    os << "; " << p.range_text() << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace tidewatch

@@ -1,0 +1,98 @@
+#pragma once
+// A small reflection layer for configuration structs.
+//
+// Each pipeline config struct owns its defaults (in-class initialisers) and has a
+// `describe(ParamList&)` method that lists every field once, with its key, unit, valid
+// range and the paper symbol it stands for. Everything else -- YAML loading, `--set key=value`
+// overrides, `config --dump`, validation -- is generic and lives here, so a parameter is
+// declared in exactly one place.
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace tidewatch {
+
+/// Thrown for any configuration problem; the message names the key, the value and what was expected.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// One documented parameter.
+struct Param {
+  std::string key;   ///< dotted key, e.g. "udcp.patch_size_px"
+  std::string unit;  ///< "px", "m", "1", ...
+  std::string doc;   ///< one line: what it does, the paper symbol
+  std::variant<double*, int*, bool*, std::string*, std::vector<double>*> value;
+  double min = 0.0;  ///< inclusive range for numbers (and each element of a list)
+  double max = 0.0;
+  std::vector<std::string> choices;  ///< allowed values for strings
+  std::size_t min_size = 0;          ///< list length bounds
+  std::size_t max_size = 0;
+
+  std::string range_text() const;
+  std::string value_text() const;  ///< YAML/flow form of the current value
+};
+
+class ParamList {
+ public:
+  void add(std::string key, double* v, double lo, double hi, std::string unit, std::string doc);
+  void add(std::string key, int* v, int lo, int hi, std::string unit, std::string doc);
+  void add(std::string key, bool* v, std::string doc);
+  void add(std::string key, std::string* v, std::vector<std::string> choices, std::string doc);
+  void add(std::string key, std::vector<double>* v, double lo, double hi, std::size_t min_size,
+           std::size_t max_size, std::string unit, std::string doc);
+
+  /// Prefixes keys of everything a nested struct adds ("udcp." + key).
+  struct Scope {
+    ParamList& list;
+    std::string prefix;
+  };
+
+  const std::vector<Param>& params() const { return params_; }
+  const Param* find(const std::string& key) const;
+
+  /// Parses `text` for `key` and stores it; throws ConfigError naming the key and the allowed range.
+  void set(const std::string& key, const std::string& text, const std::string& source = "--set");
+  /// `key=value` form used on the command line.
+  void set_assignment(const std::string& assignment);
+  /// Reads a YAML mapping (nested mappings become dotted keys). Unknown keys are errors.
+  void load_yaml_file(const std::string& path);
+  void load_yaml_text(const std::string& text, const std::string& source_name);
+  /// Checks every value against its range (used after programmatic edits).
+  void validate() const;
+  /// Nested YAML with a comment per key giving unit, range and doc.
+  std::string dump_yaml() const;
+
+  std::string prefix;  ///< prepended to keys added while non-empty (see ScopedPrefix)
+
+ private:
+  std::vector<Param> params_;
+};
+
+/// RAII helper: keys added while alive get `name.` prepended.
+class ScopedPrefix {
+ public:
+  ScopedPrefix(ParamList& list, const std::string& name) : list_(list), saved_(list.prefix) {
+    list_.prefix = saved_ + name + ".";
+  }
+  ~ScopedPrefix() { list_.prefix = saved_; }
+  ScopedPrefix(const ScopedPrefix&) = delete;
+  ScopedPrefix& operator=(const ScopedPrefix&) = delete;
+
+ private:
+  ParamList& list_;
+  std::string saved_;
+};
+
+/// Convenience: builds the list for any config type with a `describe(ParamList&)` member.
+template <class Config>
+ParamList describe(Config& config) {
+  ParamList list;
+  config.describe(list);
+  return list;
+}
+
+}  // namespace tidewatch

@@ -1,0 +1,95 @@
+#include "tidewatch/underwater/config.hpp"
+
+#include <cmath>
+
+namespace tidewatch::underwater {
+
+void UnderwaterConfig::describe(ParamList& list) {
+  {
+    ScopedPrefix s(list, "frame");
+    list.add("width_px", &frame.width_px, 64, 4096, "px", "working width; input frames are resized to it");
+    list.add("height_px", &frame.height_px, 36, 4096, "px", "working height");
+  }
+  {
+    ScopedPrefix s(list, "udcp");
+    list.add("patch_size_px", &udcp.patch_size_px, 1, 101, "px",
+             "patch Omega of Eq. 5-6 at 640 px width (odd after scaling)");
+    list.add("global_light", &udcp.global_light, {"brightest", "robust"},
+             "global light A: brightest UDCP pixel (paper) or robust top fraction");
+    list.add("robust_top_fraction", &udcp.robust_top_fraction, 1e-5, 0.1, "1",
+             "share of the brightest dark-channel pixels averaged for A (robust)");
+    list.add("saturation_level", &udcp.saturation_level, 1, 255, "8-bit",
+             "robust A ignores pixels with any channel at or above this");
+    list.add("t_min", &udcp.t_min, 0.01, 0.5, "1", "lower clamp of the transmission t_r (Eq. 6)");
+  }
+  {
+    ScopedPrefix s(list, "filter");
+    list.add("median_size_px", &filter.median_size_px, 1, 5, "px", "median kernel on D (paper 5x5), odd: 1, 3 or 5");
+    list.add("gaussian_size_px", &filter.gaussian_size_px, 0, 101, "px",
+             "Gaussian kernel on D, odd; 0 = the scaled patch size (paper)");
+  }
+  {
+    ScopedPrefix s(list, "segmentation");
+    list.add("free_fraction_of_A", &segmentation.free_fraction_of_A, 0.05, 0.95, "1",
+             "free if normalised dark channel >= k (i.e. D >= -log(1-k)); section II-B");
+  }
+  {
+    ScopedPrefix s(list, "roi");
+    list.add("radius_px", &roi.radius_px, 1.0, 200.0, "px", "safety circle radius r at 640 px width");
+    list.add("max_candidates", &roi.max_candidates, 1, 64, "1", "RoIs tried in area order");
+  }
+  {
+    ScopedPrefix s(list, "control");
+    list.add("kp_surge", &control.kp_surge, 0.0, 10.0, "1/D", "K_ps of Eq. 9");
+    list.add("kp_yaw", &control.kp_yaw, 0.0, 10.0, "1", "K_py of Eq. 9");
+    list.add("kp_heave", &control.kp_heave, 0.0, 10.0, "1", "K_ph of Eq. 9");
+    list.add("stable_escape", &control.stable_escape, "average current and previous valid escape point");
+    list.add("fallback_heave", &control.fallback_heave, -1.0, 1.0, "1",
+             "u_h when no valid RoI (escape upward); surge and yaw are 0");
+  }
+  {
+    ScopedPrefix s(list, "thrusters");
+    list.add("allocation", &thrusters.allocation, -10.0, 10.0, 3, 3 * 16, "1",
+             "row-major thrusters x [u_s, u_y, u_h] mixing matrix");
+    list.add("pwm_min_us", &thrusters.pwm_min_us, 500, 2500, "us", "ESC pulse at full reverse");
+    list.add("pwm_neutral_us", &thrusters.pwm_neutral_us, 500, 2500, "us", "ESC pulse at rest");
+    list.add("pwm_max_us", &thrusters.pwm_max_us, 500, 2500, "us", "ESC pulse at full forward");
+  }
+}
+
+void UnderwaterConfig::validate() const {
+  if (thrusters.allocation.size() % 3 != 0) {
+    throw ConfigError("thrusters.allocation: " + std::to_string(thrusters.allocation.size()) +
+                      " numbers; expected a multiple of 3 (one row [u_s, u_y, u_h] per thruster)");
+  }
+  if (!(thrusters.pwm_min_us < thrusters.pwm_neutral_us && thrusters.pwm_neutral_us < thrusters.pwm_max_us)) {
+    throw ConfigError("thrusters: expected pwm_min_us < pwm_neutral_us < pwm_max_us, got " +
+                      std::to_string(thrusters.pwm_min_us) + ", " + std::to_string(thrusters.pwm_neutral_us) +
+                      ", " + std::to_string(thrusters.pwm_max_us));
+  }
+  if (filter.median_size_px % 2 == 0) {
+    throw ConfigError("filter.median_size_px = " + std::to_string(filter.median_size_px) + ": expected odd (1, 3 or 5)");
+  }
+}
+
+namespace {
+int odd_at_least_one(double v) {
+  int n = static_cast<int>(std::lround(v));
+  if (n < 1) n = 1;
+  if (n % 2 == 0) ++n;
+  return n;
+}
+}  // namespace
+
+ScaledSizes scaled_sizes(const UnderwaterConfig& config, int width_px) {
+  const double s = static_cast<double>(width_px) / kReferenceWidthPx;
+  ScaledSizes out{};
+  out.patch_px = odd_at_least_one(config.udcp.patch_size_px * s);
+  out.median_px = config.filter.median_size_px;
+  out.gaussian_px = config.filter.gaussian_size_px > 0 ? odd_at_least_one(config.filter.gaussian_size_px * s)
+                                                       : out.patch_px;
+  out.radius_px = config.roi.radius_px * s;
+  return out;
+}
+
+}  // namespace tidewatch::underwater

@@ -1,0 +1,86 @@
+#pragma once
+// Parameters of the monocular underwater pipeline (paper 000, section II).
+//
+// Pixel sizes are given at the paper's reference width of 640 px and scaled with the working
+// width (ScaledSizes below): at 1280x720 the 15 px patch becomes 31 px, r = 20 px becomes 40 px.
+#include <string>
+#include <vector>
+
+#include "tidewatch/core/params.hpp"
+
+namespace tidewatch::underwater {
+
+/// Reference width at which every *_px parameter is specified (the paper's 640x360).
+inline constexpr int kReferenceWidthPx = 640;
+
+struct FrameOptions {
+  int width_px = 640;   ///< working resolution; frames are resized to it (paper: 640x360)
+  int height_px = 360;
+};
+
+struct UdcpOptions {
+  int patch_size_px = 15;             ///< side of the square patch Omega of Eq. 5/6, odd, at 640 px width
+  std::string global_light = "brightest";  ///< "brightest" (paper) or "robust" (top fraction, unsaturated)
+  double robust_top_fraction = 0.001;  ///< share of brightest dark-channel pixels averaged by "robust"
+  int saturation_level = 250;          ///< "robust" ignores pixels with any channel >= this value
+  double t_min = 0.1;                  ///< lower clamp of the transmission t_r (Eq. 6); D_max = -log t_min
+};
+
+struct FilterOptions {
+  int median_size_px = 5;    ///< median kernel on the depth map, odd (paper: 5x5); not scaled
+  int gaussian_size_px = 0;  ///< Gaussian kernel, odd; 0 = same as the scaled patch size (paper)
+};
+
+struct SegmentationOptions {
+  /// Free-space rule: a pixel is free when its (filtered) normalised dark channel, i.e. the UDCP dark
+  /// channel as a fraction of the global light A, is at least this value. Equivalent to
+  /// t_r <= 1 - k and D >= -log(1 - k). See docs/underwater.md.
+  double free_fraction_of_A = 0.80;
+};
+
+struct RoiOptions {
+  double radius_px = 20.0;  ///< safety circle radius r at 640 px width (erosion disk, min RoI area pi r^2)
+  int max_candidates = 8;   ///< RoIs tried in area order before giving up
+};
+
+struct ControlOptions {
+  double kp_surge = 0.5;  ///< K_ps of Eq. 9 (u_s = K_ps e_x, e_x = mean relative depth D of the RoI)
+  double kp_yaw = 0.8;    ///< K_py (u_y = K_py e_y)
+  double kp_heave = 0.6;  ///< K_ph (u_h = K_ph e_z)
+  bool stable_escape = true;  ///< average the current and the previous valid escape point (section II-C)
+  double fallback_heave = 0.5;  ///< u_h commanded when no valid RoI: escape upward (surge and yaw 0)
+};
+
+struct ThrusterOptions {
+  /// Allocation matrix, row-major, one row per thruster, columns [u_s, u_y, u_h].
+  /// Default: OpenROV-like: left = u_s + u_y, right = u_s - u_y, vertical = u_h.
+  std::vector<double> allocation = {1, 1, 0, 1, -1, 0, 0, 0, 1};
+  int pwm_min_us = 1100;     ///< ESC pulse at full reverse
+  int pwm_neutral_us = 1500; ///< ESC pulse at rest
+  int pwm_max_us = 1900;     ///< ESC pulse at full forward
+};
+
+struct UnderwaterConfig {
+  FrameOptions frame;
+  UdcpOptions udcp;
+  FilterOptions filter;
+  SegmentationOptions segmentation;
+  RoiOptions roi;
+  ControlOptions control;
+  ThrusterOptions thrusters;
+
+  void describe(ParamList& list);
+  /// Cross-field checks the per-key ranges cannot express; throws ConfigError.
+  void validate() const;
+};
+
+/// The pixel sizes actually used at a working width.
+struct ScaledSizes {
+  int patch_px;     ///< odd
+  int median_px;    ///< odd
+  int gaussian_px;  ///< odd
+  double radius_px;
+};
+ScaledSizes scaled_sizes(const UnderwaterConfig& config, int width_px);
+
+}  // namespace tidewatch::underwater

@@ -1,0 +1,100 @@
+#include <gtest/gtest.h>
+
+#include "tidewatch/core/params.hpp"
+
+namespace tidewatch {
+namespace {
+
+struct Inner {
+  double ratio = 0.5;
+  int count = 3;
+  void describe(ParamList& l) {
+    l.add("ratio", &ratio, 0.0, 1.0, "1", "a ratio");
+    l.add("count", &count, 1, 10, "1", "a count");
+  }
+};
+struct Demo {
+  Inner inner;
+  bool flag = false;
+  std::string mode = "a";
+  std::vector<double> list = {1, 2, 3};
+  void describe(ParamList& l) {
+    {
+      ScopedPrefix s(l, "inner");
+      inner.describe(l);
+    }
+    l.add("flag", &flag, "a flag");
+    l.add("mode", &mode, {"a", "b"}, "a mode");
+    l.add("list", &list, -5, 5, 3, 6, "1", "a list");
+  }
+};
+
+TEST(Params, SetParsesEachType) {
+  Demo d;
+  ParamList l = describe(d);
+  l.set_assignment("inner.ratio=0.25");
+  l.set_assignment("inner.count=7");
+  l.set_assignment("flag=true");
+  l.set_assignment("mode=b");
+  l.set_assignment("list=[1, -2, 3.5, 4]");
+  EXPECT_DOUBLE_EQ(d.inner.ratio, 0.25);
+  EXPECT_EQ(d.inner.count, 7);
+  EXPECT_TRUE(d.flag);
+  EXPECT_EQ(d.mode, "b");
+  EXPECT_EQ(d.list, (std::vector<double>{1, -2, 3.5, 4}));
+}
+
+TEST(Params, ErrorsNameKeyAndRange) {
+  Demo d;
+  ParamList l = describe(d);
+  try {
+    l.set_assignment("inner.ratio=1.5");
+    FAIL() << "no throw";
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("inner.ratio"), std::string::npos) << m;
+    EXPECT_NE(m.find("[0, 1]"), std::string::npos) << m;
+  }
+  EXPECT_THROW(l.set_assignment("inner.count=2.5"), ConfigError);
+  EXPECT_THROW(l.set_assignment("inner.nope=1"), ConfigError);
+  EXPECT_THROW(l.set_assignment("mode=c"), ConfigError);
+  EXPECT_THROW(l.set_assignment("flag=maybe"), ConfigError);
+  EXPECT_THROW(l.set_assignment("list=[1,2]"), ConfigError);
+  EXPECT_THROW(l.set_assignment("inner.ratio=nan"), ConfigError);
+  EXPECT_THROW(l.set_assignment("noequals"), ConfigError);
+  EXPECT_DOUBLE_EQ(d.inner.ratio, 0.5) << "a failed set must not change the value";
+}
+
+TEST(Params, YamlRoundTripThroughDump) {
+  Demo d;
+  d.inner.ratio = 0.125;
+  d.mode = "b";
+  d.list = {4, 5, -1, 2};
+  const std::string text = describe(d).dump_yaml();
+  Demo e;
+  ParamList l = describe(e);
+  l.load_yaml_text(text, "dump");
+  EXPECT_DOUBLE_EQ(e.inner.ratio, 0.125);
+  EXPECT_EQ(e.mode, "b");
+  EXPECT_EQ(e.list, d.list);
+}
+
+TEST(Params, YamlUnknownKeyAndBadSyntaxAreErrors) {
+  Demo d;
+  ParamList l = describe(d);
+  EXPECT_THROW(l.load_yaml_text("inner:\n  ratoi: 0.3\n", "f.yaml"), ConfigError);
+  EXPECT_THROW(l.load_yaml_text("inner: [1, 2\n", "f.yaml"), ConfigError);
+  EXPECT_THROW(l.load_yaml_file("/nonexistent/x.yaml"), ConfigError);
+  EXPECT_NO_THROW(l.load_yaml_text("", "empty.yaml"));
+}
+
+TEST(Params, ValidateCatchesProgrammaticEdits) {
+  Demo d;
+  ParamList l = describe(d);
+  EXPECT_NO_THROW(l.validate());
+  d.inner.count = 99;
+  EXPECT_THROW(l.validate(), ConfigError);
+}
+
+}  // namespace
+}  // namespace tidewatch
