@@ -44,8 +44,6 @@ void UnderwaterConfig::describe(ParamList& list) {
     list.add("kp_yaw", &control.kp_yaw, 0.0, 10.0, "1", "K_py of Eq. 9");
     list.add("kp_heave", &control.kp_heave, 0.0, 10.0, "1", "K_ph of Eq. 9");
     list.add("stable_escape", &control.stable_escape, "average current and previous valid escape point");
-    list.add("fallback_heave", &control.fallback_heave, -1.0, 1.0, "1",
-             "u_h when no valid RoI (escape upward); surge and yaw are 0");
   }
   {
     ScopedPrefix s(list, "thrusters");

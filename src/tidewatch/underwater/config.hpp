@@ -48,7 +48,6 @@ struct ControlOptions {
   double kp_yaw = 0.8;    ///< K_py (u_y = K_py e_y)
   double kp_heave = 0.6;  ///< K_ph (u_h = K_ph e_z)
   bool stable_escape = true;  ///< average the current and the previous valid escape point (section II-C)
-  double fallback_heave = 0.5;  ///< u_h commanded when no valid RoI: escape upward (surge and yaw 0)
 };
 
 struct ThrusterOptions {

@@ -1,0 +1,105 @@
+#include "tidewatch/underwater/control.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace tidewatch::underwater {
+
+const char* to_string(EscapeSource source) {
+  switch (source) {
+    case EscapeSource::kRoi: return "roi";
+    case EscapeSource::kUpwardFallback: return "upward_fallback";
+    case EscapeSource::kNeutral: return "neutral";
+  }
+  return "neutral";
+}
+
+ControlErrors control_errors(const cv::Point2d& escape_px, double roi_mean_depth, cv::Size size) {
+  const double cx = size.width / 2.0;
+  const double cy = size.height / 2.0;
+  ControlErrors e;
+  if (cx <= 0.0 || cy <= 0.0) return e;
+  e.e_x = std::isfinite(roi_mean_depth) ? roi_mean_depth : 0.0;
+  e.e_y = std::clamp((escape_px.x - cx) / cx, -1.0, 1.0);
+  e.e_z = std::clamp(-(escape_px.y - cy) / cy, -1.0, 1.0);
+  return e;
+}
+
+Setpoints p_control(const ControlErrors& e, const ControlOptions& options) {
+  return Setpoints{options.kp_surge * e.e_x, options.kp_yaw * e.e_y, options.kp_heave * e.e_z};
+}
+
+ThrusterMixer::ThrusterMixer(const ThrusterOptions& options)
+    : options_(options), rows_(options.allocation.size() / 3) {}
+
+int ThrusterMixer::pulse_width_us(double thrust) const {
+  const double t = std::clamp(std::isfinite(thrust) ? thrust : 0.0, -1.0, 1.0);
+  const double span = t >= 0 ? options_.pwm_max_us - options_.pwm_neutral_us
+                             : options_.pwm_neutral_us - options_.pwm_min_us;
+  return static_cast<int>(std::lround(options_.pwm_neutral_us + t * span));
+}
+
+ThrusterCommand ThrusterMixer::mix(const Setpoints& u) const {
+  ThrusterCommand out;
+  out.thrust.resize(rows_);
+  const double in[3] = {std::isfinite(u.surge) ? u.surge : 0.0, std::isfinite(u.yaw) ? u.yaw : 0.0,
+                        std::isfinite(u.heave) ? u.heave : 0.0};
+  double peak = 0.0;
+  for (std::size_t i = 0; i < rows_; ++i) {
+    double t = 0.0;
+    for (std::size_t j = 0; j < 3; ++j) t += options_.allocation[3 * i + j] * in[j];
+    out.thrust[i] = t;
+    peak = std::max(peak, std::abs(t));
+  }
+  if (peak > 1.0) {
+    out.saturated = true;
+    for (double& t : out.thrust) t /= peak;
+  }
+  out.pwm_us.reserve(rows_);
+  for (double t : out.thrust) out.pwm_us.push_back(pulse_width_us(t));
+  return out;
+}
+
+ThrusterCommand ThrusterMixer::neutral() const {
+  ThrusterCommand out;
+  out.thrust.assign(rows_, 0.0);
+  out.pwm_us.assign(rows_, options_.pwm_neutral_us);
+  return out;
+}
+
+EscapeController::EscapeController(const ControlOptions& control, const ThrusterOptions& thrusters)
+    : control_(control), mixer_(thrusters) {}
+
+ControlOutput EscapeController::update_roi(const cv::Point2d& escape_px, double roi_mean_depth, cv::Size size) {
+  ControlOutput out;
+  out.source = EscapeSource::kRoi;
+  out.raw_escape_px = escape_px;
+  // Stable escape direction: the average of the current and the previous valid escape point.
+  out.escape_px = (control_.stable_escape && previous_valid_) ? (escape_px + *previous_valid_) * 0.5 : escape_px;
+  previous_valid_ = escape_px;
+  out.errors = control_errors(out.escape_px, roi_mean_depth, size);
+  out.setpoints = p_control(out.errors, control_);
+  out.thrusters = mixer_.mix(out.setpoints);
+  return out;
+}
+
+ControlOutput EscapeController::update_no_roi(cv::Size size) {
+  ControlOutput out;
+  out.source = EscapeSource::kUpwardFallback;
+  // Escape upward: the top edge of the field of view, straight ahead; no forward motion.
+  out.raw_escape_px = out.escape_px = cv::Point2d(size.width / 2.0, 0.0);
+  out.errors = control_errors(out.escape_px, 0.0, size);
+  out.setpoints = p_control(out.errors, control_);
+  out.setpoints.surge = 0.0;
+  out.thrusters = mixer_.mix(out.setpoints);
+  return out;
+}
+
+ControlOutput EscapeController::neutral() const {
+  ControlOutput out;
+  out.source = EscapeSource::kNeutral;
+  out.thrusters = mixer_.neutral();
+  return out;
+}
+
+}  // namespace tidewatch::underwater
