@@ -65,6 +65,11 @@ void UnderwaterConfig::validate() const {
                       std::to_string(thrusters.pwm_min_us) + ", " + std::to_string(thrusters.pwm_neutral_us) +
                       ", " + std::to_string(thrusters.pwm_max_us));
   }
+  if (segmentation.free_fraction_of_A >= 1.0 - udcp.t_min) {
+    throw ConfigError("segmentation.free_fraction_of_A = " + std::to_string(segmentation.free_fraction_of_A) +
+                      ": expected < 1 - udcp.t_min = " + std::to_string(1.0 - udcp.t_min) +
+                      " (no pixel could ever be free)");
+  }
   if (filter.median_size_px % 2 == 0) {
     throw ConfigError("filter.median_size_px = " + std::to_string(filter.median_size_px) + ": expected odd (1, 3 or 5)");
   }

@@ -1,0 +1,161 @@
+#include "tidewatch/underwater/pipeline.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <chrono>
+#include <cmath>
+
+#include "tidewatch/image/disk_erosion.hpp"
+#include "tidewatch/image/min_filter.hpp"
+
+namespace tidewatch::underwater {
+namespace {
+
+class StageClock {
+ public:
+  StageClock() : last_(std::chrono::steady_clock::now()), start_(last_) {}
+  double lap() {
+    const auto now = std::chrono::steady_clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - last_).count();
+    last_ = now;
+    return ms;
+  }
+  double total() const {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_, start_;
+};
+
+}  // namespace
+
+std::string check_frame(const cv::Mat& bgr) {
+  if (bgr.empty()) return "empty frame";
+  if (bgr.type() != CV_8UC3) return "expected an 8-bit BGR frame";
+  // All black: nothing to estimate a transmission from. All saturated: no contrast at all.
+  long dark = 0, saturated = 0;
+  for (int y = 0; y < bgr.rows; ++y) {
+    const uchar* p = bgr.ptr<uchar>(y);
+    for (int x = 0; x < bgr.cols; ++x) {
+      const int lo = std::min(p[3 * x], p[3 * x + 1]);
+      const int hi = std::max(p[3 * x], p[3 * x + 1]);
+      dark += hi <= 2;
+      saturated += lo >= 254;
+    }
+  }
+  const double n = static_cast<double>(bgr.total());
+  if (dark >= 0.995 * n) return "all black frame";
+  if (saturated >= 0.995 * n) return "all saturated frame";
+  return "";
+}
+
+UnderwaterPipeline::UnderwaterPipeline(const UnderwaterConfig& config, PipelineRunOptions run)
+    : config_(config), run_(run), controller_(config.control, config.thrusters) {
+  ParamList list = describe(config_);
+  list.validate();
+  config_.validate();
+}
+
+UnderwaterFrameResult UnderwaterPipeline::process(const cv::Mat& frame, int index, double time_s) {
+  UnderwaterFrameResult r;
+  r.index = index;
+  r.time_s = time_s;
+  StageClock clock;
+  const cv::Size working(config_.frame.width_px, config_.frame.height_px);
+  r.sizes = scaled_sizes(config_, working.width);
+
+  // 1. Frame at the working resolution.
+  r.failure = check_frame(frame);
+  if (!r.failure.empty()) {
+    r.control = controller_.neutral();
+    r.times.total_ms = clock.total();
+    return r;
+  }
+  if (frame.size() == working) {
+    r.bgr = frame;
+  } else {
+    cv::resize(frame, r.bgr, working, 0, 0, cv::INTER_AREA);
+  }
+  r.times.resize_ms = clock.lap();
+
+  // 2. UDCP dark channel (Eq. 5): min over G and B, then the patch minimum over Omega.
+  udcp_dark_channel(r.bgr, r.sizes.patch_px, r.dark_channel);
+  r.times.dark_channel_ms = clock.lap();
+
+  // 3. Global light A.
+  r.global_light = estimate_global_light(r.bgr, r.dark_channel, config_.udcp);
+  r.times.global_light_ms = clock.lap();
+  if (!r.global_light.valid) {
+    r.failure = r.global_light.reason;
+    r.control = controller_.neutral();
+    r.times.total_ms = clock.total();
+    return r;
+  }
+
+  // 4. Transmission (Eq. 6) clamped to [t_min, 1]; depth D = -log t (Eq. 7) through lookup tables.
+  const UdcpTables tables = make_udcp_tables(r.global_light.A, config_.udcp.t_min);
+  cv::Mat code, patch_code;
+  normalised_code(r.bgr, tables, code);
+  image::min_filter_square(code, patch_code, r.sizes.patch_px);
+  if (run_.keep_transmission) transmission_from_code(patch_code, tables, r.transmission);
+  r.times.depth_ms = clock.lap();
+
+  // 5. Median (on the code: it commutes with the monotone map to D), then the Gaussian of the patch size.
+  cv::Mat median_code, depth_u8, smooth_u8;
+  if (r.sizes.median_px > 1) {
+    cv::medianBlur(patch_code, median_code, r.sizes.median_px);
+  } else {
+    median_code = patch_code;
+  }
+  cv::LUT(median_code, cv::Mat(1, 256, CV_8UC1, const_cast<uchar*>(tables.depth_u8.data())), depth_u8);
+  cv::GaussianBlur(depth_u8, smooth_u8, cv::Size(r.sizes.gaussian_px, r.sizes.gaussian_px), 0, 0);
+  smooth_u8.convertTo(r.depth, CV_32F, tables.depth_scale);
+  r.times.filter_ms = clock.lap();
+
+  // 6. Binary segmentation: free where D >= -log(1 - k), k a fraction of A (docs/underwater.md).
+  const double depth_threshold = -std::log(1.0 - config_.segmentation.free_fraction_of_A);
+  const double level = std::ceil(depth_threshold / tables.depth_scale - 1e-9);
+  cv::threshold(smooth_u8, r.free_mask, level - 1.0, 255, cv::THRESH_BINARY);
+  r.times.segmentation_ms = clock.lap();
+
+  // 7. Obstacle inflation: erode free space by the exact disk of radius r.
+  image::erode_disk(r.free_mask, r.safe_mask, r.sizes.radius_px);
+  r.times.erosion_ms = clock.lap();
+
+  // 8. RoIs: connected regions, sorted by area, those smaller than pi r^2 dropped.
+  const double min_area = CV_PI * r.sizes.radius_px * r.sizes.radius_px;
+  r.rois = find_rois(r.safe_mask, r.depth, min_area, r.roi_labels);
+  r.times.rois_ms = clock.lap();
+
+  // 9. Ellipse fit to the largest RoI; accept the circle of radius r at its centre of mass if it lies
+  //    inside the ellipse, else try the next RoI.
+  const int tries = std::min<int>(static_cast<int>(r.rois.size()), config_.roi.max_candidates);
+  for (int i = 0; i < tries && r.selected_roi < 0; ++i) {
+    EscapeAttempt attempt;
+    attempt.roi_index = i;
+    attempt.ellipse = fit_ellipse_direct(roi_boundary(r.roi_labels, r.rois[i]));
+    attempt.circle_inside =
+        attempt.ellipse && circle_inside_ellipse(r.rois[i].centroid_px, r.sizes.radius_px, *attempt.ellipse);
+    if (attempt.circle_inside) {
+      r.selected_roi = i;
+      r.ellipse = attempt.ellipse;
+    }
+    r.attempts.push_back(attempt);
+  }
+  r.times.escape_ms = clock.lap();
+
+  // 10-12. Escape point (upward fallback without a valid RoI; stable average otherwise), Eq. 8-9, mixing.
+  if (r.selected_roi >= 0) {
+    const Roi& roi = r.rois[r.selected_roi];
+    r.control = controller_.update_roi(roi.centroid_px, roi.mean_depth, working);
+  } else {
+    r.control = controller_.update_no_roi(working);
+  }
+  r.times.control_ms = clock.lap();
+  r.processed = true;
+  r.times.total_ms = clock.total();
+  return r;
+}
+
+}  // namespace tidewatch::underwater

@@ -1,0 +1,91 @@
+#pragma once
+// The monocular underwater obstacle-avoidance pipeline of paper 000, one frame at a time.
+#include <opencv2/core.hpp>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tidewatch/underwater/config.hpp"
+#include "tidewatch/underwater/control.hpp"
+#include "tidewatch/underwater/roi.hpp"
+#include "tidewatch/underwater/udcp.hpp"
+
+namespace tidewatch::underwater {
+
+/// Wall-clock time of each stage of one frame, in milliseconds.
+struct StageTimes {
+  double resize_ms = 0;
+  double dark_channel_ms = 0;   ///< Eq. 5 for the global light
+  double global_light_ms = 0;
+  double depth_ms = 0;          ///< Eq. 6-7: normalised code, patch minimum, LUT
+  double filter_ms = 0;         ///< median, Gaussian
+  double segmentation_ms = 0;   ///< threshold
+  double erosion_ms = 0;        ///< disk erosion (obstacle inflation)
+  double rois_ms = 0;           ///< connected regions, areas, mean depth
+  double escape_ms = 0;         ///< ellipse fits, circle tests
+  double control_ms = 0;        ///< Eq. 8-9, mixing
+  double total_ms = 0;
+};
+
+/// One RoI tried for the escape direction, in the order tried.
+struct EscapeAttempt {
+  int roi_index = -1;                       ///< index into UnderwaterFrameResult::rois
+  std::optional<cv::RotatedRect> ellipse;   ///< fitted ellipse (none if the fit failed)
+  bool circle_inside = false;               ///< accepted
+};
+
+/// Everything a viewer needs about one frame. Images are at the working resolution.
+struct UnderwaterFrameResult {
+  int index = 0;
+  double time_s = 0;
+  bool processed = false;        ///< false: the frame could not be used; control is neutral
+  std::string failure;           ///< why not processed
+  ScaledSizes sizes{};
+  cv::Mat bgr;                   ///< CV_8UC3 working-resolution input
+  cv::Mat dark_channel;          ///< CV_8UC1 J^UDCP (Eq. 5)
+  GlobalLight global_light;
+  cv::Mat transmission;          ///< CV_32FC1 t_r before filtering (only with keep_transmission)
+  cv::Mat depth;                 ///< CV_32FC1 relative depth D after median + Gaussian
+  cv::Mat free_mask;             ///< CV_8UC1 255 = free (D >= -log(1 - k))
+  cv::Mat safe_mask;             ///< free space eroded by the disk of radius r
+  cv::Mat roi_labels;            ///< CV_32SC1 labels of safe_mask's regions
+  std::vector<Roi> rois;         ///< area >= pi r^2, largest first
+  std::vector<EscapeAttempt> attempts;
+  int selected_roi = -1;         ///< index into rois of the accepted one, -1 if none
+  std::optional<cv::RotatedRect> ellipse;  ///< the accepted RoI's ellipse
+  ControlOutput control;         ///< escape point, errors, setpoints, thrusters
+  StageTimes times;
+
+  bool valid_escape() const { return control.source == EscapeSource::kRoi; }
+  bool fallback() const { return control.source != EscapeSource::kRoi; }
+};
+
+struct PipelineRunOptions {
+  bool keep_transmission = false;  ///< also fill UnderwaterFrameResult::transmission
+};
+
+/// Stateful per stream (the stable escape point remembers the previous valid one).
+class UnderwaterPipeline {
+ public:
+  /// Throws ConfigError if the config is inconsistent.
+  explicit UnderwaterPipeline(const UnderwaterConfig& config, PipelineRunOptions run = {});
+
+  /// Processes one BGR 8-bit frame of any size (resized to the working resolution). Never throws
+  /// for bad image content: an empty, black or saturated frame yields processed = false and
+  /// neutral thrust.
+  UnderwaterFrameResult process(const cv::Mat& frame, int index = 0, double time_s = 0.0);
+
+  void reset() { controller_.reset(); }
+  const UnderwaterConfig& config() const { return config_; }
+
+ private:
+  UnderwaterConfig config_;
+  PipelineRunOptions run_;
+  EscapeController controller_;
+};
+
+/// Why a frame cannot be used, or empty if it can: empty, wrong type, all black, all saturated.
+std::string check_frame(const cv::Mat& bgr);
+
+}  // namespace tidewatch::underwater

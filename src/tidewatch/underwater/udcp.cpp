@@ -1,0 +1,141 @@
+#include "tidewatch/underwater/udcp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "tidewatch/image/min_filter.hpp"
+
+namespace tidewatch::underwater {
+
+void min_green_blue(const cv::Mat& bgr, cv::Mat& out) {
+  if (bgr.type() != CV_8UC3) throw std::invalid_argument("min_green_blue: expected CV_8UC3 BGR");
+  out.create(bgr.size(), CV_8UC1);
+  for (int y = 0; y < bgr.rows; ++y) {
+    const uchar* p = bgr.ptr<uchar>(y);
+    uchar* o = out.ptr<uchar>(y);
+    for (int x = 0; x < bgr.cols; ++x) o[x] = std::min(p[3 * x], p[3 * x + 1]);
+  }
+}
+
+void udcp_dark_channel(const cv::Mat& bgr, int patch_px, cv::Mat& dark) {
+  cv::Mat gb;
+  min_green_blue(bgr, gb);
+  image::min_filter_square(gb, dark, patch_px);
+}
+
+GlobalLight estimate_global_light(const cv::Mat& bgr, const cv::Mat& dark, const UdcpOptions& options) {
+  GlobalLight out;
+  if (bgr.empty() || dark.empty()) {
+    out.reason = "empty frame";
+    return out;
+  }
+  if (options.global_light == "robust") {
+    // Histogram of the dark channel over unsaturated pixels, then the threshold that keeps the top fraction.
+    const int sat = options.saturation_level;
+    std::array<long, 256> hist{};
+    long usable = 0;
+    for (int y = 0; y < bgr.rows; ++y) {
+      const uchar* p = bgr.ptr<uchar>(y);
+      const uchar* d = dark.ptr<uchar>(y);
+      for (int x = 0; x < bgr.cols; ++x) {
+        if (p[3 * x] >= sat || p[3 * x + 1] >= sat || p[3 * x + 2] >= sat) continue;
+        ++hist[d[x]];
+        ++usable;
+      }
+    }
+    if (usable == 0) {
+      out.reason = "every pixel saturated";
+      return out;
+    }
+    const long wanted = std::max(1L, static_cast<long>(std::ceil(options.robust_top_fraction * usable)));
+    int threshold = 255;
+    for (long count = 0; threshold > 0; --threshold) {
+      count += hist[threshold];
+      if (count >= wanted) break;
+    }
+    double sum[3] = {0, 0, 0};
+    for (int y = 0; y < bgr.rows; ++y) {
+      const uchar* p = bgr.ptr<uchar>(y);
+      const uchar* d = dark.ptr<uchar>(y);
+      for (int x = 0; x < bgr.cols; ++x) {
+        if (d[x] < threshold || p[3 * x] >= sat || p[3 * x + 1] >= sat || p[3 * x + 2] >= sat) continue;
+        for (int c = 0; c < 3; ++c) sum[c] += p[3 * x + c];
+        ++out.candidates;
+      }
+    }
+    for (int c = 0; c < 3; ++c) out.A[c] = static_cast<float>(sum[c] / out.candidates);
+  } else {
+    double max_value = -1;
+    cv::minMaxLoc(dark, nullptr, &max_value);
+    const auto top = static_cast<uchar>(max_value);
+    int best_sum = -1;
+    for (int y = 0; y < bgr.rows; ++y) {
+      const uchar* p = bgr.ptr<uchar>(y);
+      const uchar* d = dark.ptr<uchar>(y);
+      for (int x = 0; x < bgr.cols; ++x) {
+        if (d[x] != top) continue;
+        ++out.candidates;
+        const int s = p[3 * x] + p[3 * x + 1] + p[3 * x + 2];
+        if (s > best_sum) {
+          best_sum = s;
+          out.location = {x, y};
+        }
+      }
+    }
+    const cv::Vec3b a = bgr.at<cv::Vec3b>(out.location);
+    out.A = cv::Vec3f(a[0], a[1], a[2]);
+  }
+  if (out.A[0] < 1.0f || out.A[1] < 1.0f) {
+    out.reason = "global light A is zero in G or B (black frame)";
+    return out;
+  }
+  out.valid = true;
+  return out;
+}
+
+UdcpTables make_udcp_tables(const cv::Vec3f& A, double t_min) {
+  UdcpTables t;
+  const double n_max = 1.0 - t_min;
+  t.code_step = static_cast<float>(n_max / 255.0);
+  const double d_max = -std::log(t_min);
+  t.depth_scale = static_cast<float>(d_max / 255.0);
+  const auto code_of = [&](double ratio) {
+    return static_cast<uchar>(std::lround(std::clamp(ratio / n_max, 0.0, 1.0) * 255.0));
+  };
+  const double ag = std::max(1e-6f, A[1]);
+  const double ab = std::max(1e-6f, A[0]);
+  for (int v = 0; v < 256; ++v) {
+    t.code_green[v] = code_of(v / ag);
+    t.code_blue[v] = code_of(v / ab);
+    const double transmission = std::max(t_min, 1.0 - v * n_max / 255.0);
+    const double d = -std::log(transmission);
+    t.depth[v] = static_cast<float>(d);
+    t.depth_u8[v] = static_cast<uchar>(std::lround(std::clamp(d / d_max, 0.0, 1.0) * 255.0));
+  }
+  return t;
+}
+
+void normalised_code(const cv::Mat& bgr, const UdcpTables& tables, cv::Mat& code) {
+  if (bgr.type() != CV_8UC3) throw std::invalid_argument("normalised_code: expected CV_8UC3 BGR");
+  code.create(bgr.size(), CV_8UC1);
+  const uchar* lg = tables.code_green.data();
+  const uchar* lb = tables.code_blue.data();
+  for (int y = 0; y < bgr.rows; ++y) {
+    const uchar* p = bgr.ptr<uchar>(y);
+    uchar* o = code.ptr<uchar>(y);
+    for (int x = 0; x < bgr.cols; ++x) o[x] = std::min(lb[p[3 * x]], lg[p[3 * x + 1]]);
+  }
+}
+
+void transmission_from_code(const cv::Mat& code, const UdcpTables& tables, cv::Mat& transmission) {
+  transmission.create(code.size(), CV_32FC1);
+  const float t_min = 1.0f - 255.0f * tables.code_step;
+  for (int y = 0; y < code.rows; ++y) {
+    const uchar* c = code.ptr<uchar>(y);
+    float* t = transmission.ptr<float>(y);
+    for (int x = 0; x < code.cols; ++x) t[x] = std::max(t_min, 1.0f - c[x] * tables.code_step);
+  }
+}
+
+}  // namespace tidewatch::underwater
