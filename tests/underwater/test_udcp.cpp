@@ -1,0 +1,129 @@
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <random>
+
+#include "scene_helpers.hpp"
+#include "tidewatch/underwater/udcp.hpp"
+
+namespace tidewatch::underwater {
+namespace {
+
+cv::Mat random_image(cv::Size s, unsigned seed) {
+  cv::RNG rng(seed);
+  cv::Mat img(s, CV_8UC3);
+  rng.fill(img, cv::RNG::UNIFORM, 0, 256);
+  return img;
+}
+
+TEST(DarkChannel, MatchesBruteForce) {
+  const cv::Mat img = random_image({47, 31}, 3);
+  for (int k : {1, 5, 15}) {
+    cv::Mat dark;
+    udcp_dark_channel(img, k, dark);
+    for (int y = 0; y < img.rows; ++y)
+      for (int x = 0; x < img.cols; ++x) {
+        int m = 255;
+        for (int dy = -k / 2; dy <= k / 2; ++dy)
+          for (int dx = -k / 2; dx <= k / 2; ++dx) {
+            const int yy = y + dy, xx = x + dx;
+            if (yy < 0 || xx < 0 || yy >= img.rows || xx >= img.cols) continue;
+            const cv::Vec3b p = img.at<cv::Vec3b>(yy, xx);
+            m = std::min({m, static_cast<int>(p[0]), static_cast<int>(p[1])});  // G and B only
+          }
+        ASSERT_EQ(dark.at<uchar>(y, x), m) << x << "," << y << " k=" << k;
+      }
+  }
+}
+
+TEST(GlobalLight, BrightestIsTheImageAtTheMaxDarkPixel) {
+  cv::Mat img = testing::hazy_scene({160, 90}, 1, 4);
+  img.at<cv::Vec3b>(10, 20) = cv::Vec3b(250, 240, 10);  // a bright spot, but a single pixel: the
+  // 15x15 patch minimum hides it, so A comes from the open water.
+  UdcpOptions o;
+  cv::Mat dark;
+  udcp_dark_channel(img, 15, dark);
+  const GlobalLight A = estimate_global_light(img, dark, o);
+  ASSERT_TRUE(A.valid);
+  double top;
+  cv::minMaxLoc(dark, nullptr, &top);
+  EXPECT_EQ(dark.at<uchar>(A.location), top);
+  const cv::Vec3b at = img.at<cv::Vec3b>(A.location);
+  EXPECT_EQ(A.A, cv::Vec3f(at[0], at[1], at[2]));
+}
+
+TEST(GlobalLight, RobustAveragesTopFractionWithoutSaturated) {
+  cv::Mat img = testing::hazy_scene({200, 100}, 2, 3);
+  // A saturated sunlit patch bright in the dark channel: "brightest" picks it, "robust" must not.
+  img(cv::Rect(150, 10, 30, 30)).setTo(cv::Scalar(255, 255, 255));
+  cv::Mat dark;
+  udcp_dark_channel(img, 15, dark);
+  UdcpOptions o;
+  const GlobalLight brightest = estimate_global_light(img, dark, o);
+  EXPECT_EQ(brightest.A, cv::Vec3f(255, 255, 255));
+  o.global_light = "robust";
+  o.robust_top_fraction = 0.01;
+  const GlobalLight robust = estimate_global_light(img, dark, o);
+  ASSERT_TRUE(robust.valid);
+  // Brute force: sort unsaturated pixels by dark value, take those >= the value at the top fraction.
+  std::vector<std::pair<int, cv::Vec3b>> px;
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) {
+      const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
+      if (p[0] >= o.saturation_level || p[1] >= o.saturation_level || p[2] >= o.saturation_level) continue;
+      px.emplace_back(dark.at<uchar>(y, x), p);
+    }
+  std::sort(px.begin(), px.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  const std::size_t wanted = static_cast<std::size_t>(std::ceil(0.01 * px.size()));
+  const int cut = px[wanted - 1].first;
+  double sum[3] = {0, 0, 0};
+  int n = 0;
+  for (const auto& [d, p] : px) {
+    if (d < cut) break;
+    for (int c = 0; c < 3; ++c) sum[c] += p[c];
+    ++n;
+  }
+  EXPECT_EQ(robust.candidates, n);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(robust.A[c], sum[c] / n, 1e-3);
+  EXPECT_LT(robust.A[0], 250);
+}
+
+TEST(GlobalLight, BlackFrameIsInvalid) {
+  cv::Mat img(40, 40, CV_8UC3, cv::Scalar(0, 0, 0)), dark;
+  udcp_dark_channel(img, 15, dark);
+  for (const char* m : {"brightest", "robust"}) {
+    UdcpOptions o;
+    o.global_light = m;
+    const GlobalLight A = estimate_global_light(img, dark, o);
+    EXPECT_FALSE(A.valid) << m;
+    EXPECT_FALSE(A.reason.empty());
+  }
+}
+
+TEST(UdcpTables, CodePathMatchesFloatTransmissionAndDepth) {
+  const cv::Vec3f A(180, 150, 70);
+  for (double t_min : {0.05, 0.1, 0.2}) {
+    const UdcpTables t = make_udcp_tables(A, t_min);
+    const cv::Mat img = random_image({64, 48}, 8);
+    cv::Mat code, trans;
+    normalised_code(img, t, code);
+    transmission_from_code(code, t, trans);
+    for (int y = 0; y < img.rows; ++y)
+      for (int x = 0; x < img.cols; ++x) {
+        const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
+        const double n = std::min(p[1] / 150.0, p[0] / 180.0);
+        const double tr = std::clamp(1.0 - n, t_min, 1.0);
+        // Half a code step of I/A.
+        ASSERT_NEAR(trans.at<float>(y, x), tr, 0.5 * t.code_step + 1e-6);
+        const double d = -std::log(tr);
+        ASSERT_NEAR(t.depth[code.at<uchar>(y, x)], d, 0.5 * t.code_step / t_min + 1e-5);
+      }
+    EXPECT_FLOAT_EQ(t.depth[0], 0.0f);
+    EXPECT_NEAR(t.depth[255], -std::log(t_min), 1e-5);
+  }
+}
+
+}  // namespace
+}  // namespace tidewatch::underwater
