@@ -1,0 +1,201 @@
+// Paper-000 pipeline: the fast path against the straightforward OpenCV version (float arithmetic,
+// cv::erode with rectangle and disk elements, cv::log), per stage and end to end, single-threaded,
+// at 640x360 and 1280x720, in one run. Before timing, outputs are checked equal within the stated
+// tolerance. After timing, a table of medians and ratios is printed.
+#include <benchmark/benchmark.h>
+
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include "reference/underwater_reference.hpp"
+#include "tidewatch/image/disk_erosion.hpp"
+#include "tidewatch/image/min_filter.hpp"
+#include "tidewatch/underwater/pipeline.hpp"
+#include "underwater/scene_helpers.hpp"
+
+namespace {
+using namespace tidewatch;
+
+const cv::Size kSizes[] = {{640, 360}, {1280, 720}};
+
+const cv::Mat& frame_for(int w) {
+  static std::map<int, cv::Mat> cache;
+  auto& m = cache[w];
+  if (m.empty()) m = testing::hazy_scene(w == 640 ? kSizes[0] : kSizes[1], 3, 6);
+  return m;
+}
+
+underwater::UnderwaterConfig config_for(int w) {
+  underwater::UnderwaterConfig c;
+  c.frame.width_px = w;
+  c.frame.height_px = w * 9 / 16;
+  return c;
+}
+
+void BM_Pipeline_Fast(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0));
+  underwater::UnderwaterPipeline p(config_for(w));
+  const cv::Mat& f = frame_for(w);
+  for (auto _ : st) benchmark::DoNotOptimize(p.process(f));
+}
+void BM_Pipeline_OpenCV(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0));
+  const auto c = config_for(w);
+  const cv::Mat& f = frame_for(w);
+  for (auto _ : st) benchmark::DoNotOptimize(reference::reference_pipeline(f, c));
+}
+
+void BM_PatchMin_VanHerk(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0)), k = static_cast<int>(st.range(1));
+  cv::Mat src, dst;
+  underwater::min_green_blue(frame_for(w), src);
+  for (auto _ : st) image::min_filter_square(src, dst, k);
+}
+void BM_PatchMin_CvErode(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0)), k = static_cast<int>(st.range(1));
+  cv::Mat src, dst;
+  underwater::min_green_blue(frame_for(w), src);
+  const cv::Mat el = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k));
+  for (auto _ : st) cv::erode(src, dst, el);
+}
+
+cv::Mat free_mask_for(int w) {
+  underwater::UnderwaterPipeline p(config_for(w));
+  return p.process(frame_for(w)).free_mask;
+}
+void BM_DiskErosion_Meijster(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0));
+  const double r = static_cast<double>(st.range(1));
+  const cv::Mat m = free_mask_for(w);
+  cv::Mat out;
+  for (auto _ : st) image::erode_disk(m, out, r);
+}
+void BM_DiskErosion_CvErode(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0));
+  const double r = static_cast<double>(st.range(1));
+  const cv::Mat m = free_mask_for(w);
+  const cv::Mat el = reference::disk_element(r);
+  cv::Mat out;
+  for (auto _ : st) cv::erode(m, out, el, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+}
+
+void BM_Depth_Lut(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0));
+  const cv::Mat& f = frame_for(w);
+  const auto t = underwater::make_udcp_tables(cv::Vec3f(190, 160, 60), 0.1);
+  cv::Mat code, pc;
+  for (auto _ : st) {
+    underwater::normalised_code(f, t, code);
+    image::min_filter_square(code, pc, 15 * w / 640 | 1);
+  }
+}
+void BM_Depth_FloatLog(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0));
+  const cv::Mat& f = frame_for(w);
+  const int k = 15 * w / 640 | 1;
+  const cv::Mat el = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k));
+  std::vector<cv::Mat> ch;
+  cv::Mat g, b, n, t, d;
+  for (auto _ : st) {
+    cv::split(f, ch);
+    ch[1].convertTo(g, CV_32F, 1.0 / 160);
+    ch[0].convertTo(b, CV_32F, 1.0 / 190);
+    cv::erode(cv::min(g, b), n, el);
+    t = cv::max(1.0 - n, 0.1);
+    cv::log(t, d);
+    d = -d;
+  }
+}
+
+void Args(benchmark::internal::Benchmark* b) {
+  for (int w : {640, 1280}) b->Arg(w);
+  b->Unit(benchmark::kMillisecond)->Repetitions(7)->ReportAggregatesOnly(true);
+}
+void ArgsK(benchmark::internal::Benchmark* b) {
+  for (int w : {640, 1280})
+    for (int k : {15, 31, 61}) b->Args({w, k});
+  b->Unit(benchmark::kMillisecond)->Repetitions(7)->ReportAggregatesOnly(true);
+}
+void ArgsR(benchmark::internal::Benchmark* b) {
+  for (int w : {640, 1280})
+    for (int r : {10, 20, 40}) b->Args({w, r});
+  b->Unit(benchmark::kMillisecond)->Repetitions(7)->ReportAggregatesOnly(true);
+}
+BENCHMARK(BM_Pipeline_Fast)->Apply(Args);
+BENCHMARK(BM_Pipeline_OpenCV)->Apply(Args);
+BENCHMARK(BM_PatchMin_VanHerk)->Apply(ArgsK);
+BENCHMARK(BM_PatchMin_CvErode)->Apply(ArgsK);
+BENCHMARK(BM_DiskErosion_Meijster)->Apply(ArgsR);
+BENCHMARK(BM_DiskErosion_CvErode)->Apply(ArgsR);
+BENCHMARK(BM_Depth_Lut)->Apply(Args);
+BENCHMARK(BM_Depth_FloatLog)->Apply(Args);
+
+// Captures medians for the ratio table.
+class MedianReporter : public benchmark::ConsoleReporter {
+ public:
+  std::map<std::string, double> median_ms;
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const auto& r : runs) {
+      if (r.aggregate_name == "median") median_ms[r.run_name.str()] = r.GetAdjustedRealTime();
+    }
+    ConsoleReporter::ReportRuns(runs);
+  }
+};
+
+bool check_outputs() {
+  bool ok = true;
+  for (const auto& s : kSizes) {
+    const auto c = config_for(s.width);
+    underwater::UnderwaterPipeline p(c);
+    const auto fast = p.process(frame_for(s.width));
+    const auto ref = reference::reference_pipeline(frame_for(s.width), c);
+    cv::Mat diff;
+    cv::absdiff(fast.depth, ref.depth, diff);
+    double max_d;
+    cv::minMaxLoc(diff, nullptr, &max_d);
+    const double n = static_cast<double>(fast.depth.total());
+    const double free_dis = cv::countNonZero(fast.free_mask != ref.free_mask) / n;
+    const double safe_dis = cv::countNonZero(fast.safe_mask != ref.safe_mask) / n;
+    const bool same = max_d < 0.035 && free_dis < 0.005 && safe_dis < 0.01 && (fast.selected_roi >= 0) == (ref.selected >= 0);
+    std::printf("check %dx%d: max|dD| = %.4f (tol 0.035), mean|dD| = %.4f, free-mask disagreement %.4f%% (tol 0.5%%), "
+                "safe-mask %.4f%% (tol 1%%), escape %s / %s -> %s\n",
+                s.width, s.height, max_d, cv::mean(diff)[0], 100 * free_dis, 100 * safe_dis,
+                fast.selected_roi >= 0 ? "roi" : "none", ref.selected >= 0 ? "roi" : "none", same ? "EQUAL" : "DIFFERENT");
+    ok = ok && same;
+  }
+  return ok;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  cv::setNumThreads(1);  // one core, as the targets are stated
+  benchmark::Initialize(&argc, argv);
+  const bool equal = check_outputs();
+  MedianReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  std::printf("\n| stage @ size | fast (ms, median) | OpenCV straightforward (ms, median) | speed-up |\n|---|---|---|---|\n");
+  const std::vector<std::pair<std::string, std::string>> pairs = {
+      {"BM_Pipeline_Fast", "BM_Pipeline_OpenCV"},
+      {"BM_PatchMin_VanHerk", "BM_PatchMin_CvErode"},
+      {"BM_DiskErosion_Meijster", "BM_DiskErosion_CvErode"},
+      {"BM_Depth_Lut", "BM_Depth_FloatLog"}};
+  for (const auto& [fast, slow] : pairs) {
+    for (const auto& [name, ms] : reporter.median_ms) {
+      if (name.rfind(fast + "/", 0) != 0) continue;
+      const std::string args = name.substr(fast.size());
+      const auto it = reporter.median_ms.find(slow + args.substr(0, args.find("_median")));
+      const std::string slow_name = slow + args;
+      const auto jt = reporter.median_ms.find(slow_name);
+      if (jt == reporter.median_ms.end() && it == reporter.median_ms.end()) continue;
+      const double s = jt != reporter.median_ms.end() ? jt->second : it->second;
+      std::printf("| %s%s | %.3f | %.3f | %.1fx |\n", fast.c_str() + 3, args.c_str(), ms, s, s / ms);
+    }
+  }
+  benchmark::Shutdown();
+  return equal ? 0 : 1;
+}
