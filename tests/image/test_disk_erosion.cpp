@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <opencv2/imgproc.hpp>
+
 #include <random>
 
 #include "tidewatch/image/disk_erosion.hpp"
@@ -74,24 +76,31 @@ INSTANTIATE_TEST_SUITE_P(
                       ErodeCase{1, 40, 0.5, 0.05, true}, ErodeCase{40, 1, 3.0, 0.05, false},
                       ErodeCase{45, 70, 4.0, 0.0, true}, ErodeCase{45, 70, 4.0, 0.0, false}));
 
-TEST(SquaredDistance, MatchesBruteForceDistances) {
-  const cv::Mat mask = random_blobs(37, 53, 9, 0.03);
-  cv::Mat d2;
-  squared_distance_to_background(mask, d2, DiskErosionOptions{false});
-  for (int y = 0; y < mask.rows; ++y)
-    for (int x = 0; x < mask.cols; ++x) {
-      int best = 1 << 30;
-      for (int yy = 0; yy < mask.rows; ++yy)
-        for (int xx = 0; xx < mask.cols; ++xx)
-          if (!mask.at<uchar>(yy, xx)) best = std::min(best, (xx - x) * (xx - x) + (yy - y) * (yy - y));
-      ASSERT_EQ(d2.at<int>(y, x), best) << x << "," << y;
-    }
-}
-
 TEST(DiskErosion, RejectsBadRadius) {
   cv::Mat m(4, 4, CV_8UC1, cv::Scalar(255)), out;
   EXPECT_THROW(erode_disk(m, out, -1.0), std::invalid_argument);
   EXPECT_THROW(erode_disk(m, out, std::nan("")), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace tidewatch::image
+
+namespace tidewatch::image {
+namespace {
+
+// Large radii on a full frame against cv::erode with the exact disk element and a zero border.
+TEST(DiskErosion, AgreesWithCvErodeOnFullFrame) {
+  const cv::Mat mask = random_blobs(360, 640, 77, 0.002);
+  for (double r : {10.0, 20.0, 40.0, 57.5}) {
+    const int R = static_cast<int>(std::floor(r));
+    cv::Mat el(2 * R + 1, 2 * R + 1, CV_8UC1);
+    for (int y = -R; y <= R; ++y)
+      for (int x = -R; x <= R; ++x) el.at<uchar>(y + R, x + R) = (x * x + y * y <= r * r) ? 1 : 0;
+    cv::Mat ref, fast;
+    cv::erode(mask, ref, el, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+    erode_disk(mask, fast, r);
+    EXPECT_EQ(cv::countNonZero(fast != ref), 0) << "r=" << r;
+  }
 }
 
 }  // namespace

@@ -5,8 +5,6 @@
 #include <chrono>
 #include <cmath>
 
-#include "tidewatch/image/disk_erosion.hpp"
-#include "tidewatch/image/min_filter.hpp"
 
 namespace tidewatch::underwater {
 namespace {
@@ -59,6 +57,20 @@ UnderwaterPipeline::UnderwaterPipeline(const UnderwaterConfig& config, PipelineR
 
 UnderwaterFrameResult UnderwaterPipeline::process(const cv::Mat& frame, int index, double time_s) {
   UnderwaterFrameResult r;
+  process(frame, r, index, time_s);
+  return r;
+}
+
+void UnderwaterPipeline::process(const cv::Mat& frame, UnderwaterFrameResult& r, int index, double time_s) {
+  // Reset the per-frame values but keep the images' memory.
+  r.processed = false;
+  r.failure.clear();
+  r.global_light = GlobalLight{};
+  r.rois.clear();
+  r.attempts.clear();
+  r.selected_roi = -1;
+  r.ellipse.reset();
+  r.times = StageTimes{};
   r.index = index;
   r.time_s = time_s;
   StageClock clock;
@@ -70,17 +82,19 @@ UnderwaterFrameResult UnderwaterPipeline::process(const cv::Mat& frame, int inde
   if (!r.failure.empty()) {
     r.control = controller_.neutral();
     r.times.total_ms = clock.total();
-    return r;
+    return;
   }
+  // The result owns its copy, so it stays valid whatever the caller does with `frame`.
   if (frame.size() == working) {
-    r.bgr = frame;
+    frame.copyTo(r.bgr);
   } else {
     cv::resize(frame, r.bgr, working, 0, 0, cv::INTER_AREA);
   }
   r.times.resize_ms = clock.lap();
 
   // 2. UDCP dark channel (Eq. 5): min over G and B, then the patch minimum over Omega.
-  udcp_dark_channel(r.bgr, r.sizes.patch_px, r.dark_channel);
+  min_green_blue(r.bgr, ws_.gb);
+  image::min_filter_square(ws_.gb, r.dark_channel, r.sizes.patch_px, &ws_.min_filter);
   r.times.dark_channel_ms = clock.lap();
 
   // 3. Global light A.
@@ -90,37 +104,35 @@ UnderwaterFrameResult UnderwaterPipeline::process(const cv::Mat& frame, int inde
     r.failure = r.global_light.reason;
     r.control = controller_.neutral();
     r.times.total_ms = clock.total();
-    return r;
+    return;
   }
 
   // 4. Transmission (Eq. 6) clamped to [t_min, 1]; depth D = -log t (Eq. 7) through lookup tables.
   const UdcpTables tables = make_udcp_tables(r.global_light.A, config_.udcp.t_min);
-  cv::Mat code, patch_code;
-  normalised_code(r.bgr, tables, code);
-  image::min_filter_square(code, patch_code, r.sizes.patch_px);
-  if (run_.keep_transmission) transmission_from_code(patch_code, tables, r.transmission);
+  normalised_code(r.bgr, tables, ws_.code);
+  image::min_filter_square(ws_.code, ws_.patch_code, r.sizes.patch_px, &ws_.min_filter);
+  if (run_.keep_transmission) transmission_from_code(ws_.patch_code, tables, r.transmission);
   r.times.depth_ms = clock.lap();
 
   // 5. Median (on the code: it commutes with the monotone map to D), then the Gaussian of the patch size.
-  cv::Mat median_code, depth_u8, smooth_u8;
+  const cv::Mat* median_code = &ws_.patch_code;
   if (r.sizes.median_px > 1) {
-    cv::medianBlur(patch_code, median_code, r.sizes.median_px);
-  } else {
-    median_code = patch_code;
+    cv::medianBlur(ws_.patch_code, ws_.median_code, r.sizes.median_px);
+    median_code = &ws_.median_code;
   }
-  cv::LUT(median_code, cv::Mat(1, 256, CV_8UC1, const_cast<uchar*>(tables.depth_u8.data())), depth_u8);
-  cv::GaussianBlur(depth_u8, smooth_u8, cv::Size(r.sizes.gaussian_px, r.sizes.gaussian_px), 0, 0);
-  smooth_u8.convertTo(r.depth, CV_32F, tables.depth_scale);
+  cv::LUT(*median_code, cv::Mat(1, 256, CV_8UC1, const_cast<uchar*>(tables.depth_u8.data())), ws_.depth_u8);
+  cv::GaussianBlur(ws_.depth_u8, ws_.smooth_u8, cv::Size(r.sizes.gaussian_px, r.sizes.gaussian_px), 0, 0);
+  ws_.smooth_u8.convertTo(r.depth, CV_32F, tables.depth_scale);
   r.times.filter_ms = clock.lap();
 
   // 6. Binary segmentation: free where D >= -log(1 - k), k a fraction of A (docs/underwater.md).
   const double depth_threshold = -std::log(1.0 - config_.segmentation.free_fraction_of_A);
   const double level = std::ceil(depth_threshold / tables.depth_scale - 1e-9);
-  cv::threshold(smooth_u8, r.free_mask, level - 1.0, 255, cv::THRESH_BINARY);
+  cv::threshold(ws_.smooth_u8, r.free_mask, level - 1.0, 255, cv::THRESH_BINARY);
   r.times.segmentation_ms = clock.lap();
 
   // 7. Obstacle inflation: erode free space by the exact disk of radius r.
-  image::erode_disk(r.free_mask, r.safe_mask, r.sizes.radius_px);
+  image::erode_disk(r.free_mask, r.safe_mask, r.sizes.radius_px, {}, &ws_.erosion);
   r.times.erosion_ms = clock.lap();
 
   // 8. RoIs: connected regions, sorted by area, those smaller than pi r^2 dropped.
@@ -155,7 +167,6 @@ UnderwaterFrameResult UnderwaterPipeline::process(const cv::Mat& frame, int inde
   r.times.control_ms = clock.lap();
   r.processed = true;
   r.times.total_ms = clock.total();
-  return r;
 }
 
 }  // namespace tidewatch::underwater

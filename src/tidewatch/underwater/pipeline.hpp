@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "tidewatch/image/disk_erosion.hpp"
+#include "tidewatch/image/min_filter.hpp"
 #include "tidewatch/underwater/config.hpp"
 #include "tidewatch/underwater/control.hpp"
 #include "tidewatch/underwater/roi.hpp"
@@ -76,13 +78,24 @@ class UnderwaterPipeline {
   /// neutral thrust.
   UnderwaterFrameResult process(const cv::Mat& frame, int index = 0, double time_s = 0.0);
 
+  /// Same, writing into `out` and reusing its images' memory when the sizes match (no allocation in
+  /// a video loop). Images of `out` from the previous call are overwritten: clone what you keep.
+  void process(const cv::Mat& frame, UnderwaterFrameResult& out, int index = 0, double time_s = 0.0);
+
   void reset() { controller_.reset(); }
   const UnderwaterConfig& config() const { return config_; }
 
  private:
+  /// Scratch images reused from frame to frame.
+  struct Workspace {
+    cv::Mat gb, code, patch_code, median_code, depth_u8, smooth_u8;
+    image::MinFilterBuffers min_filter;
+    image::DiskErosionBuffers erosion;
+  };
   UnderwaterConfig config_;
   PipelineRunOptions run_;
   EscapeController controller_;
+  Workspace ws_;
 };
 
 /// Why a frame cannot be used, or empty if it can: empty, wrong type, all black, all saturated.

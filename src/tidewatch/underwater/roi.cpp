@@ -4,40 +4,121 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace tidewatch::underwater {
 
-std::vector<Roi> find_rois(const cv::Mat& safe_mask, const cv::Mat& depth, double min_area_px, cv::Mat& labels) {
-  cv::Mat stats, centroids;
-  const int n = cv::connectedComponentsWithStats(safe_mask, labels, stats, centroids, 8, CV_32S);
-  std::vector<Roi> rois;
-  std::vector<int> index_of(n, -1);
-  for (int i = 1; i < n; ++i) {
-    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
-    if (area < min_area_px) continue;
-    Roi r;
-    r.label = i;
-    r.area_px = area;
-    r.bbox = cv::Rect(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
-                      stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
-    r.centroid_px = cv::Point2d(centroids.at<double>(i, 0), centroids.at<double>(i, 1));
-    index_of[i] = static_cast<int>(rois.size());
-    rois.push_back(r);
+namespace {
+
+struct Run {
+  int y, x0, x1;  // [x0, x1)
+  int parent;
+};
+
+int find_root(std::vector<Run>& runs, int i) {
+  while (runs[i].parent != i) {
+    runs[i].parent = runs[runs[i].parent].parent;
+    i = runs[i].parent;
   }
-  if (!rois.empty() && !depth.empty()) {
-    std::vector<double> sum(rois.size(), 0.0);
-    for (const auto& r : rois) {
-      for (int y = r.bbox.y; y < r.bbox.y + r.bbox.height; ++y) {
-        const int* l = labels.ptr<int>(y);
-        const float* d = depth.ptr<float>(y);
-        double s = 0.0;
-        for (int x = r.bbox.x; x < r.bbox.x + r.bbox.width; ++x) {
-          if (l[x] == r.label) s += d[x];
-        }
-        sum[index_of[r.label]] += s;
+  return i;
+}
+
+// Runs of non-zero pixels of one row, skipping 8 zero bytes at a time.
+void row_runs(const uchar* m, int w, int y, std::vector<Run>& out) {
+  int x = 0;
+  while (x < w) {
+    while (x + 8 <= w) {
+      std::uint64_t word;
+      std::memcpy(&word, m + x, 8);
+      if (word != 0) break;
+      x += 8;
+    }
+    while (x < w && !m[x]) ++x;
+    if (x >= w) break;
+    const int x0 = x;
+    while (x + 8 <= w) {
+      std::uint64_t word;
+      std::memcpy(&word, m + x, 8);
+      if (word != ~0ULL) break;  // not eight 255s in a row
+      x += 8;
+    }
+    while (x < w && m[x]) ++x;
+    out.push_back({y, x0, x, static_cast<int>(out.size())});
+  }
+}
+
+}  // namespace
+
+std::vector<Roi> find_rois(const cv::Mat& safe_mask, const cv::Mat& depth, double min_area_px, cv::Mat& labels) {
+  // Connected regions (8-connectivity) from the run-length form of the mask: a run touches a run of
+  // the previous row when their column ranges, widened by one, overlap. Union-find over runs.
+  const int w = safe_mask.cols, h = safe_mask.rows;
+  std::vector<Run> runs;
+  runs.reserve(static_cast<std::size_t>(h) * 4);
+  std::size_t prev_begin = 0, prev_end = 0;
+  for (int y = 0; y < h; ++y) {
+    const std::size_t begin = runs.size();
+    row_runs(safe_mask.ptr<uchar>(y), w, y, runs);
+    const std::size_t end = runs.size();
+    std::size_t p = prev_begin;
+    for (std::size_t c = begin; c < end; ++c) {
+      while (p < prev_end && runs[p].x1 < runs[c].x0) ++p;  // previous run ends left of c (beyond 8-adjacency)
+      for (std::size_t q = p; q < prev_end && runs[q].x0 <= runs[c].x1; ++q) {
+        const int a = find_root(runs, static_cast<int>(q)), b = find_root(runs, static_cast<int>(c));
+        if (a != b) runs[std::max(a, b)].parent = std::min(a, b);
       }
     }
-    for (std::size_t i = 0; i < rois.size(); ++i) rois[i].mean_depth = sum[i] / rois[i].area_px;
+    prev_begin = begin;
+    prev_end = end;
+  }
+  // Accumulate per root: area, coordinate sums, depth sum, bounding box.
+  struct Acc {
+    long area = 0;
+    double sx = 0, sy = 0, sd = 0;
+    int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
+    int label = 0;
+  };
+  std::vector<int> acc_of(runs.size(), -1);
+  std::vector<Acc> acc;
+  labels.create(h, w, CV_32SC1);
+  labels.setTo(0);
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const int root = find_root(runs, static_cast<int>(i));
+    if (acc_of[root] < 0) {
+      acc_of[root] = static_cast<int>(acc.size());
+      acc.emplace_back();
+      acc.back().label = static_cast<int>(acc.size());
+    }
+    Acc& a = acc[acc_of[root]];
+    const Run& r = runs[i];
+    const long len = r.x1 - r.x0;
+    a.area += len;
+    a.sx += 0.5 * static_cast<double>(r.x0 + r.x1 - 1) * len;
+    a.sy += static_cast<double>(r.y) * len;
+    if (!depth.empty()) {
+      const float* d = depth.ptr<float>(r.y);
+      float s = 0.0f;
+      for (int x = r.x0; x < r.x1; ++x) s += d[x];
+      a.sd += s;
+    }
+    a.x0 = std::min(a.x0, r.x0);
+    a.x1 = std::max(a.x1, r.x1);
+    a.y0 = std::min(a.y0, r.y);
+    a.y1 = std::max(a.y1, r.y);
+    int* l = labels.ptr<int>(r.y);
+    std::fill(l + r.x0, l + r.x1, a.label);
+  }
+  std::vector<Roi> rois;
+  for (const Acc& a : acc) {
+    if (a.area < min_area_px) continue;
+    Roi roi;
+    roi.label = a.label;
+    roi.area_px = static_cast<int>(a.area);
+    roi.bbox = cv::Rect(a.x0, a.y0, a.x1 - a.x0, a.y1 - a.y0 + 1);
+    roi.centroid_px = cv::Point2d(a.sx / a.area, a.sy / a.area);
+    roi.mean_depth = depth.empty() ? 0.0 : a.sd / a.area;
+    rois.push_back(roi);
   }
   std::sort(rois.begin(), rois.end(), [](const Roi& a, const Roi& b) {
     return a.area_px != b.area_px ? a.area_px > b.area_px : a.label < b.label;
