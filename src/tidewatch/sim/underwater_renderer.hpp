@@ -32,7 +32,7 @@ struct UnderwaterSimConfig {
   double hfov_deg = 80.0;        ///< horizontal field of view of the pinhole camera
   double speed_mps = 0.5;        ///< camera speed along the corridor path
   double frame_rate_hz = 30.0;   ///< stream time step = 1 / frame_rate_hz
-  double look_around_deg = 25.0; ///< amplitude of the camera's slow yaw sweep about the path heading
+  double look_around_deg = 60.0; ///< amplitude of the camera's slow yaw sweep about the path heading
   double look_around_period_s = 20.0;
   // water (Eq. 2-4)
   std::vector<double> eta_bgr_per_m = {0.24, 0.20, 0.65};  ///< attenuation coefficient eta per channel B, G, R
