@@ -28,7 +28,7 @@ void draw_control_overlay(cv::Mat& canvas, const underwater::ControlOutput& cont
   }
   // Thruster bars, bottom right: one per thruster, up = forward.
   const int n = static_cast<int>(control.thrusters.thrust.size());
-  const int bw = 14, gap = 6, bh = 50;
+  const int bw = 14, gap = 20, bh = 50;
   const int x0 = offset.x + canvas.cols / 2 - (n * (bw + gap)) - 10;
   const int base = offset.y + canvas.rows - 15 - bh;
   for (int i = 0; i < n; ++i) {

@@ -1,0 +1,136 @@
+// The pipeline against the synthetic renderer's ground truth (issue 2's acceptance checks).
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "tidewatch/sim/underwater_stream.hpp"
+#include "tidewatch/underwater/pipeline.hpp"
+
+namespace tidewatch::underwater {
+namespace {
+
+// Average ranks (ties share their mean rank), then Pearson on ranks.
+std::vector<double> ranks(const std::vector<double>& v) {
+  std::vector<std::size_t> idx(v.size());
+  std::iota(idx.begin(), idx.end(), 0);
+  std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return v[a] < v[b]; });
+  std::vector<double> r(v.size());
+  for (std::size_t i = 0; i < idx.size();) {
+    std::size_t j = i;
+    while (j + 1 < idx.size() && v[idx[j + 1]] == v[idx[i]]) ++j;
+    const double mean_rank = 0.5 * static_cast<double>(i + j);
+    for (std::size_t k = i; k <= j; ++k) r[idx[k]] = mean_rank;
+    i = j + 1;
+  }
+  return r;
+}
+
+double spearman(const std::vector<double>& a, const std::vector<double>& b) {
+  const auto ra = ranks(a), rb = ranks(b);
+  const double ma = std::accumulate(ra.begin(), ra.end(), 0.0) / ra.size();
+  const double mb = std::accumulate(rb.begin(), rb.end(), 0.0) / rb.size();
+  double sab = 0, saa = 0, sbb = 0;
+  for (std::size_t i = 0; i < ra.size(); ++i) {
+    sab += (ra[i] - ma) * (rb[i] - mb);
+    saa += (ra[i] - ma) * (ra[i] - ma);
+    sbb += (rb[i] - mb) * (rb[i] - mb);
+  }
+  return sab / std::sqrt(saa * sbb);
+}
+
+TEST(SpearmanHelper, KnownValues) {
+  EXPECT_NEAR(spearman({1, 2, 3, 4}, {10, 20, 30, 40}), 1.0, 1e-12);
+  EXPECT_NEAR(spearman({1, 2, 3, 4}, {4, 3, 2, 1}), -1.0, 1e-12);
+  EXPECT_NEAR(spearman({1, 2, 3, 4, 5}, {2, 1, 4, 3, 5}), 0.8, 1e-12);  // 1 - 6*4/(5*24)
+}
+
+sim::UnderwaterSimConfig clean_sim(int seed) {
+  sim::UnderwaterSimConfig c;
+  c.seed = seed;
+  c.particles = false;
+  return c;
+}
+
+TEST(Synthetic, RelativeDepthRankCorrelatesWithTrueRange) {
+  sim::SyntheticUnderwaterStream stream(clean_sim(3));
+  UnderwaterPipeline pipeline(UnderwaterConfig{});
+  sim::UnderwaterFrame f;
+  std::vector<double> rho;
+  for (int i = 0; i < 60 && stream.next(f); i += 1) {
+    if (i % 3) continue;  // every third frame
+    const auto r = pipeline.process(f.bgr, f.index, f.time_s);
+    ASSERT_TRUE(r.processed) << r.failure;
+    std::vector<double> d, g;
+    // Subsample pixels; open water (+inf) ranks as the farthest.
+    for (int y = 0; y < r.depth.rows; y += 4)
+      for (int x = 0; x < r.depth.cols; x += 4) {
+        const float range = f.range_m.at<float>(y, x);
+        d.push_back(r.depth.at<float>(y, x));
+        g.push_back(std::isfinite(range) ? range : 1e6);
+      }
+    rho.push_back(spearman(d, g));
+  }
+  ASSERT_FALSE(rho.empty());
+  const double mean = std::accumulate(rho.begin(), rho.end(), 0.0) / rho.size();
+  const double worst = *std::min_element(rho.begin(), rho.end());
+  std::printf("Spearman(D, range): mean %.3f, worst %.3f over %zu frames\n", mean, worst, rho.size());
+  EXPECT_GE(mean, 0.9);
+}
+
+TEST(Synthetic, EscapeCircleLiesInTrueFreeSpace) {
+  UnderwaterConfig cfg;
+  int eligible = 0, inside = 0, found = 0;
+  for (int seed : {1, 2}) {
+    sim::SyntheticUnderwaterStream stream(clean_sim(seed));
+    UnderwaterPipeline pipeline(cfg);
+    sim::UnderwaterFrame f;
+    for (int i = 0; i < 90 && stream.next(f); ++i) {
+      const auto r = pipeline.process(f.bgr, f.index, f.time_s);
+      ASSERT_TRUE(r.processed);
+      // Eligible: the true free space holds a disk of radius r somewhere.
+      cv::Mat gt;
+      cv::resize(f.free_mask, gt, r.depth.size(), 0, 0, cv::INTER_NEAREST);
+      cv::Mat dist;
+      cv::distanceTransform(gt, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+      double max_dist;
+      cv::minMaxLoc(dist, nullptr, &max_dist);
+      if (max_dist <= r.sizes.radius_px) continue;
+      ++eligible;
+      if (!r.valid_escape()) continue;
+      ++found;
+      cv::Mat circle = cv::Mat::zeros(gt.size(), CV_8UC1);
+      cv::circle(circle, r.control.escape_px, static_cast<int>(r.sizes.radius_px), cv::Scalar(255), -1);
+      const int outside = cv::countNonZero(circle & ~gt);
+      inside += outside == 0;
+    }
+  }
+  std::printf("escape circle in true free space: %d of %d eligible frames (%d with a valid escape)\n", inside,
+              eligible, found);
+  ASSERT_GT(eligible, 20);
+  EXPECT_GE(inside, 0.95 * eligible);
+}
+
+TEST(Synthetic, FrameWithoutFreeRegionGivesFallback) {
+  // Facing a dark rock wall at 1 m: no free region at all.
+  sim::UnderwaterSimConfig sc = clean_sim(5);
+  sim::Seabed bed;
+  bed.z_m = -3.0;
+  const sim::UnderwaterWorld world(
+      {sim::Primitive::box(Eigen::Vector3d(1.5, 0, -1), Eigen::Vector3d(0.5, 20, 10), 0.0, Eigen::Vector3d(0.06, 0.1, 0.12))},
+      bed, 0.0);
+  sim::UnderwaterRenderer renderer(sc);
+  sim::CameraPose pose;
+  pose.position_m = Eigen::Vector3d(0.0, 0.0, -1.0);
+  const auto f = renderer.render(world, pose, 0, 0.0);
+  UnderwaterPipeline pipeline(UnderwaterConfig{});
+  const auto r = pipeline.process(f.bgr);
+  ASSERT_EQ(cv::countNonZero(f.free_mask), 0) << "test scene should have no true free space";
+  EXPECT_TRUE(r.fallback());
+}
+
+}  // namespace
+}  // namespace tidewatch::underwater
