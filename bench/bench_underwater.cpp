@@ -33,6 +33,7 @@ underwater::UnderwaterConfig config_for(int w) {
   underwater::UnderwaterConfig c;
   c.frame.width_px = w;
   c.frame.height_px = w * 9 / 16;
+  c.udcp.global_light = "brightest";  // the rule the straightforward version implements (same cost as robust)
   return c;
 }
 

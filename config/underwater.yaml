@@ -4,7 +4,7 @@ frame:
   height_px: 360  # working height [px]; an integer in [36, 4096]
 udcp:
   patch_size_px: 15  # patch Omega of Eq. 5-6 at 640 px width (odd after scaling) [px]; an integer in [1, 101]
-  global_light: brightest  # global light A: brightest UDCP pixel (paper) or robust top fraction; one of: brightest robust
+  global_light: robust  # global light A: robust = mean of the top fraction of J^UDCP without saturated pixels (default), brightest = the paper's brightest J^UDCP pixel; one of: brightest robust
   robust_top_fraction: 0.001  # share of the brightest dark-channel pixels averaged for A (robust); a number in [1e-05, 0.1]
   saturation_level: 250  # robust A ignores pixels with any channel at or above this [8-bit]; an integer in [1, 255]
   t_min: 0.1  # lower clamp of the transmission t_r (Eq. 6); a number in [0.01, 0.5]

@@ -115,21 +115,56 @@ TEST(Synthetic, EscapeCircleLiesInTrueFreeSpace) {
 }
 
 TEST(Synthetic, FrameWithoutFreeRegionGivesFallback) {
-  // Facing a dark rock wall at 1 m: no free region at all.
+  // A dark rock wall 1.5 m ahead with a slit of open water too narrow for the safety circle.
+  // (A frame filled by one uniform surface and no water at all cannot be told from open water by
+  // any rule relative to A; docs/underwater.md.)
   sim::UnderwaterSimConfig sc = clean_sim(5);
   sim::Seabed bed;
   bed.z_m = -3.0;
-  const sim::UnderwaterWorld world(
-      {sim::Primitive::box(Eigen::Vector3d(1.5, 0, -1), Eigen::Vector3d(0.5, 20, 10), 0.0, Eigen::Vector3d(0.06, 0.1, 0.12))},
-      bed, 0.0);
+  const Eigen::Vector3d rock(0.06, 0.1, 0.12);
+  const sim::UnderwaterWorld world({sim::Primitive::box(Eigen::Vector3d(1.5, 10.04, -1), Eigen::Vector3d(0.3, 10, 10), 0.0, rock),
+                                    sim::Primitive::box(Eigen::Vector3d(1.5, -10.04, -1), Eigen::Vector3d(0.3, 10, 10), 0.0, rock)},
+                                   bed, 0.0);
   sim::UnderwaterRenderer renderer(sc);
   sim::CameraPose pose;
   pose.position_m = Eigen::Vector3d(0.0, 0.0, -1.0);
   const auto f = renderer.render(world, pose, 0, 0.0);
   UnderwaterPipeline pipeline(UnderwaterConfig{});
   const auto r = pipeline.process(f.bgr);
-  ASSERT_EQ(cv::countNonZero(f.free_mask), 0) << "test scene should have no true free space";
+  ASSERT_GT(cv::countNonZero(f.free_mask), 0) << "the slit should show open water";
+  cv::Mat dist;
+  cv::distanceTransform(f.free_mask, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  double widest;
+  cv::minMaxLoc(dist, nullptr, &widest);
+  ASSERT_LT(widest, r.sizes.radius_px) << "test scene: no true free region of radius r";
   EXPECT_TRUE(r.fallback());
+  EXPECT_EQ(r.control.setpoints.surge, 0.0);
+}
+
+}  // namespace
+}  // namespace tidewatch::underwater
+
+namespace tidewatch::underwater {
+namespace {
+
+// Marine snow near the camera is bright: the paper's brightest-pixel A picks it up and the free space
+// shrinks; the robust A (the default) keeps escaping safely.
+TEST(Synthetic, ParticlesDoNotBreakTheDefaultGlobalLight) {
+  sim::UnderwaterSimConfig sc;
+  sc.seed = 12;
+  sc.particles = true;
+  sim::SyntheticUnderwaterStream stream(sc);
+  UnderwaterPipeline pipeline(UnderwaterConfig{});
+  sim::UnderwaterFrame f;
+  int safe = 0, frames = 0;
+  for (int i = 0; i < 60 && stream.next(f); ++i, ++frames) {
+    const auto r = pipeline.process(f.bgr, f.index, f.time_s);
+    if (!r.valid_escape()) continue;
+    cv::Mat circle = cv::Mat::zeros(f.free_mask.size(), CV_8UC1);
+    cv::circle(circle, r.control.escape_px, static_cast<int>(r.sizes.radius_px), cv::Scalar(255), -1);
+    safe += cv::countNonZero(circle & ~f.free_mask) == 0;
+  }
+  EXPECT_GE(safe, 0.9 * frames) << safe << " of " << frames;
 }
 
 }  // namespace

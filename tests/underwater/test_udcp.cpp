@@ -43,6 +43,7 @@ TEST(GlobalLight, BrightestIsTheImageAtTheMaxDarkPixel) {
   img.at<cv::Vec3b>(10, 20) = cv::Vec3b(250, 240, 10);  // a bright spot, but a single pixel: the
   // 15x15 patch minimum hides it, so A comes from the open water.
   UdcpOptions o;
+  o.global_light = "brightest";
   cv::Mat dark;
   udcp_dark_channel(img, 15, dark);
   const GlobalLight A = estimate_global_light(img, dark, o);
@@ -61,6 +62,7 @@ TEST(GlobalLight, RobustAveragesTopFractionWithoutSaturated) {
   cv::Mat dark;
   udcp_dark_channel(img, 15, dark);
   UdcpOptions o;
+  o.global_light = "brightest";
   const GlobalLight brightest = estimate_global_light(img, dark, o);
   EXPECT_EQ(brightest.A, cv::Vec3f(255, 255, 255));
   o.global_light = "robust";

@@ -15,7 +15,7 @@ void UnderwaterConfig::describe(ParamList& list) {
     list.add("patch_size_px", &udcp.patch_size_px, 1, 101, "px",
              "patch Omega of Eq. 5-6 at 640 px width (odd after scaling)");
     list.add("global_light", &udcp.global_light, {"brightest", "robust"},
-             "global light A: brightest UDCP pixel (paper) or robust top fraction");
+             "global light A: robust = mean of the top fraction of J^UDCP without saturated pixels (default), brightest = the paper's brightest J^UDCP pixel");
     list.add("robust_top_fraction", &udcp.robust_top_fraction, 1e-5, 0.1, "1",
              "share of the brightest dark-channel pixels averaged for A (robust)");
     list.add("saturation_level", &udcp.saturation_level, 1, 255, "8-bit",

@@ -20,7 +20,7 @@ struct FrameOptions {
 
 struct UdcpOptions {
   int patch_size_px = 15;             ///< side of the square patch Omega of Eq. 5/6, odd, at 640 px width
-  std::string global_light = "brightest";  ///< "brightest" (paper) or "robust" (top fraction, unsaturated)
+  std::string global_light = "robust";  ///< "robust" (default: top fraction, unsaturated) or "brightest" (paper)
   double robust_top_fraction = 0.001;  ///< share of brightest dark-channel pixels averaged by "robust"
   int saturation_level = 250;          ///< "robust" ignores pixels with any channel >= this value
   double t_min = 0.1;                  ///< lower clamp of the transmission t_r (Eq. 6); D_max = -log t_min
