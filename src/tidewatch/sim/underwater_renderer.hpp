@@ -67,7 +67,7 @@ struct UnderwaterSimConfig {
   double gap_width_m = 3.0;
   double side_wall_offset_m = 4.5;  ///< canyon walls either side of the path (0 = none)
   double path_clearance_m = 1.3;
-  double bright_fraction = 0.1;  ///< share of obstacles bright in every channel (they break the prior)
+  double bright_fraction = 0.0;  ///< share of obstacles bright in every channel (they break the UDCP prior)
   double chunk_length_m = 60.0;  ///< the endless stream regenerates the field in chunks of this length
 
   void describe(ParamList& list);

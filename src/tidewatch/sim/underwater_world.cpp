@@ -520,7 +520,7 @@ double UnderwaterWorld::cast_candidates(const Eigen::Vector3d& o, const Eigen::V
     hit->normal = Eigen::Vector3d::UnitZ();
   }
   const double sb = seabed_distance(seabed_, o, d);
-  if (sb <= best) {
+  if (sb < kInfinity && sb <= best) {
     best = sb;
     found = true;
     if (hit) hit->seabed = true;
@@ -529,7 +529,7 @@ double UnderwaterWorld::cast_candidates(const Eigen::Vector3d& o, const Eigen::V
   for (int k = 0; k < count; ++k) {
     const int i = candidates[k];
     const double s = intersect(primitives_[i], o, d, best, hit ? &n : nullptr);
-    if (s < best || (!found && s <= best)) {
+    if (s < best || (!found && s < kInfinity && s <= best)) {
       best = s;
       found = true;
       if (hit) {
@@ -553,7 +553,7 @@ double UnderwaterWorld::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
   }
   {
     const double sb = seabed_distance(seabed_, o, d);
-    if (sb <= best) {
+    if (sb < kInfinity && sb <= best) {
       best = sb;
       found = true;
       if (hit) {
@@ -569,7 +569,7 @@ double UnderwaterWorld::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
       for (int j = cell_start_[k]; j < cell_start_[k + 1]; ++j) {
         const int i = cell_items_[j];
         const double s = intersect(primitives_[i], o, d, best, hit ? &n : nullptr);
-        if (s < best || (!found && s <= best)) {
+        if (s < best || (!found && s < kInfinity && s <= best)) {
           best = s;
           found = true;
           if (hit) {
@@ -701,8 +701,11 @@ Eigen::Vector3d draw_albedo(std::mt19937_64& rng, double bright_fraction) {
       {0.05, 0.09, 0.40},  // red/orange coral (B dark)
       {0.22, 0.04, 0.20},  // purple sponge (G dark)
       {0.08, 0.10, 0.11},  // fouled concrete
+      {0.04, 0.45, 0.55},  // yellow sponge: bright, but B dark
+      {0.35, 0.06, 0.55},  // pink coral: bright, but G dark
   };
-  const int k = static_cast<int>(u(rng) * 7.0) % 7;
+  constexpr int kColours = static_cast<int>(sizeof(kPalette) / sizeof(kPalette[0]));
+  const int k = static_cast<int>(u(rng) * kColours) % kColours;
   return kPalette[k] * (0.8 + 0.4 * u(rng));
 }
 

@@ -114,7 +114,7 @@ struct RandomFieldOptions {
   double wall_spacing_m = 18.0;       ///< mean distance between walls across the path (each with a gap)
   double gap_width_m = 3.0;           ///< width of the gap in a cross wall, centred on the path
   double side_wall_offset_m = 4.5;    ///< canyon walls on both sides at |y - path| ~ this (0 = none)
-  double bright_fraction = 0.1;       ///< share of obstacles with a bright albedo in every channel
+  double bright_fraction = 0.0;       ///< share of obstacles bright in every channel (these break the UDCP prior)
   CorridorPath path;                  ///< usually CorridorPath::from_seed(seed)
 };
 
@@ -132,7 +132,7 @@ struct CourseOptions {
   int dead_ends = 1;                  ///< U-shaped pockets open towards the start
   double start_clearance_m = 3.0;     ///< no obstacle within this of start and goal
   double vehicle_radius_m = 0.4;      ///< a path of this radius from start to goal is guaranteed (checked)
-  double bright_fraction = 0.1;
+  double bright_fraction = 0.0;       ///< share of obstacles bright in every channel (these break the UDCP prior)
 };
 
 /// Options of UnderwaterWorld::pool (the paper's pool experiment, section III).
