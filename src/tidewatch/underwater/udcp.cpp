@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 
 #include "tidewatch/image/min_filter.hpp"
@@ -31,18 +32,23 @@ GlobalLight estimate_global_light(const cv::Mat& bgr, const cv::Mat& dark, const
     return out;
   }
   if (options.global_light == "robust") {
-    // Histogram of the dark channel over unsaturated pixels, then the threshold that keeps the top fraction.
+    // Pass 1: histogram of the dark channel over unsaturated pixels (four interleaved copies, so runs of
+    // equal values do not serialise on one counter). The top fraction is a threshold on the value.
     const int sat = options.saturation_level;
-    std::array<long, 256> hist{};
-    long usable = 0;
+    std::array<std::array<std::uint32_t, 257>, 4> hist{};
     for (int y = 0; y < bgr.rows; ++y) {
       const uchar* p = bgr.ptr<uchar>(y);
       const uchar* d = dark.ptr<uchar>(y);
       for (int x = 0; x < bgr.cols; ++x) {
-        if (p[3 * x] >= sat || p[3 * x + 1] >= sat || p[3 * x + 2] >= sat) continue;
-        ++hist[d[x]];
-        ++usable;
+        const int hi = std::max({p[3 * x], p[3 * x + 1], p[3 * x + 2]});
+        ++hist[x & 3][hi >= sat ? 256 : d[x]];
       }
+    }
+    std::array<long, 256> count{};
+    long usable = 0;
+    for (int v = 0; v < 256; ++v) {
+      count[v] = static_cast<long>(hist[0][v]) + hist[1][v] + hist[2][v] + hist[3][v];
+      usable += count[v];
     }
     if (usable == 0) {
       out.reason = "every pixel saturated";
@@ -50,21 +56,23 @@ GlobalLight estimate_global_light(const cv::Mat& bgr, const cv::Mat& dark, const
     }
     const long wanted = std::max(1L, static_cast<long>(std::ceil(options.robust_top_fraction * usable)));
     int threshold = 255;
-    for (long count = 0; threshold > 0; --threshold) {
-      count += hist[threshold];
-      if (count >= wanted) break;
+    for (long seen = 0; threshold > 0; --threshold) {
+      seen += count[threshold];
+      if (seen >= wanted) break;
     }
-    double sum[3] = {0, 0, 0};
+    // Pass 2: the mean colour of the unsaturated pixels at or above the threshold.
+    double total[3] = {0, 0, 0};
     for (int y = 0; y < bgr.rows; ++y) {
       const uchar* p = bgr.ptr<uchar>(y);
       const uchar* d = dark.ptr<uchar>(y);
       for (int x = 0; x < bgr.cols; ++x) {
-        if (d[x] < threshold || p[3 * x] >= sat || p[3 * x + 1] >= sat || p[3 * x + 2] >= sat) continue;
-        for (int c = 0; c < 3; ++c) sum[c] += p[3 * x + c];
+        if (d[x] < threshold) continue;
+        if (p[3 * x] >= sat || p[3 * x + 1] >= sat || p[3 * x + 2] >= sat) continue;
+        for (int c = 0; c < 3; ++c) total[c] += p[3 * x + c];
         ++out.candidates;
       }
     }
-    for (int c = 0; c < 3; ++c) out.A[c] = static_cast<float>(sum[c] / out.candidates);
+    for (int c = 0; c < 3; ++c) out.A[c] = static_cast<float>(total[c] / out.candidates);
   } else {
     double max_value = -1;
     cv::minMaxLoc(dark, nullptr, &max_value);
