@@ -40,8 +40,28 @@ underwater::UnderwaterConfig config_for(int w) {
 void BM_Pipeline_Fast(benchmark::State& st) {
   const int w = static_cast<int>(st.range(0));
   underwater::UnderwaterPipeline p(config_for(w));
+  underwater::UnderwaterFrameResult r;  // reused, as a video loop does
   const cv::Mat& f = frame_for(w);
-  for (auto _ : st) benchmark::DoNotOptimize(p.process(f));
+  for (auto _ : st) p.process(f, r);
+}
+// frame.analysis_step = 2 / 4: the stages after the patch minimum on every 2nd / 4th pixel.
+void BM_Pipeline_FastStep2(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0));
+  auto c = config_for(w);
+  c.frame.analysis_step = 2;
+  underwater::UnderwaterPipeline p(c);
+  underwater::UnderwaterFrameResult r;
+  const cv::Mat& f = frame_for(w);
+  for (auto _ : st) p.process(f, r);
+}
+void BM_Pipeline_FastStep4(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0));
+  auto c = config_for(w);
+  c.frame.analysis_step = 4;
+  underwater::UnderwaterPipeline p(c);
+  underwater::UnderwaterFrameResult r;
+  const cv::Mat& f = frame_for(w);
+  for (auto _ : st) p.process(f, r);
 }
 void BM_Pipeline_OpenCV(benchmark::State& st) {
   const int w = static_cast<int>(st.range(0));
@@ -127,6 +147,8 @@ void ArgsR(benchmark::internal::Benchmark* b) {
   b->Unit(benchmark::kMillisecond)->Repetitions(7)->ReportAggregatesOnly(true);
 }
 BENCHMARK(BM_Pipeline_Fast)->Apply(Args);
+BENCHMARK(BM_Pipeline_FastStep2)->Apply(Args);
+BENCHMARK(BM_Pipeline_FastStep4)->Apply(Args);
 BENCHMARK(BM_Pipeline_OpenCV)->Apply(Args);
 BENCHMARK(BM_PatchMin_VanHerk)->Apply(ArgsK);
 BENCHMARK(BM_PatchMin_CvErode)->Apply(ArgsK);
@@ -182,19 +204,18 @@ int main(int argc, char** argv) {
   std::printf("\n| stage @ size | fast (ms, median) | OpenCV straightforward (ms, median) | speed-up |\n|---|---|---|---|\n");
   const std::vector<std::pair<std::string, std::string>> pairs = {
       {"BM_Pipeline_Fast", "BM_Pipeline_OpenCV"},
+      {"BM_Pipeline_FastStep2", "BM_Pipeline_OpenCV"},
+      {"BM_Pipeline_FastStep4", "BM_Pipeline_OpenCV"},
       {"BM_PatchMin_VanHerk", "BM_PatchMin_CvErode"},
       {"BM_DiskErosion_Meijster", "BM_DiskErosion_CvErode"},
       {"BM_Depth_Lut", "BM_Depth_FloatLog"}};
   for (const auto& [fast, slow] : pairs) {
     for (const auto& [name, ms] : reporter.median_ms) {
       if (name.rfind(fast + "/", 0) != 0) continue;
-      const std::string args = name.substr(fast.size());
-      const auto it = reporter.median_ms.find(slow + args.substr(0, args.find("_median")));
-      const std::string slow_name = slow + args;
-      const auto jt = reporter.median_ms.find(slow_name);
-      if (jt == reporter.median_ms.end() && it == reporter.median_ms.end()) continue;
-      const double s = jt != reporter.median_ms.end() ? jt->second : it->second;
-      std::printf("| %s%s | %.3f | %.3f | %.1fx |\n", fast.c_str() + 3, args.c_str(), ms, s, s / ms);
+      const std::string args = name.substr(fast.size());  // "/640/repeats:7" etc.
+      const auto jt = reporter.median_ms.find(slow + args);
+      if (jt == reporter.median_ms.end()) continue;
+      std::printf("| %s%s | %.3f | %.3f | %.1fx |\n", fast.c_str() + 3, args.c_str(), ms, jt->second, jt->second / ms);
     }
   }
   benchmark::Shutdown();

@@ -185,3 +185,43 @@ TEST(Synthetic, ParticlesDoNotBreakTheDefaultGlobalLight) {
 
 }  // namespace
 }  // namespace tidewatch::underwater
+
+namespace tidewatch::underwater {
+namespace {
+
+// The coarse analysis grid (frame.analysis_step) against the paper's full-resolution analysis.
+class AnalysisStep : public ::testing::TestWithParam<int> {};
+
+TEST_P(AnalysisStep, AgreesWithFullResolutionAndStaysSafe) {
+  UnderwaterConfig full, coarse;
+  coarse.frame.analysis_step = GetParam();
+  sim::SyntheticUnderwaterStream stream(clean_sim(21));
+  UnderwaterPipeline a(full), b(coarse);
+  sim::UnderwaterFrame f;
+  int frames = 0, safe = 0, same_decision = 0;
+  double disagreement = 0;
+  for (int i = 0; i < 60 && stream.next(f); ++i, ++frames) {
+    const auto ra = a.process(f.bgr, f.index, f.time_s);
+    const auto rb = b.process(f.bgr, f.index, f.time_s);
+    ASSERT_EQ(rb.depth.cols, (640 - GetParam() / 2 - 1) / GetParam() + 1);
+    cv::Mat up;
+    cv::resize(rb.free_mask, up, ra.free_mask.size(), 0, 0, cv::INTER_NEAREST);
+    disagreement += cv::countNonZero(up != ra.free_mask) / static_cast<double>(up.total());
+    same_decision += ra.valid_escape() == rb.valid_escape();
+    if (rb.valid_escape()) {
+      cv::Mat circle = cv::Mat::zeros(f.free_mask.size(), CV_8UC1);
+      cv::circle(circle, rb.control.escape_px, static_cast<int>(rb.sizes.radius_px), cv::Scalar(255), -1);
+      safe += cv::countNonZero(circle & ~f.free_mask) == 0;
+    }
+  }
+  std::printf("analysis_step %d: free-mask disagreement %.2f%%, same decision %d/%d, safe escapes %d/%d\n", GetParam(),
+              100 * disagreement / frames, same_decision, frames, safe, frames);
+  EXPECT_LT(disagreement / frames, 0.03);
+  EXPECT_GE(same_decision, 0.9 * frames);
+  EXPECT_GE(safe, 0.9 * frames);
+}
+
+INSTANTIATE_TEST_SUITE_P(Steps, AnalysisStep, ::testing::Values(2, 4));
+
+}  // namespace
+}  // namespace tidewatch::underwater

@@ -1,5 +1,6 @@
 #include "tidewatch/underwater/config.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace tidewatch::underwater {
@@ -9,6 +10,8 @@ void UnderwaterConfig::describe(ParamList& list) {
     ScopedPrefix s(list, "frame");
     list.add("width_px", &frame.width_px, 64, 4096, "px", "working width; input frames are resized to it");
     list.add("height_px", &frame.height_px, 36, 4096, "px", "working height");
+    list.add("analysis_step", &frame.analysis_step, 1, 4, "px",
+             "1 = paper; 2 or 4 = stages after the patch minimum on every N-th pixel (faster, coarser)");
   }
   {
     ScopedPrefix s(list, "udcp");
@@ -92,6 +95,12 @@ ScaledSizes scaled_sizes(const UnderwaterConfig& config, int width_px) {
   out.gaussian_px = config.filter.gaussian_size_px > 0 ? odd_at_least_one(config.filter.gaussian_size_px * s)
                                                        : out.patch_px;
   out.radius_px = config.roi.radius_px * s;
+  const int step = std::max(1, config.frame.analysis_step);
+  const auto odd_floor = [](double v) { return std::max(1, 2 * static_cast<int>(std::floor(v / 2.0)) + 1); };
+  out.analysis_step = step;
+  out.analysis_median_px = step == 1 ? out.median_px : odd_floor(static_cast<double>(out.median_px) / step);
+  out.analysis_gaussian_px = step == 1 ? out.gaussian_px : odd_floor(static_cast<double>(out.gaussian_px) / step);
+  out.analysis_radius_px = out.radius_px / step;
   return out;
 }
 

@@ -16,6 +16,11 @@ inline constexpr int kReferenceWidthPx = 640;
 struct FrameOptions {
   int width_px = 640;   ///< working resolution; frames are resized to it (paper: 640x360)
   int height_px = 360;
+  /// 1 (paper): every stage at the working resolution. N = 2 or 4: the stages after the patch minimum
+  /// (filters, segmentation, erosion, RoIs, ellipse) run on every N-th pixel of the patch-minimum
+  /// image with their sizes divided by N -- for slow on-board computers. Results are reported in
+  /// working-resolution pixels; the depth and mask images are then at the coarse grid.
+  int analysis_step = 1;
 };
 
 struct UdcpOptions {
@@ -75,10 +80,14 @@ struct UnderwaterConfig {
 
 /// The pixel sizes actually used at a working width.
 struct ScaledSizes {
-  int patch_px;     ///< odd
-  int median_px;    ///< odd
-  int gaussian_px;  ///< odd
-  double radius_px;
+  int patch_px;     ///< odd, working resolution
+  int median_px;    ///< odd, working resolution
+  int gaussian_px;  ///< odd, working resolution
+  double radius_px; ///< working resolution
+  int analysis_step = 1;           ///< grid step of the stages after the patch minimum
+  int analysis_median_px = 1;      ///< median on that grid (odd)
+  int analysis_gaussian_px = 1;    ///< Gaussian on that grid (odd)
+  double analysis_radius_px = 1;   ///< r on that grid
 };
 ScaledSizes scaled_sizes(const UnderwaterConfig& config, int width_px);
 

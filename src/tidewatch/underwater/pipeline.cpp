@@ -114,14 +114,33 @@ void UnderwaterPipeline::process(const cv::Mat& frame, UnderwaterFrameResult& r,
   if (run_.keep_transmission) transmission_from_code(ws_.patch_code, tables, r.transmission);
   r.times.depth_ms = clock.lap();
 
+  // (Optional, analysis_step > 1: the later stages run on every N-th pixel of the patch minimum.)
+  const int step = r.sizes.analysis_step;
+  const cv::Mat* analysis_code = &ws_.patch_code;
+  if (step > 1) {
+    const int cw = (working.width - step / 2 - 1) / step + 1, ch = (working.height - step / 2 - 1) / step + 1;
+    ws_.coarse_code.create(ch, cw, CV_8UC1);
+    for (int y = 0; y < ch; ++y) {
+      const uchar* src = ws_.patch_code.ptr<uchar>(y * step + step / 2) + step / 2;
+      uchar* dst = ws_.coarse_code.ptr<uchar>(y);
+      for (int x = 0; x < cw; ++x) dst[x] = src[x * step];
+    }
+    analysis_code = &ws_.coarse_code;
+  }
+
   // 5. Median (on the code: it commutes with the monotone map to D), then the Gaussian of the patch size.
-  const cv::Mat* median_code = &ws_.patch_code;
-  if (r.sizes.median_px > 1) {
-    cv::medianBlur(ws_.patch_code, ws_.median_code, r.sizes.median_px);
+  const cv::Mat* median_code = analysis_code;
+  if (r.sizes.analysis_median_px > 1) {
+    cv::medianBlur(*analysis_code, ws_.median_code, r.sizes.analysis_median_px);
     median_code = &ws_.median_code;
   }
   cv::LUT(*median_code, cv::Mat(1, 256, CV_8UC1, const_cast<uchar*>(tables.depth_u8.data())), ws_.depth_u8);
-  cv::GaussianBlur(ws_.depth_u8, ws_.smooth_u8, cv::Size(r.sizes.gaussian_px, r.sizes.gaussian_px), 0, 0);
+  const int g = r.sizes.analysis_gaussian_px;
+  if (g > 1) {
+    cv::GaussianBlur(ws_.depth_u8, ws_.smooth_u8, cv::Size(g, g), 0, 0);
+  } else {
+    ws_.depth_u8.copyTo(ws_.smooth_u8);
+  }
   ws_.smooth_u8.convertTo(r.depth, CV_32F, tables.depth_scale);
   r.times.filter_ms = clock.lap();
 
@@ -132,12 +151,12 @@ void UnderwaterPipeline::process(const cv::Mat& frame, UnderwaterFrameResult& r,
   r.times.segmentation_ms = clock.lap();
 
   // 7. Obstacle inflation: erode free space by the exact disk of radius r.
-  image::erode_disk(r.free_mask, r.safe_mask, r.sizes.radius_px, {}, &ws_.erosion);
+  image::erode_disk(r.free_mask, r.safe_mask, r.sizes.analysis_radius_px, {}, &ws_.erosion);
   r.times.erosion_ms = clock.lap();
 
   // 8. RoIs: connected regions, sorted by area, those smaller than pi r^2 dropped.
-  const double min_area = CV_PI * r.sizes.radius_px * r.sizes.radius_px;
-  r.rois = find_rois(r.safe_mask, r.depth, min_area, r.roi_labels);
+  const double ra = r.sizes.analysis_radius_px;
+  r.rois = find_rois(r.safe_mask, r.depth, CV_PI * ra * ra, r.roi_labels);
   r.times.rois_ms = clock.lap();
 
   // 9. Ellipse fit to the largest RoI; accept the circle of radius r at its centre of mass if it lies
@@ -148,12 +167,30 @@ void UnderwaterPipeline::process(const cv::Mat& frame, UnderwaterFrameResult& r,
     attempt.roi_index = i;
     attempt.ellipse = fit_ellipse_direct(roi_boundary(r.roi_labels, r.rois[i]));
     attempt.circle_inside =
-        attempt.ellipse && circle_inside_ellipse(r.rois[i].centroid_px, r.sizes.radius_px, *attempt.ellipse);
+        attempt.ellipse && circle_inside_ellipse(r.rois[i].centroid_px, ra, *attempt.ellipse);
     if (attempt.circle_inside) {
       r.selected_roi = i;
       r.ellipse = attempt.ellipse;
     }
     r.attempts.push_back(attempt);
+  }
+  if (step > 1) {
+    // Report RoIs and ellipses in working-resolution pixels (sample i sits at pixel i * step + step / 2).
+    const double offset = step / 2;
+    for (auto& roi : r.rois) {
+      roi.centroid_px = roi.centroid_px * step + cv::Point2d(offset, offset);
+      roi.area_px *= step * step;
+      roi.bbox = cv::Rect(roi.bbox.x * step, roi.bbox.y * step, roi.bbox.width * step, roi.bbox.height * step);
+    }
+    const auto to_working = [&](cv::RotatedRect e) {
+      e.center = e.center * static_cast<float>(step) + cv::Point2f(static_cast<float>(offset), static_cast<float>(offset));
+      e.size = e.size * static_cast<float>(step);
+      return e;
+    };
+    for (auto& a : r.attempts) {
+      if (a.ellipse) a.ellipse = to_working(*a.ellipse);
+    }
+    if (r.ellipse) r.ellipse = to_working(*r.ellipse);
   }
   r.times.escape_ms = clock.lap();
 

@@ -48,11 +48,12 @@ struct UnderwaterFrameResult {
   cv::Mat dark_channel;          ///< CV_8UC1 J^UDCP (Eq. 5)
   GlobalLight global_light;
   cv::Mat transmission;          ///< CV_32FC1 t_r before filtering (only with keep_transmission)
+  // The next four are at the analysis grid: the working resolution unless frame.analysis_step > 1.
   cv::Mat depth;                 ///< CV_32FC1 relative depth D after median + Gaussian
   cv::Mat free_mask;             ///< CV_8UC1 255 = free (D >= -log(1 - k))
   cv::Mat safe_mask;             ///< free space eroded by the disk of radius r
   cv::Mat roi_labels;            ///< CV_32SC1 labels of safe_mask's regions
-  std::vector<Roi> rois;         ///< area >= pi r^2, largest first
+  std::vector<Roi> rois;         ///< area >= pi r^2, largest first; in working-resolution pixels
   std::vector<EscapeAttempt> attempts;
   int selected_roi = -1;         ///< index into rois of the accepted one, -1 if none
   std::optional<cv::RotatedRect> ellipse;  ///< the accepted RoI's ellipse
@@ -88,7 +89,7 @@ class UnderwaterPipeline {
  private:
   /// Scratch images reused from frame to frame.
   struct Workspace {
-    cv::Mat gb, code, patch_code, median_code, depth_u8, smooth_u8;
+    cv::Mat gb, code, patch_code, coarse_code, median_code, depth_u8, smooth_u8;
     image::MinFilterBuffers min_filter;
     image::DiskErosionBuffers erosion;
   };

@@ -50,12 +50,16 @@ cv::Mat render_underwater_view(const underwater::UnderwaterFrameResult& r, const
   cv::Mat right = canvas(cv::Rect(s.width, 0, s.width, s.height));
   if (!r.depth.empty()) {
     // Depth as grey (far = bright, as in the paper's figures), free space tinted, RoIs coloured.
-    cv::Mat grey;
+    cv::Mat grey, labels = r.roi_labels;
     r.depth.convertTo(grey, CV_8U, 255.0 / std::max(1e-6, -std::log(0.1)));
+    if (grey.size() != s) {  // analysis_step > 1: the depth and labels are at the coarse grid
+      cv::resize(grey, grey, s, 0, 0, cv::INTER_LINEAR);
+      cv::resize(r.roi_labels, labels, s, 0, 0, cv::INTER_NEAREST);
+    }
     cv::cvtColor(grey, right, cv::COLOR_GRAY2BGR);
     for (std::size_t i = 0; i < r.rois.size(); ++i) {
       const bool selected = static_cast<int>(i) == r.selected_roi;
-      cv::Mat m = r.roi_labels == r.rois[i].label;
+      cv::Mat m = labels == r.rois[i].label;
       std::vector<std::vector<cv::Point>> contours;
       cv::findContours(m, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
       cv::drawContours(right, contours, -1, selected ? kBlue : kGreen, 2);
