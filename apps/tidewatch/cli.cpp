@@ -56,7 +56,7 @@ void prepare_output_dir(const std::string& dir, bool overwrite) {
 }
 
 Progress::Progress(std::string what, long total, bool enabled)
-    : what_(std::move(what)), total_(total), enabled_(enabled && isatty(STDERR_FILENO) != 0) {
+    : what_(std::move(what)), total_(total), enabled_(enabled), tty_(isatty(STDERR_FILENO) != 0) {
   start_ = last_ = std::chrono::steady_clock::now();
 }
 
@@ -67,19 +67,22 @@ double Progress::elapsed_s() const {
 void Progress::update(long done) {
   done_ = done;
   const auto now = std::chrono::steady_clock::now();
-  if (!enabled_ || now - last_ < std::chrono::milliseconds(250)) return;
+  // A terminal gets a line rewritten four times a second; a log gets a new line every five seconds.
+  if (!enabled_ || now - last_ < (tty_ ? std::chrono::milliseconds(250) : std::chrono::milliseconds(5000))) return;
   last_ = now;
   const double rate = static_cast<double>(done) / std::max(1e-9, elapsed_s());
+  const char* start = tty_ ? "\r" : "";
+  const char* end = tty_ ? "   " : "\n";
   if (total_ > 0) {
-    std::fprintf(stderr, "\r%s %ld/%ld  %.1f frames/s   ", what_.c_str(), done, total_, rate);
+    std::fprintf(stderr, "%s%s frame %ld/%ld  %.1f frames/s%s", start, what_.c_str(), done, total_, rate, end);
   } else {
-    std::fprintf(stderr, "\r%s %ld  %.1f frames/s   ", what_.c_str(), done, rate);
+    std::fprintf(stderr, "%s%s frame %ld  %.1f frames/s%s", start, what_.c_str(), done, rate, end);
   }
   std::fflush(stderr);
 }
 
 void Progress::finish() {
-  if (enabled_) std::fprintf(stderr, "\n");
+  if (enabled_ && tty_ && done_ > 0) std::fprintf(stderr, "\n");
 }
 
 }  // namespace tidewatch::cli

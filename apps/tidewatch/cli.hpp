@@ -66,7 +66,8 @@ Config load_config(const ConfigOptions& options) {
 /// Creates `dir` (and parents); fails with kExitOutput if it exists and is non-empty unless overwrite.
 void prepare_output_dir(const std::string& dir, bool overwrite);
 
-/// Rate-limited progress line on stderr: "frame 120/300  57.3 frames/s".
+/// Rate-limited progress line on stderr: "avoid frame 120/300  57.3 frames/s" (rewritten in place on a
+/// terminal, a new line every 5 s otherwise).
 class Progress {
  public:
   Progress(std::string what, long total, bool enabled);
@@ -78,6 +79,7 @@ class Progress {
   std::string what_;
   long total_;
   bool enabled_;
+  bool tty_;
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_;
   long done_ = 0;
