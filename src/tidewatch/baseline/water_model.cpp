@@ -63,6 +63,11 @@ void save_model(const WaterModel& model, const std::string& path) {
   for (int k = 0; k < centres.rows; ++k) {
     for (int i = 0; i < 3; ++i) centres.at<double>(k, i) = model.prototypes[static_cast<std::size_t>(k)][i];
   }
+  std::error_code ec;
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty() && !std::filesystem::is_directory(parent, ec)) {
+    fail(path, "directory '" + parent.string() + "' does not exist");
+  }
   try {
     cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) fail(path, "cannot open for writing");
@@ -85,7 +90,6 @@ void save_model(const WaterModel& model, const std::string& path) {
   } catch (const cv::Exception& e) {
     fail(path, std::string("cannot write: ") + e.err);
   }
-  std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) fail(path, "was not written");
 }
 
