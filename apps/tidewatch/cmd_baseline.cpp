@@ -116,6 +116,18 @@ std::vector<std::pair<std::string, std::string>> pair_files(const std::vector<st
   return pairs;
 }
 
+// True if every pixel of a colour mask is SUIM class BW (000) or SR (111): a binary mask, most likely.
+bool suim_only_bw_and_sr(const cv::Mat& bgr) {
+  for (int y = 0; y < bgr.rows; ++y) {
+    const cv::Vec3b* row = bgr.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < bgr.cols; ++x) {
+      const int c = baseline::suim_class(row[x][2], row[x][1], row[x][0]);
+      if (c != 0 && c != 7) return false;
+    }
+  }
+  return true;
+}
+
 const bool kRegistered = register_command([](CLI::App& app) {
   auto* group = app.add_subcommand("baseline", "the superpixel baseline of paper 000 ([12], Rodriguez-Teiles et al.)");
   group->require_subcommand(1);
@@ -162,6 +174,7 @@ const bool kRegistered = register_command([](CLI::App& app) {
     const auto pairs = pair_files(images, masks, opts->pair);
 
     std::vector<baseline::TrainingSample> samples;
+    bool only_black_and_white = kind == baseline::MaskKind::kSuim;
     for (const auto& [image_path, mask_path] : pairs) {
       baseline::TrainingSample s;
       s.name = image_path;
@@ -180,9 +193,15 @@ const bool kRegistered = register_command([](CLI::App& app) {
         }
       }
       s.free_mask = baseline::free_mask_from(raw, kind);
+      if (only_black_and_white) only_black_and_white = suim_only_bw_and_sr(raw);
       samples.push_back(std::move(s));
     }
 
+    if (only_black_and_white) {
+      std::fprintf(stderr,
+                   "tidewatch: warning: the masks hold only black and white; as SUIM masks, black is water (BW) and "
+                   "white sea floor (SR). If 255 means free, pass --mask-kind binary.\n");
+    }
     baseline::TrainingResult result;
     try {
       result = baseline::train_water_model(samples, config);
