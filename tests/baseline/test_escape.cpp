@@ -10,6 +10,7 @@
 #include <random>
 
 #include "tidewatch/baseline/detector.hpp"
+#include "tidewatch/baseline/draw.hpp"
 #include "tidewatch/baseline/escape.hpp"
 #include "tidewatch/baseline/training.hpp"
 
@@ -238,6 +239,55 @@ TEST(Detector, EscapeIsTheCentroidOfItsOwnFreeMaskAndSteersLikeTheController) {
   EXPECT_EQ(up.thrusters.pwm_us, up_ref.thrusters.pwm_us);
   EXPECT_EQ(steer(via_steer, AvoidanceFrame{}).source, underwater::EscapeSource::kNeutral);
   EXPECT_THROW(detector.process(cv::Mat()), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace tidewatch::baseline
+
+namespace tidewatch::baseline {
+namespace {
+
+TEST(Draw, DotsCarryTheClassAndTheCircleIsDrawn) {
+  SuperpixelConfig config;
+  config.frame.width_px = 160;
+  config.frame.height_px = 120;
+  config.slic.region_size_px = 10;
+  cv::Mat img(120, 160, CV_8UC3, cv::Scalar(150, 90, 20));
+  cv::Mat mask(120, 160, CV_8U, cv::Scalar(255));
+  cv::rectangle(img, cv::Rect(0, 0, 60, 120), cv::Scalar(60, 140, 200), cv::FILLED);
+  cv::rectangle(mask, cv::Rect(0, 0, 60, 120), cv::Scalar(0), cv::FILLED);
+  const SuperpixelDetector detector(config, train_water_model({{img, mask, "t"}}, config).model);
+  const SuperpixelFrameResult r = detector.process(img);
+  ASSERT_TRUE(r.frame.escape_found);
+  const DrawStyle style;
+  const cv::Mat pic = draw_superpixel_result(img, r, style);
+  ASSERT_EQ(pic.size(), r.frame.size);
+  // Reference centroids by brute force over the labels.
+  for (int k = 0; k < r.superpixels.count; ++k) {
+    double sx = 0, sy = 0, n = 0;
+    for (int y = 0; y < r.labels_px.rows; ++y) {
+      for (int x = 0; x < r.labels_px.cols; ++x) {
+        if (r.labels_px.at<int>(y, x) != k) continue;
+        sx += x;
+        sy += y;
+        ++n;
+      }
+    }
+    const cv::Point c(static_cast<int>(std::lround(sx / n)), static_cast<int>(std::lround(sy / n)));
+    // The escape circle is drawn last and may cover a dot.
+    if (std::abs(std::hypot(c.x - r.frame.escape_px.x, c.y - r.frame.escape_px.y) - r.frame.radius_px) < 4.0) continue;
+    const cv::Scalar want = r.is_free[static_cast<std::size_t>(k)] ? style.free : style.obstacle;
+    const cv::Vec3b px = pic.at<cv::Vec3b>(c);
+    EXPECT_EQ(px, cv::Vec3b(static_cast<unsigned char>(want[0]), static_cast<unsigned char>(want[1]),
+                            static_cast<unsigned char>(want[2])))
+        << "superpixel " << k;
+  }
+  const cv::Point e(static_cast<int>(std::lround(r.frame.escape_px.x + r.frame.radius_px)),
+                    static_cast<int>(std::lround(r.frame.escape_px.y)));
+  const cv::Vec3b ring = pic.at<cv::Vec3b>(e);
+  EXPECT_GT(ring[1], 100);  // yellow-ish (anti-aliased)
+  EXPECT_GT(ring[2], 100);
+  EXPECT_LT(ring[0], 100);
 }
 
 }  // namespace
