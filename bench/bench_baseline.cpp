@@ -39,13 +39,13 @@ Frame synthetic_frame(std::uint32_t seed) {
     cv::ellipse(f.bgr, c, {r, r * 2 / 3}, 10.0 * i, 0, 360, cv::Scalar(70 + s, 130 + s, 180 + s), cv::FILLED);
     cv::ellipse(f.free_mask, c, {r, r * 2 / 3}, 10.0 * i, 0, 360, cv::Scalar(0), cv::FILLED);
   }
-  cv::Mat noise(f.bgr.size(), CV_16SC3);
-  cv::theRNG().state = seed;  // only for this benchmark's input picture
-  cv::randn(noise, cv::Scalar::all(0), cv::Scalar::all(8));
-  cv::Mat out;
-  f.bgr.convertTo(out, CV_16SC3);
-  out += noise;
-  out.convertTo(f.bgr, CV_8UC3);
+  std::normal_distribution<double> noise(0.0, 8.0);
+  for (int y = 0; y < f.bgr.rows; ++y) {
+    for (int x = 0; x < f.bgr.cols; ++x) {
+      auto& p = f.bgr.at<cv::Vec3b>(y, x);
+      for (int c = 0; c < 3; ++c) p[c] = cv::saturate_cast<unsigned char>(p[c] + noise(rng));
+    }
+  }
   return f;
 }
 

@@ -6,6 +6,7 @@ frame:
 slic:
   algorithm: SLICO  # OpenCV ximgproc SLIC variant ([13]); one of: SLIC SLICO MSLIC
   scale: 1  # share of the working size SLIC runs on ([12]: low resolution); a number in [0.1, 1]
+  presmooth_px: 3  # Gaussian kernel before Lab/SLIC, odd; 0 = off [px]; an integer in [0, 15]
   region_size_px: 20  # average superpixel side S in the SLIC image [px]; an integer in [4, 200]
   ruler: 10  # SLIC compactness m (SLICO adapts it); a number in [0.1, 100]
   iterations: 10  # SLIC iterations; an integer in [1, 50]

@@ -12,6 +12,7 @@ void SuperpixelConfig::describe(ParamList& list) {
     ScopedPrefix s(list, "slic");
     list.add("algorithm", &slic.algorithm, {"SLIC", "SLICO", "MSLIC"}, "OpenCV ximgproc SLIC variant ([13])");
     list.add("scale", &slic.scale, 0.1, 1.0, "1", "share of the working size SLIC runs on ([12]: low resolution)");
+    list.add("presmooth_px", &slic.presmooth_px, 0, 15, "px", "Gaussian kernel before Lab/SLIC, odd; 0 = off");
     list.add("region_size_px", &slic.region_size_px, 4, 200, "px", "average superpixel side S in the SLIC image");
     list.add("ruler", &slic.ruler, 0.1, 100.0, "1", "SLIC compactness m (SLICO adapts it)");
     list.add("iterations", &slic.iterations, 1, 50, "1", "SLIC iterations");
@@ -48,6 +49,9 @@ void SuperpixelConfig::validate() const {
   if (training.obstacle_share_max >= training.free_share_min) {
     throw ConfigError("training: expected obstacle_share_max < free_share_min, got " +
                       std::to_string(training.obstacle_share_max) + " and " + std::to_string(training.free_share_min));
+  }
+  if (slic.presmooth_px != 0 && slic.presmooth_px % 2 == 0) {
+    throw ConfigError("slic.presmooth_px = " + std::to_string(slic.presmooth_px) + ": expected 0 (off) or odd");
   }
   const int slic_w = static_cast<int>(frame.width_px * slic.scale);
   const int slic_h = static_cast<int>(frame.height_px * slic.scale);

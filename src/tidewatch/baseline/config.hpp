@@ -27,6 +27,9 @@ struct SlicOptions {
   /// Share of the working size SLIC runs on, in (0, 1]: 1 = the full 640x360 frame; the original [12] ran
   /// SLIC on a low-resolution image, e.g. 0.5 = 320x180. Labels are upsampled (nearest) to the working size.
   double scale = 1.0;
+  /// Gaussian pre-smoothing kernel (odd px, 0 = off) of the SLIC image before the Lab conversion, as the
+  /// OpenCV SLIC documentation recommends for colour images (3x3). Range [0, 15].
+  int presmooth_px = 3;
   int region_size_px = 20;  ///< average superpixel side S, in pixels of the SLIC image; range [4, 200]
   double ruler = 10.0;      ///< compactness m of SLIC (ignored by SLICO, which adapts it); range [0.1, 100]
   int iterations = 10;      ///< SLIC k-means iterations; range [1, 50]

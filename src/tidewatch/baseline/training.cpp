@@ -45,9 +45,13 @@ cv::Size slic_image_size(const SuperpixelConfig& config) {
 cv::Mat slic_image_bgr(const cv::Mat& bgr, const SuperpixelConfig& config) {
   if (bgr.empty() || bgr.type() != CV_8UC3) throw std::invalid_argument("expected a non-empty 8-bit BGR image");
   const cv::Size size = slic_image_size(config);
-  if (bgr.size() == size) return bgr;
-  cv::Mat out;
-  cv::resize(bgr, out, size, 0, 0, cv::INTER_AREA);
+  cv::Mat out = bgr;
+  if (bgr.size() != size) cv::resize(bgr, out, size, 0, 0, cv::INTER_AREA);
+  if (config.slic.presmooth_px > 1) {
+    cv::Mat smooth;
+    cv::GaussianBlur(out, smooth, cv::Size(config.slic.presmooth_px, config.slic.presmooth_px), 0.0);
+    out = smooth;
+  }
   return out;
 }
 

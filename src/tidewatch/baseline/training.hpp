@@ -23,7 +23,8 @@ struct TrainingSample {
   std::string name;   ///< used in error messages (e.g. the file name)
 };
 
-/// The image SLIC runs on: the frame resized to the working size (INTER_AREA), then by slic.scale.
+/// The image SLIC runs on: the frame resized (INTER_AREA) to the working size times slic.scale, then
+/// smoothed with the slic.presmooth_px Gaussian.
 /// Training and per-frame detection both go through it, so their superpixels are alike.
 cv::Mat slic_image_bgr(const cv::Mat& bgr, const SuperpixelConfig& config);
 /// Size of that image.
