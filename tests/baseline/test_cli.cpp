@@ -86,6 +86,30 @@ TEST_F(BaselineCli, TrainsFromDirectoriesAndGlobsAndWritesALoadableModel) {
   EXPECT_EQ(load_model((dir_ / "m2.yml").string()).prototypes, m.prototypes) << "same pairs, same model";
 }
 
+TEST_F(BaselineCli, EvalPrintsTheTableAndDraws) {
+  CliRun r = run("baseline train " + d("images") + " --masks " + d("masks") + " --mask-kind binary -o " + d("m.yml") +
+                 small_frame());
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run("baseline eval " + d("images") + " --masks " + d("masks") + " --mask-kind binary -m " + d("m.yml") +
+          " --draw " + d("pics") + small_frame());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("| 000001.png |"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("3 images: safe escape "), std::string::npos) << r.out;
+  // Box at x = 20..70 of 160: the free region's centre of mass lies right of it, its circle in water.
+  EXPECT_NE(r.out.find("| found | yes |"), std::string::npos) << r.out;
+  for (const char* name : {"000001.png", "000002.png", "000003.png"}) {
+    const cv::Mat pic = cv::imread((dir_ / "pics" / name).string());
+    EXPECT_EQ(pic.size(), cv::Size(160, 120)) << name;
+  }
+  // A model file that is not one: exit 3, named.
+  { std::ofstream(dir_ / "bad.yml") << "kind: something-else\n"; }
+  r = run("baseline eval " + d("images") + " --masks " + d("masks") + " --mask-kind binary -m " + d("bad.yml") +
+          small_frame());
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("bad.yml"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("tidewatch-superpixel-water-model"), std::string::npos) << r.err;
+}
+
 TEST_F(BaselineCli, CountMismatchAndUnmatchedStemsAreInputErrors) {
   fs::remove(dir_ / "masks" / "000003.png");
   CliRun r = run("baseline train " + d("images") + " --masks " + d("masks") + " --mask-kind binary --pair order -o " +

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 
 namespace tidewatch::baseline {
@@ -97,6 +98,18 @@ WaterModel load_model(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) fail(path, "does not exist (expected a model from `tidewatch baseline train`)");
   if (!std::filesystem::is_regular_file(path, ec)) fail(path, "is not a regular file");
+  {
+    // OpenCV reads YAML only with its "%YAML:1.0" first line; anything else is not a file save_model wrote.
+    std::ifstream in(path, std::ios::binary);
+    std::string first;
+    std::getline(in, first);
+    if (!in && first.empty()) fail(path, "is empty or unreadable (truncated?)");
+    if (first.rfind("%YAML", 0) != 0) {
+      fail(path, std::string("is not an OpenCV YAML file (first line '") + first.substr(0, 40) +
+                     "', expected '%YAML:1.0'); expected a model of kind '" + kWaterModelKind +
+                     "' written by `tidewatch baseline train`");
+    }
+  }
   WaterModel model;
   try {
     cv::FileStorage fs(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
