@@ -179,6 +179,11 @@ TEST(SuperpixelStats, SizeMismatchThrows) {
   EXPECT_THROW(superpixel_free_share(sp, cv::Mat(21, 20, CV_8U, cv::Scalar(0))), std::invalid_argument);
   EXPECT_THROW(superpixel_features(sp, cv::Mat(20, 19, CV_8UC3, cv::Scalar(0)), 1.0), std::invalid_argument);
   EXPECT_THROW(paint_superpixels(sp, {1, 0}), std::invalid_argument);
+  Superpixels bad = sp;
+  bad.labels = sp.labels.clone();
+  bad.labels.at<int>(3, 4) = 3;  // == count
+  EXPECT_THROW(superpixel_sizes(bad), std::invalid_argument);
+  EXPECT_THROW(superpixel_free_share(bad, cv::Mat(20, 20, CV_8U, cv::Scalar(0))), std::invalid_argument);
 }
 
 }  // namespace

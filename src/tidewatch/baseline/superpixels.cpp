@@ -16,10 +16,21 @@ int slic_algorithm(const std::string& name) {
   throw std::invalid_argument("slic.algorithm = '" + name + "': expected SLIC, SLICO or MSLIC");
 }
 
-void check_labels(const Superpixels& sp, const cv::Mat& other, const char* what) {
+void check_label_range(const Superpixels& sp, const char* what) {
   if (sp.labels.type() != CV_32S || sp.labels.empty()) {
     throw std::invalid_argument(std::string(what) + ": superpixel labels must be a non-empty CV_32S image");
   }
+  double lo = 0.0, hi = 0.0;
+  cv::minMaxLoc(sp.labels, &lo, &hi);
+  if (lo < 0.0 || hi >= sp.count) {
+    throw std::invalid_argument(std::string(what) + ": labels in [" + std::to_string(static_cast<int>(lo)) + ", " +
+                                std::to_string(static_cast<int>(hi)) + "], expected [0, " + std::to_string(sp.count) +
+                                ")");
+  }
+}
+
+void check_labels(const Superpixels& sp, const cv::Mat& other, const char* what) {
+  check_label_range(sp, what);
   if (other.size() != sp.labels.size()) {
     throw std::invalid_argument(std::string(what) + ": image is " + std::to_string(other.cols) + "x" +
                                 std::to_string(other.rows) + ", labels are " + std::to_string(sp.labels.cols) +
@@ -106,6 +117,7 @@ std::vector<cv::Vec3d> superpixel_features(const Superpixels& sp, const cv::Mat&
 }
 
 std::vector<int> superpixel_sizes(const Superpixels& sp) {
+  check_label_range(sp, "superpixel_sizes");
   std::vector<int> n(static_cast<std::size_t>(sp.count), 0);
   for (int y = 0; y < sp.labels.rows; ++y) {
     const int* row = sp.labels.ptr<int>(y);
@@ -140,6 +152,7 @@ cv::Mat paint_superpixels(const Superpixels& sp, const std::vector<unsigned char
     throw std::invalid_argument("paint_superpixels: " + std::to_string(flags.size()) + " flags for " +
                                 std::to_string(sp.count) + " superpixels");
   }
+  check_label_range(sp, "paint_superpixels");
   cv::Mat mask(sp.labels.size(), CV_8U);
   for (int y = 0; y < sp.labels.rows; ++y) {
     const int* row = sp.labels.ptr<int>(y);

@@ -211,6 +211,10 @@ LabelledSuperpixels label_superpixels(const TrainingSample& sample, const Superp
 }
 
 TrainingResult train_water_model(const std::vector<TrainingSample>& samples, const SuperpixelConfig& config) {
+  {
+    SuperpixelConfig copy = config;  // describe() needs a mutable object; only the ranges are checked
+    describe(copy).validate();
+  }
   config.validate();
   if (samples.empty()) throw std::invalid_argument("training: no images");
   std::vector<cv::Vec3d> free_features;
