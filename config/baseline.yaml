@@ -19,6 +19,8 @@ training:
   prototypes: 8  # k free-water prototypes (k-means); an integer in [1, 64]
   kmeans_iterations: 50  # Lloyd iterations at most; an integer in [1, 1000]
   seed: 1  # seed of the k-means++ initialisation; an integer in [0, 2147483647]
+classify:
+  ssd_threshold_scale: 1  # multiplies the trained SSD threshold tau: free if SSD <= tau * scale; a number in [0.1, 10]
 escape:
   radius_px: 20  # safety circle radius r at 640 px width [px]; a number in [1, 200]
   region: largest  # centre of mass of connected free regions by area, or of all free pixels; one of: largest all

@@ -264,6 +264,23 @@ TEST_F(ModelFile, RoundTripGivesIdenticalClassifications) {
   }
 }
 
+TEST(Classify, ThresholdScaleMovesTheDecisionExactly) {
+  SuperpixelConfig config = small_config();
+  const Scene scene = two_colour_scene({160, 120}, 41, 3, 12.0);
+  const WaterModel model = train_water_model({{scene.bgr, scene.free_mask, "s"}}, config).model;
+  for (double scale : {0.25, 1.0, 3.0}) {
+    config.classify.ssd_threshold_scale = scale;
+    const SuperpixelFrameResult r = SuperpixelDetector(config, model).process(scene.bgr);
+    for (std::size_t k = 0; k < r.is_free.size(); ++k) {
+      // Reference: brute-force nearest prototype.
+      double best = std::numeric_limits<double>::infinity();
+      for (const auto& c : model.prototypes) best = std::min(best, ssd(r.features[k], c));
+      EXPECT_DOUBLE_EQ(r.nearest_ssd[k], best);
+      EXPECT_EQ(r.is_free[k], best <= model.ssd_threshold * scale ? 1 : 0) << "scale " << scale;
+    }
+  }
+}
+
 TEST_F(ModelFile, MissingFileNamesTheFile) {
   const std::string msg = load_error(path("nope.yml"));
   EXPECT_NE(msg.find(path("nope.yml")), std::string::npos) << msg;

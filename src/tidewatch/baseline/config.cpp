@@ -34,6 +34,11 @@ void SuperpixelConfig::describe(ParamList& list) {
     list.add("seed", &training.seed, 0, 2147483647, "1", "seed of the k-means++ initialisation");
   }
   {
+    ScopedPrefix s(list, "classify");
+    list.add("ssd_threshold_scale", &classify.ssd_threshold_scale, 0.1, 10.0, "1",
+             "multiplies the trained SSD threshold tau: free if SSD <= tau * scale");
+  }
+  {
     ScopedPrefix s(list, "escape");
     list.add("radius_px", &escape.radius_px, 1.0, 200.0, "px", "safety circle radius r at 640 px width");
     list.add("region", &escape.region, {"largest", "all"},

@@ -45,6 +45,13 @@ struct FeatureOptions {
   double lightness_weight = 1.0;
 };
 
+/// Per-frame classification: free if min_k ||f - c_k||^2 <= tau * ssd_threshold_scale.
+struct ClassifyOptions {
+  /// Multiplies the trained threshold tau of the model: < 1 calls fewer superpixels free (more cautious),
+  /// > 1 more. 1 = the threshold chosen on the training data. Range [0.1, 10].
+  double ssd_threshold_scale = 1.0;
+};
+
 /// Training: labels from masks instead of the paper's user clicks.
 struct TrainingOptions {
   double free_share_min = 0.9;      ///< a superpixel is a free example if at least this share of it is free
@@ -72,6 +79,7 @@ struct SuperpixelConfig {
   SlicOptions slic;
   FeatureOptions features;
   TrainingOptions training;
+  ClassifyOptions classify;
   EscapeOptions escape;
 
   void describe(ParamList& list);

@@ -59,9 +59,10 @@ SuperpixelFrameResult SuperpixelDetector::process(const cv::Mat& bgr) const {
   out.features = superpixel_features(out.superpixels, lab, model_.lightness_weight);
   out.nearest_ssd.resize(out.features.size());
   out.is_free.resize(out.features.size());
+  const double tau = model_.ssd_threshold * config_.classify.ssd_threshold_scale;
   for (std::size_t k = 0; k < out.features.size(); ++k) {
     out.nearest_ssd[k] = model_.nearest_ssd(out.features[k]);
-    out.is_free[k] = out.nearest_ssd[k] <= model_.ssd_threshold ? 1 : 0;
+    out.is_free[k] = out.nearest_ssd[k] <= tau ? 1 : 0;
   }
   clock.lap("classify");
 

@@ -3,7 +3,7 @@
 //   1. resize to the working size (and by slic.scale), BGR -> 8-bit CIE Lab
 //   2. SLIC superpixels
 //   3. mean Lab feature per superpixel
-//   4. free if the SSD to the nearest water prototype is <= tau (the trained model)
+//   4. free if the SSD to the nearest water prototype is <= tau (the trained model) * classify.ssd_threshold_scale
 //   5. free mask at the working size
 //   6. escape point: centre of mass of the free region with a free safety circle; else the upward escape
 // The result carries a method-independent AvoidanceFrame for steer() / the comparison.

@@ -68,9 +68,9 @@ struct TrainingResult {
   ThresholdChoice threshold;
 };
 
-/// Trains the model. Throws ConfigError for a config out of range, std::invalid_argument naming the
-/// sample for an empty image, a mask of another
-/// type or aspect ratio, and when there is no free example at all. Deterministic for a given config.
+/// Trains the model. Throws ConfigError for a config out of range, std::invalid_argument naming the sample
+/// for an empty image, a mask of another type or aspect ratio, and when there is no free example at all.
+/// Deterministic for a given config.
 TrainingResult train_water_model(const std::vector<TrainingSample>& samples, const SuperpixelConfig& config);
 
 }  // namespace tidewatch::baseline
