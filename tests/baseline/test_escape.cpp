@@ -247,6 +247,44 @@ TEST(Detector, EscapeIsTheCentroidOfItsOwnFreeMaskAndSteersLikeTheController) {
 namespace tidewatch::baseline {
 namespace {
 
+TEST(Pipeline, ControlEqualsSteeringTheDetectorResultAndBadFramesAreNeutral) {
+  SuperpixelConfig config;
+  config.frame.width_px = 160;
+  config.frame.height_px = 120;
+  config.slic.region_size_px = 10;
+  cv::Mat img(120, 160, CV_8UC3, cv::Scalar(150, 90, 20));
+  cv::Mat mask(120, 160, CV_8U, cv::Scalar(255));
+  cv::rectangle(img, cv::Rect(0, 0, 60, 120), cv::Scalar(60, 140, 200), cv::FILLED);
+  cv::rectangle(mask, cv::Rect(0, 0, 60, 120), cv::Scalar(0), cv::FILLED);
+  const WaterModel model = train_water_model({{img, mask, "t"}}, config).model;
+  underwater::UnderwaterConfig uw;
+  SuperpixelPipeline pipeline(config, model, uw.control, uw.thrusters);
+  const SuperpixelDetector detector(config, model);
+  underwater::EscapeController reference(uw.control, uw.thrusters);
+  cv::Mat shifted(120, 160, CV_8UC3, cv::Scalar(150, 90, 20));
+  cv::rectangle(shifted, cv::Rect(100, 0, 60, 120), cv::Scalar(60, 140, 200), cv::FILLED);
+  int index = 0;
+  for (const cv::Mat* f : {&img, &shifted, &img}) {
+    const SuperpixelFrameResult r = pipeline.process(*f, index, index / 30.0);
+    const SuperpixelFrameResult d = detector.process(*f);
+    const underwater::ControlOutput want = steer(reference, d.frame);
+    EXPECT_TRUE(r.processed);
+    EXPECT_EQ(r.index, index);
+    EXPECT_TRUE(r.valid_escape());
+    EXPECT_EQ(r.control.escape_px, want.escape_px) << "frame " << index << " (stable average over frames)";
+    EXPECT_EQ(r.control.thrusters.pwm_us, want.thrusters.pwm_us);
+    EXPECT_EQ(r.frame.times.back().stage, "control");
+    ++index;
+  }
+  for (const cv::Mat& bad : {cv::Mat(), cv::Mat(120, 160, CV_8UC1, cv::Scalar(0))}) {
+    const SuperpixelFrameResult r = pipeline.process(bad, 9);
+    EXPECT_FALSE(r.processed);
+    EXPECT_FALSE(r.failure.empty());
+    EXPECT_EQ(r.control.source, underwater::EscapeSource::kNeutral);
+    EXPECT_EQ(r.control.thrusters.pwm_us, std::vector<int>(3, uw.thrusters.pwm_neutral_us));
+  }
+}
+
 TEST(Draw, DotsCarryTheClassAndTheCircleIsDrawn) {
   SuperpixelConfig config;
   config.frame.width_px = 160;

@@ -87,4 +87,27 @@ SuperpixelFrameResult SuperpixelDetector::process(const cv::Mat& bgr) const {
   return out;
 }
 
+SuperpixelPipeline::SuperpixelPipeline(SuperpixelConfig config, WaterModel model,
+                                       const underwater::ControlOptions& control,
+                                       const underwater::ThrusterOptions& thrusters)
+    : detector_(std::move(config), std::move(model)), controller_(control, thrusters) {}
+
+SuperpixelFrameResult SuperpixelPipeline::process(const cv::Mat& bgr, int index, double time_s) {
+  SuperpixelFrameResult out;
+  if (bgr.empty() || bgr.type() != CV_8UC3) {
+    out.processed = false;
+    out.failure = bgr.empty() ? "empty frame" : "not an 8-bit 3-channel BGR frame";
+    out.control = controller_.neutral();
+  } else {
+    out = detector_.process(bgr);
+    const auto start = std::chrono::steady_clock::now();
+    out.control = steer(controller_, out.frame);
+    out.frame.times.push_back(
+        {"control", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count()});
+  }
+  out.index = index;
+  out.time_s = time_s;
+  return out;
+}
+
 }  // namespace tidewatch::baseline

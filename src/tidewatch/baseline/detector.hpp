@@ -9,6 +9,7 @@
 // The result carries a method-independent AvoidanceFrame for steer() / the comparison.
 #include <opencv2/core.hpp>
 
+#include <string>
 #include <vector>
 
 #include "tidewatch/baseline/avoidance_frame.hpp"
@@ -16,10 +17,16 @@
 #include "tidewatch/baseline/escape.hpp"
 #include "tidewatch/baseline/superpixels.hpp"
 #include "tidewatch/baseline/water_model.hpp"
+#include "tidewatch/underwater/config.hpp"
+#include "tidewatch/underwater/control.hpp"
 
 namespace tidewatch::baseline {
 
 struct SuperpixelFrameResult {
+  int index = 0;                      ///< frame index given to SuperpixelPipeline::process
+  double time_s = 0.0;                ///< its timestamp
+  bool processed = true;              ///< false: the frame could not be used (control is neutral)
+  std::string failure;                ///< why not processed
   AvoidanceFrame frame;               ///< free mask, escape point, per-stage times (working size)
   Superpixels superpixels;            ///< labels at the SLIC image size (slic.scale times the working size)
   cv::Mat labels_px;                  ///< CV_32S labels at the working size (nearest upsampling)
@@ -27,6 +34,10 @@ struct SuperpixelFrameResult {
   std::vector<double> nearest_ssd;    ///< SSD to the nearest prototype per superpixel
   std::vector<unsigned char> is_free; ///< 1 = free, 0 = obstacle, per superpixel
   EscapeSearch escape;                ///< regions and candidates of the escape search
+  /// Escape point, errors, setpoints and thrusters (filled by SuperpixelPipeline; neutral from the detector).
+  underwater::ControlOutput control;
+
+  bool valid_escape() const { return control.source == underwater::EscapeSource::kRoi; }
 };
 
 class SuperpixelDetector {
@@ -47,6 +58,25 @@ class SuperpixelDetector {
  private:
   SuperpixelConfig config_;
   WaterModel model_;
+};
+
+/// The baseline with the main method's control: detector + underwater::EscapeController (the stable escape
+/// average, Eq. 8-9, thruster mixing), stateful per stream like underwater::UnderwaterPipeline.
+class SuperpixelPipeline {
+ public:
+  SuperpixelPipeline(SuperpixelConfig config, WaterModel model, const underwater::ControlOptions& control,
+                     const underwater::ThrusterOptions& thrusters);
+
+  /// One BGR 8-bit frame of any size. Never throws for bad image content: an empty or non-8-bit-BGR frame
+  /// yields processed = false, the reason in `failure`, and neutral thrust.
+  SuperpixelFrameResult process(const cv::Mat& bgr, int index = 0, double time_s = 0.0);
+
+  void reset() { controller_.reset(); }
+  const SuperpixelDetector& detector() const { return detector_; }
+
+ private:
+  SuperpixelDetector detector_;
+  underwater::EscapeController controller_;
 };
 
 }  // namespace tidewatch::baseline
