@@ -1,19 +1,19 @@
-// `tidewatch avoid INPUT`: the monocular UDCP obstacle-avoidance pipeline (paper 000) on a stream.
+// `tidewatch avoid INPUT`: monocular obstacle avoidance on a stream, with the UDCP pipeline of paper 000
+// (default) or the superpixel baseline it compares against (`--method superpixel --model FILE`).
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
 #include "inputs.hpp"
+#include "methods.hpp"
 #include "output_files.hpp"
-#include "tidewatch/underwater/pipeline.hpp"
-#include "tidewatch/underwater/result_json.hpp"
-#include "tidewatch/viz/underwater_view.hpp"
+#include "tidewatch/baseline/water_model.hpp"
 
 namespace tidewatch::cli {
 namespace {
@@ -21,11 +21,15 @@ namespace {
 struct AvoidOptions {
   std::string input;
   std::string out = "out/avoid";
+  std::string method = "udcp";
+  std::string model;
+  std::string baseline_config;
   ConfigOptions config;
   bool save_depth = false;
   bool no_video = false;
   bool overwrite = false;
   bool quiet = false;
+  bool independent = false;
   int frames = 0;
 };
 
@@ -35,14 +39,24 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-int run_avoid(const AvoidOptions& o) {
+std::unique_ptr<AvoidMethod> make_method(const AvoidOptions& o) {
   const auto config = load_config<underwater::UnderwaterConfig>(o.config);
-  std::unique_ptr<underwater::UnderwaterPipeline> pipeline;
   try {
-    pipeline = std::make_unique<underwater::UnderwaterPipeline>(config, underwater::PipelineRunOptions{});
+    if (o.method == "udcp") return make_udcp_method(config);
+    if (o.model.empty()) throw UserError(kExitUsage, "avoid --method superpixel needs --model FILE (see `tidewatch baseline train`)");
+    baseline::SuperpixelConfig sp;
+    ParamList list = describe(sp);
+    ConfigOptions{o.baseline_config, {}}.apply(list);
+    return make_superpixel_method(sp, baseline::load_model(o.model), config);
   } catch (const ConfigError& e) {
     throw UserError(kExitConfig, e.what());
+  } catch (const baseline::ModelError& e) {
+    throw UserError(kExitInput, e.what());
   }
+}
+
+int run_avoid(const AvoidOptions& o) {
+  auto method = make_method(o);
   auto source = open_input(o.input, o.frames);
   prepare_output_dir(o.out, o.overwrite);
   namespace fs = std::filesystem;
@@ -57,19 +71,19 @@ int run_avoid(const AvoidOptions& o) {
   std::map<std::string, std::vector<double>> stage_ms;
   io::Frame frame;
   while ((o.frames <= 0 || done < o.frames) && source->read(frame)) {
-    const auto result = pipeline->process(frame.bgr, frame.index, frame.time_s);
+    if (o.independent) method->reset();
+    const auto result = method->process(frame.bgr, frame.index, frame.time_s, !o.no_video);
     ++done;
     processed += result.processed;
-    valid += result.valid_escape();
+    valid += result.control.source == underwater::EscapeSource::kRoi;
     neutral += result.control.source == underwater::EscapeSource::kNeutral;
     fallback += result.control.source == underwater::EscapeSource::kUpwardFallback;
-    total_ms.push_back(result.times.total_ms);
-    const nlohmann::json j = underwater::to_json(result);
-    for (const auto& [k, v] : j["times_ms"].items()) {
+    total_ms.push_back(result.total_ms);
+    for (const auto& [k, v] : result.json["times_ms"].items()) {
       if (v.is_number()) stage_ms[k].push_back(v.get<double>());
     }
-    jsonl.write_line(j.dump());
-    if (!o.no_video) video.write(viz::render_underwater_view(result));
+    jsonl.write_line(result.json.dump());
+    if (!o.no_video) video.write(result.view);
     if (o.save_depth && !result.depth.empty()) {
       cv::Mat depth;
       cv::resize(result.depth, depth, frame.bgr.size(), 0, 0, cv::INTER_LINEAR);
@@ -88,6 +102,7 @@ int run_avoid(const AvoidOptions& o) {
   const double wall_s = progress.elapsed_s();
   nlohmann::json summary;
   summary["input"] = source->name();
+  summary["method"] = method->name();
   summary["frames"] = done;
   summary["processed"] = processed;
   summary["valid_escape"] = valid;
@@ -102,25 +117,28 @@ int run_avoid(const AvoidOptions& o) {
   write_file_atomic((fs::path(o.out) / "summary.json").string(), summary.dump(2) + "\n");
 
   std::fprintf(stderr,
-               "avoid: %ld frames from %s: %ld valid escape, %ld upward fallback, %ld neutral; %d skipped\n"
-               "avoid: pipeline median %.3f ms/frame; %.1f frames/s end to end (incl. decoding and video); wrote %s\n",
-               done, source->name().c_str(), valid, fallback, neutral, source->skipped(), median(total_ms),
-               wall_s > 0 ? done / wall_s : 0.0, o.out.c_str());
+               "avoid (%s): %ld frames from %s: %ld valid escape, %ld upward fallback, %ld neutral; %d skipped\n"
+               "avoid: per-frame median %.3f ms; %.1f frames/s end to end (incl. decoding and video); wrote %s\n",
+               method->name().c_str(), done, source->name().c_str(), valid, fallback, neutral, source->skipped(),
+               median(total_ms), wall_s > 0 ? done / wall_s : 0.0, o.out.c_str());
   for (const auto& p : source->problems()) std::fprintf(stderr, "avoid: skipped: %s\n", p.c_str());
   if (done == 0) throw UserError(kExitInput, source->name() + ": no frame could be read");
   return source->skipped() > 0 ? kExitPartial : kExitOk;
 }
 
 const bool kRegistered = register_command([](CLI::App& app) {
-  auto* sub = app.add_subcommand("avoid", "monocular UDCP obstacle avoidance (paper 000) on a video, images, camera or synthetic stream");
+  auto* sub = app.add_subcommand("avoid", "monocular obstacle avoidance (paper 000) on a video, images, camera or synthetic stream");
   auto o = std::make_shared<AvoidOptions>();
-  sub->add_option("input", o->input,
-                  "video file, image, folder or glob of images, cam:N, or synthetic[:seed]")
-      ->required();
+  sub->add_option("input", o->input, "video file, image, folder or glob of images, cam:N, or synthetic[:seed]")->required();
   sub->add_option("-o,--out", o->out, "output directory (frames.jsonl, annotated.mp4, summary.json)");
   o->config.add_to(*sub);
-  sub->add_flag("--save-depth", o->save_depth, "write the relative depth D per frame as float32 TIFF");
-  sub->add_option("--frames", o->frames, "stop after N frames (required bound for endless inputs)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--method", o->method, "udcp (paper 000, default) or superpixel (the baseline [12])")
+      ->check(CLI::IsMember({"udcp", "superpixel"}));
+  sub->add_option("--model", o->model, "water model of the superpixel baseline (tidewatch baseline train)");
+  sub->add_option("--baseline-config", o->baseline_config, "YAML config of the superpixel baseline");
+  sub->add_flag("--save-depth", o->save_depth, "write the relative depth D per frame as float32 TIFF (udcp)");
+  sub->add_option("--frames", o->frames, "stop after N frames (bounds endless inputs)")->check(CLI::NonNegativeNumber);
+  sub->add_flag("--independent", o->independent, "frames are unrelated photographs: no stable averaging across them");
   sub->add_flag("--no-video", o->no_video, "do not write annotated.mp4");
   sub->add_flag("--overwrite", o->overwrite, "replace a non-empty output directory");
   sub->add_flag("-q,--quiet", o->quiet, "no progress line");

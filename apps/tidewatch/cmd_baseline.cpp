@@ -3,8 +3,6 @@
 // `tidewatch baseline eval IMAGES... --masks MASKS... --model model.yml`: runs it on labelled images and
 // prints, as markdown, the safe-escape share, the no-escape share, the pixel balanced accuracy and the time.
 // Registers the "baseline" config for `tidewatch config --dump`.
-#include <glob.h>
-
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
@@ -16,6 +14,7 @@
 #include <set>
 
 #include "cli.hpp"
+#include "inputs.hpp"
 #include "tidewatch/baseline/config.hpp"
 #include "tidewatch/baseline/detector.hpp"
 #include "tidewatch/baseline/draw.hpp"
@@ -37,90 +36,6 @@ const bool kConfigRegistered =
       config.validate();
       return list.dump_yaml();
     });
-
-bool is_image_file(const fs::path& p) {
-  static const std::set<std::string> kExt = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pgm"};
-  std::string ext = p.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return kExt.count(ext) > 0;
-}
-
-// Files, directories (their image files, not recursive) and glob patterns -> sorted-per-argument file list.
-std::vector<std::string> expand_inputs(const std::vector<std::string>& args, const std::string& what) {
-  std::vector<std::string> out;
-  for (const auto& arg : args) {
-    std::error_code ec;
-    if (fs::is_directory(arg, ec)) {
-      std::vector<std::string> files;
-      for (const auto& entry : fs::directory_iterator(arg, ec)) {
-        if (entry.is_regular_file() && is_image_file(entry.path())) files.push_back(entry.path().string());
-      }
-      if (files.empty()) throw UserError(kExitInput, what + ": directory '" + arg + "' holds no image files");
-      std::sort(files.begin(), files.end());
-      out.insert(out.end(), files.begin(), files.end());
-    } else if (fs::exists(arg, ec)) {
-      out.push_back(arg);
-    } else if (arg.find_first_of("*?[") != std::string::npos) {
-      glob_t g{};
-      const int rc = glob(arg.c_str(), 0, nullptr, &g);
-      std::vector<std::string> files;
-      if (rc == 0) {
-        for (std::size_t i = 0; i < g.gl_pathc; ++i) {
-          if (fs::is_regular_file(g.gl_pathv[i], ec)) files.emplace_back(g.gl_pathv[i]);
-        }
-      }
-      globfree(&g);
-      if (files.empty()) throw UserError(kExitInput, what + ": pattern '" + arg + "' matches no file");
-      std::sort(files.begin(), files.end());
-      out.insert(out.end(), files.begin(), files.end());
-    } else {
-      throw UserError(kExitInput, what + ": '" + arg + "' does not exist");
-    }
-  }
-  return out;
-}
-
-// Image -> mask pairs, by file stem (default) or by position in the sorted lists.
-std::vector<std::pair<std::string, std::string>> pair_files(const std::vector<std::string>& images,
-                                                            const std::vector<std::string>& masks,
-                                                            const std::string& mode) {
-  std::vector<std::pair<std::string, std::string>> pairs;
-  if (mode == "order") {
-    if (images.size() != masks.size()) {
-      throw UserError(kExitInput, "baseline train: " + std::to_string(images.size()) + " images but " +
-                                      std::to_string(masks.size()) + " masks (--pair order needs equal counts)");
-    }
-    for (std::size_t i = 0; i < images.size(); ++i) pairs.emplace_back(images[i], masks[i]);
-    return pairs;
-  }
-  std::map<std::string, std::string> by_stem;
-  for (const auto& m : masks) {
-    const std::string stem = fs::path(m).stem().string();
-    if (!by_stem.emplace(stem, m).second) {
-      throw UserError(kExitInput, "baseline train: masks '" + by_stem[stem] + "' and '" + m +
-                                      "' have the same stem '" + stem + "' (use --pair order?)");
-    }
-  }
-  std::vector<std::string> unmatched;
-  for (const auto& im : images) {
-    const auto it = by_stem.find(fs::path(im).stem().string());
-    if (it == by_stem.end()) {
-      unmatched.push_back(im);
-    } else {
-      pairs.emplace_back(im, it->second);
-    }
-  }
-  if (!unmatched.empty()) {
-    std::string list;
-    for (std::size_t i = 0; i < unmatched.size() && i < 3; ++i) list += " '" + unmatched[i] + "'";
-    if (unmatched.size() > 3) list += " ...";
-    throw UserError(kExitInput, "baseline train: " + std::to_string(unmatched.size()) + " of " +
-                                    std::to_string(images.size()) + " images have no mask with the same file stem:" +
-                                    list + " (" + std::to_string(images.size()) + " images, " +
-                                    std::to_string(masks.size()) + " masks; use --pair order to pair by position)");
-  }
-  return pairs;
-}
 
 // True if every pixel of a colour mask is SUIM class BW (000) or SR (111): a binary mask, most likely.
 bool suim_only_bw_and_sr(const cv::Mat& bgr) {

@@ -136,7 +136,7 @@ TEST_F(BaselineCli, UnreadableAndMissingFilesAreNamed) {
   EXPECT_NE(r.err.find("nowhere"), std::string::npos) << r.err;
   r = run("baseline train " + d("images/*.jpg") + " --masks " + d("masks") + " -o " + d("m.yml"));
   EXPECT_EQ(r.code, 3);
-  EXPECT_NE(r.err.find("matches no file"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("matches no image file"), std::string::npos) << r.err;
 }
 
 TEST_F(BaselineCli, MaskOfAnotherShapeIsAnInputError) {

@@ -15,22 +15,23 @@ void label(cv::Mat& img, const std::string& text, cv::Point at, double scale = 0
 }
 }  // namespace
 
-void draw_control_overlay(cv::Mat& canvas, const underwater::ControlOutput& control, double radius_px, cv::Point offset) {
+void draw_control_overlay(cv::Mat& canvas, const underwater::ControlOutput& control, double radius_px, cv::Rect panel) {
   using underwater::EscapeSource;
+  const cv::Point offset = panel.tl();
   const cv::Point2d p = control.escape_px + cv::Point2d(offset);
   const int r = std::max(2, static_cast<int>(radius_px));
   if (control.source == EscapeSource::kRoi) {
     cv::circle(canvas, p, r, kYellow, 2, cv::LINE_AA);
     cv::drawMarker(canvas, p, kYellow, cv::MARKER_CROSS, 10, 2);
   } else if (control.source == EscapeSource::kUpwardFallback) {
-    cv::arrowedLine(canvas, cv::Point(offset.x + canvas.cols / 4, offset.y + 60), cv::Point(offset.x + canvas.cols / 4, offset.y + 10),
-                    kRed, 3, cv::LINE_AA, 0, 0.3);
+    cv::arrowedLine(canvas, cv::Point(offset.x + panel.width / 2, offset.y + 60),
+                    cv::Point(offset.x + panel.width / 2, offset.y + 10), kRed, 3, cv::LINE_AA, 0, 0.3);
   }
   // Thruster bars, bottom right: one per thruster, up = forward.
   const int n = static_cast<int>(control.thrusters.thrust.size());
   const int bw = 14, gap = 20, bh = 50;
-  const int x0 = offset.x + canvas.cols / 2 - (n * (bw + gap)) - 10;
-  const int base = offset.y + canvas.rows - 15 - bh;
+  const int x0 = offset.x + panel.width - (n * (bw + gap)) - 10;
+  const int base = offset.y + panel.height - 15 - bh;
   for (int i = 0; i < n; ++i) {
     const double t = control.thrusters.thrust[i];
     const int x = x0 + i * (bw + gap);
@@ -66,7 +67,7 @@ cv::Mat render_underwater_view(const underwater::UnderwaterFrameResult& r, const
     }
     if (r.ellipse) cv::ellipse(right, *r.ellipse, kCyan, 2, cv::LINE_AA);
   }
-  draw_control_overlay(canvas, r.control, r.sizes.radius_px, cv::Point(s.width, 0));
+  draw_control_overlay(canvas, r.control, r.sizes.radius_px, cv::Rect(s.width, 0, s.width, s.height));
   if (r.control.source == underwater::EscapeSource::kRoi) {
     cv::circle(canvas, r.control.escape_px, std::max(2, static_cast<int>(r.sizes.radius_px)), kYellow, 2, cv::LINE_AA);
   }

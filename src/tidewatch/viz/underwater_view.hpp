@@ -18,7 +18,8 @@ struct UnderwaterViewOptions {
 /// 2W x H BGR image (W x H = working resolution).
 cv::Mat render_underwater_view(const underwater::UnderwaterFrameResult& r, const UnderwaterViewOptions& options = {});
 
-/// Thruster bars and the escape circle drawn onto `canvas` (shared with other methods' views).
-void draw_control_overlay(cv::Mat& canvas, const underwater::ControlOutput& control, double radius_px, cv::Point offset);
+/// The escape circle (or the upward-escape arrow) and thruster bars drawn into the `panel` of `canvas`
+/// whose top-left is the image's (0, 0) (shared with other methods' views).
+void draw_control_overlay(cv::Mat& canvas, const underwater::ControlOutput& control, double radius_px, cv::Rect panel);
 
 }  // namespace tidewatch::viz
