@@ -1,0 +1,93 @@
+// `tidewatch compare` and `tidewatch avoid --method superpixel` through the real executable.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <unistd.h>
+
+namespace {
+namespace fs = std::filesystem;
+
+struct Run {
+  int code;
+  std::string output;
+};
+
+Run run(const std::string& args) {
+  const std::string cmd = std::string(TIDEWATCH_CLI_PATH) + " " + args + " 2>&1";
+  Run r{-1, ""};
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), p)) r.output += buf.data();
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("tw_cmp_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+TEST(CompareCli, ShortSyntheticClipHasBothRowsAndQuality) {
+  const fs::path d = temp_dir("synthetic");
+  const auto r = run("compare synthetic:2 --frames 12 -o " + (d / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("| Rodriguez-Teiles et al. [12] (superpixel baseline) | "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("| our method (UDCP) | "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("faster than the baseline"), std::string::npos);
+  EXPECT_NE(r.output.find("safe escape"), std::string::npos);
+  EXPECT_NE(r.output.find("first half"), std::string::npos) << "the note says which frames trained the baseline";
+  EXPECT_TRUE(fs::exists(d / "out/compare.md"));
+  EXPECT_TRUE(fs::exists(d / "out/compare.mp4"));
+  fs::remove_all(d);
+}
+
+TEST(CompareCli, InputErrors) {
+  const fs::path d = temp_dir("errors");
+  auto r = run("compare " + (d / "no-such-input").string() + " -o " + (d / "o1").string());
+  EXPECT_EQ(r.code, 3) << r.output;
+  // Images without masks and no model: nothing to train the baseline on.
+  r = run("sim underwater -o " + (d / "sim").string() + " --frames 2 --seed 1");
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = run("compare " + (d / "sim/images").string() + " -o " + (d / "o2").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--model"), std::string::npos) << r.output;
+  fs::remove_all(d);
+}
+
+TEST(AvoidCli, SuperpixelMethodRunsWithATrainedModel) {
+  const fs::path d = temp_dir("superpixel");
+  auto r = run("sim underwater -o " + (d / "sim").string() + " --frames 4 --seed 3");
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = run("baseline train " + (d / "sim/images").string() + " --masks " + (d / "sim/masks").string() +
+          " --mask-kind binary -o " + (d / "model.yml").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = run("avoid synthetic:3 --frames 3 -q --method superpixel --model " + (d / "model.yml").string() + " -o " +
+          (d / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(d / "out/frames.jsonl");
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    EXPECT_NE(line.find("\"method\":\"superpixel\""), std::string::npos) << line;
+    EXPECT_NE(line.find("\"pwm_us\""), std::string::npos);
+    ++n;
+  }
+  EXPECT_EQ(n, 3);
+  r = run("avoid synthetic --frames 1 -q --method superpixel -o " + (d / "o2").string());
+  EXPECT_EQ(r.code, 2) << r.output;  // --model missing
+  r = run("avoid synthetic --frames 1 -q --method superpixel --model " + (d / "missing.yml").string() + " -o " +
+          (d / "o3").string());
+  EXPECT_EQ(r.code, 3) << r.output;
+  fs::remove_all(d);
+}
+
+}  // namespace
