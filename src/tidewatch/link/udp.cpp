@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -31,24 +32,30 @@ SocketAddress from_sockaddr(const sockaddr_in& s) {
 
 std::string errno_text(int e) { return std::string(std::strerror(e)); }
 
-constexpr const char* kExpected = "expected udp:HOST:PORT, e.g. udp:127.0.0.1:14550";
-
 }  // namespace
 
 UdpEndpoint UdpEndpoint::parse(const std::string& text, bool allow_port_zero) {
-  const std::string prefix = "udp:";
+  return parse_endpoint(text, "udp", allow_port_zero);
+}
+
+UdpEndpoint parse_endpoint(const std::string& text, const std::string& scheme, bool allow_port_zero) {
+  const std::string prefix = scheme + ":";
+  const std::string expected = "expected " + scheme + ":HOST:PORT, e.g. " + scheme + ":127.0.0.1:14550";
   if (text.compare(0, prefix.size(), prefix) != 0) {
-    throw LinkError("endpoint '" + text + "': " + kExpected + " (only UDP is supported)");
+    std::string upper = scheme;
+    for (char& ch : upper) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+    throw LinkError("endpoint '" + text + "': " + expected + " (only " + upper + " is supported here)");
   }
   const std::string rest = text.substr(prefix.size());
   const auto colon = rest.rfind(':');
   if (colon == std::string::npos) {
-    throw LinkError("endpoint '" + text + "': no port; " + kExpected);
+    throw LinkError("endpoint '" + text + "': no port; " + expected);
   }
   UdpEndpoint e;
+  e.scheme = scheme;
   e.host = rest.substr(0, colon);
   const std::string port_text = rest.substr(colon + 1);
-  if (e.host.empty()) throw LinkError("endpoint '" + text + "': empty host; " + kExpected);
+  if (e.host.empty()) throw LinkError("endpoint '" + text + "': empty host; " + expected);
   if (e.host.find(':') != std::string::npos) {
     throw LinkError("endpoint '" + text + "': host '" + e.host + "' is not an IPv4 address or name (IPv6 is not supported)");
   }

@@ -18,16 +18,20 @@ class LinkError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// `udp:HOST:PORT` as written by the user.
+/// `SCHEME:HOST:PORT` as written by the user (scheme "udp" for the vehicle link, "tcp" for frames).
 struct UdpEndpoint {
   std::string host;
   std::uint16_t port = 0;
+  std::string scheme = "udp";
 
   /// Parses `udp:HOST:PORT`; throws LinkError naming the text and what was expected.
   /// Port 0 (any free port) is accepted only when `allow_port_zero` (for a socket to bind).
   static UdpEndpoint parse(const std::string& text, bool allow_port_zero = false);
-  std::string to_string() const { return "udp:" + host + ":" + std::to_string(port); }
+  std::string to_string() const { return scheme + ":" + host + ":" + std::to_string(port); }
 };
+
+/// Parses `SCHEME:HOST:PORT` with the given scheme ("udp", "tcp"), same rules as UdpEndpoint::parse.
+UdpEndpoint parse_endpoint(const std::string& text, const std::string& scheme, bool allow_port_zero = false);
 
 /// A resolved IPv4 address and port, in host byte order.
 struct SocketAddress {

@@ -1,0 +1,235 @@
+#include "tidewatch/link/frame_transport.hpp"
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+namespace tidewatch::link {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+Clock::time_point deadline_after(double timeout_s) {
+  const double t = std::isfinite(timeout_s) && timeout_s > 0 ? std::min(timeout_s, 3600.0) : 0.0;
+  return Clock::now() + std::chrono::microseconds(static_cast<long long>(t * 1e6));
+}
+
+int remaining_ms(Clock::time_point deadline) {
+  const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+  return left > 0 ? static_cast<int>(left) : 0;
+}
+
+void put_u32(std::uint8_t* p, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) p[i] = static_cast<std::uint8_t>((v >> (8 * i)) & 0xFF);
+}
+std::uint32_t get_u32(const std::uint8_t* p) {
+  std::uint32_t v = 0;
+  for (int i = 0; i < 4; ++i) v |= static_cast<std::uint32_t>(p[i]) << (8 * i);
+  return v;
+}
+
+sockaddr_in to_sockaddr(const SocketAddress& a) {
+  sockaddr_in s{};
+  s.sin_family = AF_INET;
+  s.sin_addr.s_addr = htonl(a.ipv4);
+  s.sin_port = htons(a.port);
+  return s;
+}
+
+void set_nonblocking(int fd) { ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL, 0) | O_NONBLOCK); }
+
+}  // namespace
+
+std::vector<std::uint8_t> frame_header(const FrameMessage& frame) {
+  if (frame.image.empty() || (frame.image.type() != CV_8UC3 && frame.image.type() != CV_8UC1)) {
+    throw std::invalid_argument("frame transport: expected a non-empty CV_8UC3 or CV_8UC1 image");
+  }
+  std::vector<std::uint8_t> h(kFrameHeaderBytes, 0);
+  h[0] = 'T';
+  h[1] = 'W';
+  h[2] = 'F';
+  h[3] = '1';
+  put_u32(&h[4], frame.index);
+  std::uint64_t bits = 0;
+  static_assert(sizeof(bits) == sizeof(frame.time_s), "binary64");
+  std::memcpy(&bits, &frame.time_s, sizeof(bits));
+  put_u32(&h[8], static_cast<std::uint32_t>(bits & 0xFFFFFFFFu));
+  put_u32(&h[12], static_cast<std::uint32_t>(bits >> 32));
+  const auto channels = static_cast<std::uint32_t>(frame.image.channels());
+  put_u32(&h[16], static_cast<std::uint32_t>(frame.image.cols));
+  put_u32(&h[20], static_cast<std::uint32_t>(frame.image.rows));
+  put_u32(&h[24], channels);
+  put_u32(&h[28], static_cast<std::uint32_t>(frame.image.total()) * channels);
+  return h;
+}
+
+// ---- server -----------------------------------------------------------------------------------
+
+FrameServer::FrameServer(const UdpEndpoint& endpoint) {
+  const SocketAddress at = resolve(endpoint);
+  listen_fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (listen_fd_ < 0) throw LinkError("cannot create a TCP socket: " + std::string(std::strerror(errno)));
+  const int one = 1;
+  ::setsockopt(listen_fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof(one));
+  const sockaddr_in s = to_sockaddr(at);
+  if (::bind(listen_fd_, reinterpret_cast<const sockaddr*>(&s), sizeof(s)) != 0 || ::listen(listen_fd_, 1) != 0) {
+    const int e = errno;
+    ::close(listen_fd_);
+    listen_fd_ = -1;
+    throw LinkError("cannot listen on " + endpoint.to_string() + ": " + std::strerror(e));
+  }
+}
+
+FrameServer::~FrameServer() {
+  drop_client();
+  if (listen_fd_ >= 0) ::close(listen_fd_);
+}
+
+void FrameServer::drop_client() {
+  if (client_ >= 0) ::close(client_);
+  client_ = -1;
+}
+
+bool FrameServer::wait_for_client(double timeout_s) {
+  if (client_ >= 0) return true;
+  pollfd p{listen_fd_, POLLIN, 0};
+  if (::poll(&p, 1, remaining_ms(deadline_after(timeout_s))) <= 0) return false;
+  const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
+  if (fd < 0) return false;
+  const int one = 1;
+  ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof(one));
+  client_ = fd;
+  ++stats_.clients_accepted;
+  return true;
+}
+
+bool FrameServer::send(const FrameMessage& frame, double timeout_s) {
+  if (client_ < 0) {
+    ++stats_.frames_dropped;
+    return false;
+  }
+  const std::vector<std::uint8_t> header = frame_header(frame);
+  const cv::Mat image = frame.image.isContinuous() ? frame.image : frame.image.clone();
+  const std::uint8_t* parts[2] = {header.data(), image.data};
+  const std::size_t sizes[2] = {header.size(), image.total() * image.elemSize()};
+  const auto deadline = deadline_after(timeout_s);
+  for (int part = 0; part < 2; ++part) {
+    std::size_t done = 0;
+    while (done < sizes[part]) {
+      const ssize_t n = ::send(client_, parts[part] + done, sizes[part] - done, MSG_NOSIGNAL | MSG_DONTWAIT);
+      if (n > 0) {
+        done += static_cast<std::size_t>(n);
+        continue;
+      }
+      if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+        pollfd p{client_, POLLOUT, 0};
+        if (::poll(&p, 1, remaining_ms(deadline)) > 0) continue;
+      } else if (n < 0 && errno == EINTR) {
+        continue;
+      }
+      // Disconnected, failed, or stalled past the deadline (the stream is now unusable).
+      drop_client();
+      ++stats_.frames_dropped;
+      return false;
+    }
+  }
+  ++stats_.frames_sent;
+  return true;
+}
+
+SocketAddress FrameServer::local_address() const {
+  sockaddr_in s{};
+  socklen_t len = sizeof(s);
+  if (::getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&s), &len) != 0) return SocketAddress{};
+  return SocketAddress{ntohl(s.sin_addr.s_addr), ntohs(s.sin_port)};
+}
+
+// ---- client -----------------------------------------------------------------------------------
+
+FrameClient::FrameClient(const UdpEndpoint& endpoint, double timeout_s) : name_(endpoint.to_string()) {
+  const SocketAddress at = resolve(endpoint);
+  const auto deadline = deadline_after(timeout_s);
+  int last_error = 0;
+  // Retry until the deadline: the server may not be listening yet.
+  do {
+    fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (fd_ < 0) throw LinkError("cannot create a TCP socket: " + std::string(std::strerror(errno)));
+    const sockaddr_in s = to_sockaddr(at);
+    if (::connect(fd_, reinterpret_cast<const sockaddr*>(&s), sizeof(s)) == 0) {
+      set_nonblocking(fd_);
+      const int one = 1;
+      ::setsockopt(fd_, IPPROTO_TCP, TCP_NODELAY, &one, sizeof(one));
+      return;
+    }
+    last_error = errno;
+    ::close(fd_);
+    fd_ = -1;
+    pollfd none{-1, 0, 0};
+    ::poll(&none, 0, std::min(50, remaining_ms(deadline)));
+  } while (Clock::now() < deadline);
+  throw LinkError("cannot connect to frames at " + name_ + ": " + std::strerror(last_error));
+}
+
+FrameClient::~FrameClient() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+std::optional<FrameMessage> FrameClient::take() {
+  if (pending_.size() < kFrameHeaderBytes) return std::nullopt;
+  const std::uint8_t* h = pending_.data();
+  if (h[0] != 'T' || h[1] != 'W' || h[2] != 'F' || h[3] != '1') {
+    throw LinkError("frames from " + name_ + ": bad magic (not a tidewatch frame stream)");
+  }
+  const std::uint32_t width = get_u32(h + 16), height = get_u32(h + 20), channels = get_u32(h + 24);
+  const std::uint32_t bytes = get_u32(h + 28);
+  if (width == 0 || height == 0 || width > kMaxFrameSidePx || height > kMaxFrameSidePx ||
+      (channels != 1 && channels != 3) ||
+      static_cast<std::uint64_t>(bytes) != static_cast<std::uint64_t>(width) * height * channels) {
+    throw LinkError("frames from " + name_ + ": bad header (" + std::to_string(width) + "x" + std::to_string(height) +
+                    "x" + std::to_string(channels) + ", " + std::to_string(bytes) + " bytes)");
+  }
+  if (pending_.size() < kFrameHeaderBytes + bytes) return std::nullopt;
+  FrameMessage f;
+  f.index = get_u32(h + 4);
+  const std::uint64_t bits = static_cast<std::uint64_t>(get_u32(h + 8)) | (static_cast<std::uint64_t>(get_u32(h + 12)) << 32);
+  std::memcpy(&f.time_s, &bits, sizeof(bits));
+  f.image.create(static_cast<int>(height), static_cast<int>(width), channels == 3 ? CV_8UC3 : CV_8UC1);
+  std::memcpy(f.image.data, pending_.data() + kFrameHeaderBytes, bytes);
+  pending_.erase(pending_.begin(), pending_.begin() + static_cast<long>(kFrameHeaderBytes + bytes));
+  return f;
+}
+
+std::optional<FrameMessage> FrameClient::receive(double timeout_s) {
+  const auto deadline = deadline_after(timeout_s);
+  std::vector<std::uint8_t> chunk(1 << 16);
+  while (true) {
+    if (auto f = take()) return f;
+    const ssize_t n = ::recv(fd_, chunk.data(), chunk.size(), MSG_DONTWAIT);
+    if (n > 0) {
+      pending_.insert(pending_.end(), chunk.begin(), chunk.begin() + n);
+      continue;
+    }
+    if (n == 0) throw LinkError("frames from " + name_ + ": the server closed the connection");
+    if (errno == EINTR) continue;
+    if (errno != EAGAIN && errno != EWOULDBLOCK) {
+      throw LinkError("frames from " + name_ + ": " + std::strerror(errno));
+    }
+    pollfd p{fd_, POLLIN, 0};
+    if (::poll(&p, 1, remaining_ms(deadline)) <= 0) return std::nullopt;
+  }
+}
+
+}  // namespace tidewatch::link

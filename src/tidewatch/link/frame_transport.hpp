@@ -1,0 +1,87 @@
+#pragma once
+// Camera frames from the simulated vehicle to the controller over TCP on loopback (issue 6).
+//
+// `tidewatch sim vehicle` listens on tcp:HOST:PORT (FrameServer); the controller connects (FrameClient)
+// and receives one message per rendered frame. Wire format, little-endian:
+//   0   'T' 'W' 'F' '1'       magic
+//   4   u32 index             frame number
+//   8   f64 time_s            simulation time the frame was rendered at (IEEE 754 binary64)
+//   16  u32 width, 20 u32 height, 24 u32 channels (3 = B,G,R 8-bit; 1 = grey 8-bit)
+//   28  u32 payload_bytes     = width * height * channels
+//   32  payload               rows top to bottom, pixels left to right, channels interleaved
+// TCP keeps the frames whole and in order; the controller's MAVLink commands go back over UDP.
+#include <opencv2/core.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "tidewatch/link/udp.hpp"
+
+namespace tidewatch::link {
+
+inline constexpr std::size_t kFrameHeaderBytes = 32;
+inline constexpr std::uint32_t kMaxFrameSidePx = 16384;
+
+struct FrameMessage {
+  std::uint32_t index = 0;
+  double time_s = 0.0;
+  cv::Mat image;  ///< CV_8UC3 (BGR) or CV_8UC1
+};
+
+/// The 32-byte header of `frame` (throws std::invalid_argument for an unsupported image type).
+std::vector<std::uint8_t> frame_header(const FrameMessage& frame);
+
+struct FrameServerStats {
+  std::uint64_t frames_sent = 0;
+  std::uint64_t frames_dropped = 0;  ///< no client, client gone, or it did not take the frame in time
+  std::uint64_t clients_accepted = 0;
+};
+
+/// Serves frames to one controller at a time.
+class FrameServer {
+ public:
+  /// Listens on `endpoint` (tcp:HOST:PORT, port 0 = ephemeral); throws LinkError.
+  explicit FrameServer(const UdpEndpoint& endpoint);
+  ~FrameServer();
+  FrameServer(const FrameServer&) = delete;
+  FrameServer& operator=(const FrameServer&) = delete;
+
+  /// Accepts a controller if one is waiting, waiting at most `timeout_s`. True when one is connected.
+  bool wait_for_client(double timeout_s);
+  bool has_client() const { return client_ >= 0; }
+  /// Sends one frame, waiting at most `timeout_s` for the socket to take all of it. Returns false (and
+  /// counts a drop) without a client; a client that disconnected or stalled is dropped.
+  bool send(const FrameMessage& frame, double timeout_s);
+  SocketAddress local_address() const;
+  const FrameServerStats& stats() const { return stats_; }
+
+ private:
+  void drop_client();
+  int listen_fd_ = -1;
+  int client_ = -1;
+  FrameServerStats stats_;
+};
+
+/// The controller's end.
+class FrameClient {
+ public:
+  /// Connects to tcp:HOST:PORT, waiting at most `timeout_s`; throws LinkError naming the endpoint.
+  FrameClient(const UdpEndpoint& endpoint, double timeout_s);
+  ~FrameClient();
+  FrameClient(const FrameClient&) = delete;
+  FrameClient& operator=(const FrameClient&) = delete;
+
+  /// The next frame, waiting at most `timeout_s`; nullopt on timeout (a partly received frame is kept
+  /// for the next call). Throws LinkError when the server closed the connection or sent a bad header.
+  std::optional<FrameMessage> receive(double timeout_s);
+
+ private:
+  std::optional<FrameMessage> take();
+  int fd_ = -1;
+  std::string name_;
+  std::vector<std::uint8_t> pending_;
+};
+
+}  // namespace tidewatch::link

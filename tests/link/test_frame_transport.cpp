@@ -1,0 +1,101 @@
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <random>
+
+#include "tidewatch/link/frame_transport.hpp"
+
+namespace tidewatch::link {
+namespace {
+
+UdpEndpoint tcp_at(std::uint16_t port) { return parse_endpoint("tcp:127.0.0.1:" + std::to_string(port), "tcp", true); }
+
+TEST(FrameTransport, FramesArriveWholeAndInOrder) {
+  FrameServer server(tcp_at(0));
+  const std::uint16_t port = server.local_address().port;
+  ASSERT_NE(port, 0);
+  EXPECT_FALSE(server.send(FrameMessage{0, 0.0, cv::Mat(4, 4, CV_8UC3, cv::Scalar(1, 2, 3))}, 0.1));  // no client
+  FrameClient client(tcp_at(port), 5.0);
+  ASSERT_TRUE(server.wait_for_client(5.0));
+  std::mt19937 rng(5);
+  std::vector<FrameMessage> sent;
+  for (std::uint32_t i = 0; i < 12; ++i) {
+    FrameMessage f;
+    f.index = i;
+    f.time_s = 0.1 * i + 1e-9;
+    const int w = 16 + 37 * static_cast<int>(i), h = 9 + 5 * static_cast<int>(i);
+    f.image.create(h, w, i % 4 == 3 ? CV_8UC1 : CV_8UC3);
+    cv::randu(f.image, 0, 256);
+    sent.push_back(f);
+  }
+  // A non-continuous view (a region of a larger image) is sent as its pixels.
+  cv::Mat big(100, 100, CV_8UC3);
+  cv::randu(big, 0, 256);
+  sent.push_back(FrameMessage{99, 9.9, big(cv::Rect(10, 20, 30, 40))});
+  for (const auto& f : sent) ASSERT_TRUE(server.send(f, 5.0));
+  for (const auto& f : sent) {
+    const auto got = client.receive(5.0);
+    ASSERT_TRUE(got.has_value());
+    EXPECT_EQ(got->index, f.index);
+    EXPECT_EQ(got->time_s, f.time_s);
+    ASSERT_EQ(got->image.size(), f.image.size());
+    ASSERT_EQ(got->image.type(), f.image.type());
+    EXPECT_EQ(cv::norm(got->image, f.image, cv::NORM_INF), 0.0);
+  }
+  EXPECT_FALSE(client.receive(0.02).has_value());  // nothing more: times out
+  EXPECT_EQ(server.stats().frames_sent, sent.size());
+  EXPECT_EQ(server.stats().frames_dropped, 1u);
+}
+
+TEST(FrameTransport, HeaderLayout) {
+  FrameMessage f{7, 0.5, cv::Mat(2, 3, CV_8UC3)};
+  const auto h = frame_header(f);
+  ASSERT_EQ(h.size(), kFrameHeaderBytes);
+  EXPECT_EQ(std::string(h.begin(), h.begin() + 4), "TWF1");
+  EXPECT_EQ(h[4], 7);
+  EXPECT_EQ(h[15], 0x3F);  // 0.5 = 0x3FE0000000000000, little-endian: byte 15 is the top byte
+  EXPECT_EQ(h[14], 0xE0);
+  EXPECT_EQ(h[16], 3);     // width
+  EXPECT_EQ(h[20], 2);     // height
+  EXPECT_EQ(h[24], 3);     // channels
+  EXPECT_EQ(h[28], 18);    // payload bytes
+  EXPECT_THROW(frame_header(FrameMessage{0, 0, cv::Mat(2, 2, CV_32F)}), std::invalid_argument);
+}
+
+TEST(FrameTransport, ClientRejectsAForeignStreamAndAClosedServer) {
+  // A server that speaks something else.
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(0x7F000001u);
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)), 0);
+  ASSERT_EQ(::listen(fd, 1), 0);
+  socklen_t len = sizeof(a);
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+  {
+    FrameClient client(tcp_at(ntohs(a.sin_port)), 5.0);
+    const int peer = ::accept(fd, nullptr, nullptr);
+    const std::string junk = "HTTP/1.1 200 OK\r\nContent-Length: 100\r\n\r\n";
+    ASSERT_EQ(::send(peer, junk.data(), junk.size(), 0), static_cast<ssize_t>(junk.size()));
+    EXPECT_THROW(client.receive(5.0), LinkError);
+    ::close(peer);
+  }
+  {
+    FrameClient client(tcp_at(ntohs(a.sin_port)), 5.0);
+    ::close(::accept(fd, nullptr, nullptr));
+    EXPECT_THROW(client.receive(5.0), LinkError);
+  }
+  ::close(fd);
+  // Nobody listening: a clear error after the timeout.
+  try {
+    FrameClient nobody(tcp_at(ntohs(a.sin_port)), 0.2);
+    ADD_FAILURE() << "connected to a closed port";
+  } catch (const LinkError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot connect to frames at tcp:127.0.0.1:"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace tidewatch::link
