@@ -27,6 +27,9 @@ double coast_speed(double v0, double mass, double d1, double d2, double t) {
 struct SurgeCase {
   double d1, d2, max_thrust, command;
 };
+void PrintTo(const SurgeCase& c, std::ostream* os) {
+  *os << "d1=" << c.d1 << " d2=" << c.d2 << " max_thrust=" << c.max_thrust << " command=" << c.command;
+}
 
 class SurgeSteadyState : public ::testing::TestWithParam<SurgeCase> {};
 
@@ -54,7 +57,8 @@ TEST_P(SurgeSteadyState, ThrustEqualsDrag) {
 INSTANTIATE_TEST_SUITE_P(Grid, SurgeSteadyState,
                          ::testing::Values(SurgeCase{4.0, 12.0, 4.0, 1.0}, SurgeCase{4.0, 12.0, 4.0, 0.3},
                                            SurgeCase{0.5, 5.0, 2.0, 1.0}, SurgeCase{10.0, 0.0, 8.0, 0.7},
-                                           SurgeCase{1.0, 0.0, 4.0, 1.0}, SurgeCase{0.2, 30.0, 8.0, 0.05}));
+                                           SurgeCase{1.0, 0.0, 4.0, 1.0}, SurgeCase{0.2, 30.0, 8.0, 0.05}),
+                         [](const ::testing::TestParamInfo<SurgeCase>& info) { return "case" + std::to_string(info.index); });
 
 TEST(RovDynamics, LinearDragTimeConstant) {
   for (double d1 : {1.0, 4.0, 12.0}) {
