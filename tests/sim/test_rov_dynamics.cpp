@@ -58,7 +58,7 @@ INSTANTIATE_TEST_SUITE_P(Grid, SurgeSteadyState,
                          ::testing::Values(SurgeCase{4.0, 12.0, 4.0, 1.0}, SurgeCase{4.0, 12.0, 4.0, 0.3},
                                            SurgeCase{0.5, 5.0, 2.0, 1.0}, SurgeCase{10.0, 0.0, 8.0, 0.7},
                                            SurgeCase{1.0, 0.0, 4.0, 1.0}, SurgeCase{0.2, 30.0, 8.0, 0.05}),
-                         [](const ::testing::TestParamInfo<SurgeCase>& info) { return "case" + std::to_string(info.index); });
+                         [](const ::testing::TestParamInfo<SurgeCase>& p) { return "case" + std::to_string(p.index); });
 
 TEST(RovDynamics, LinearDragTimeConstant) {
   for (double d1 : {1.0, 4.0, 12.0}) {
