@@ -1,5 +1,6 @@
 #include "tidewatch/underwater/config.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace tidewatch::underwater {
@@ -9,13 +10,15 @@ void UnderwaterConfig::describe(ParamList& list) {
     ScopedPrefix s(list, "frame");
     list.add("width_px", &frame.width_px, 64, 4096, "px", "working width; input frames are resized to it");
     list.add("height_px", &frame.height_px, 36, 4096, "px", "working height");
+    list.add("analysis_step", &frame.analysis_step, 1, 4, "px",
+             "1 = paper; 2 or 4 = stages after the patch minimum on every N-th pixel (faster, coarser)");
   }
   {
     ScopedPrefix s(list, "udcp");
     list.add("patch_size_px", &udcp.patch_size_px, 1, 101, "px",
              "patch Omega of Eq. 5-6 at 640 px width (odd after scaling)");
     list.add("global_light", &udcp.global_light, {"brightest", "robust"},
-             "global light A: brightest UDCP pixel (paper) or robust top fraction");
+             "global light A: robust = mean of the top fraction of J^UDCP without saturated pixels (default), brightest = the paper's brightest J^UDCP pixel");
     list.add("robust_top_fraction", &udcp.robust_top_fraction, 1e-5, 0.1, "1",
              "share of the brightest dark-channel pixels averaged for A (robust)");
     list.add("saturation_level", &udcp.saturation_level, 1, 255, "8-bit",
@@ -65,6 +68,11 @@ void UnderwaterConfig::validate() const {
                       std::to_string(thrusters.pwm_min_us) + ", " + std::to_string(thrusters.pwm_neutral_us) +
                       ", " + std::to_string(thrusters.pwm_max_us));
   }
+  if (segmentation.free_fraction_of_A >= 1.0 - udcp.t_min) {
+    throw ConfigError("segmentation.free_fraction_of_A = " + std::to_string(segmentation.free_fraction_of_A) +
+                      ": expected < 1 - udcp.t_min = " + std::to_string(1.0 - udcp.t_min) +
+                      " (no pixel could ever be free)");
+  }
   if (filter.median_size_px % 2 == 0) {
     throw ConfigError("filter.median_size_px = " + std::to_string(filter.median_size_px) + ": expected odd (1, 3 or 5)");
   }
@@ -87,6 +95,12 @@ ScaledSizes scaled_sizes(const UnderwaterConfig& config, int width_px) {
   out.gaussian_px = config.filter.gaussian_size_px > 0 ? odd_at_least_one(config.filter.gaussian_size_px * s)
                                                        : out.patch_px;
   out.radius_px = config.roi.radius_px * s;
+  const int step = std::max(1, config.frame.analysis_step);
+  const auto odd_floor = [](double v) { return std::max(1, 2 * static_cast<int>(std::floor(v / 2.0)) + 1); };
+  out.analysis_step = step;
+  out.analysis_median_px = step == 1 ? out.median_px : odd_floor(static_cast<double>(out.median_px) / step);
+  out.analysis_gaussian_px = step == 1 ? out.gaussian_px : odd_floor(static_cast<double>(out.gaussian_px) / step);
+  out.analysis_radius_px = out.radius_px / step;
   return out;
 }
 

@@ -1,0 +1,98 @@
+#include "tidewatch/image/disk_erosion.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <vector>
+
+namespace tidewatch::image {
+void erode_disk(const cv::Mat& mask, cv::Mat& dst, double radius_px, const DiskErosionOptions& options,
+                DiskErosionBuffers* buffers) {
+  if (mask.type() != CV_8UC1) throw std::invalid_argument("erode_disk: expected CV_8UC1");
+  if (!(radius_px >= 0.0) || !std::isfinite(radius_px) || radius_px > 16000.0) {
+    throw std::invalid_argument("erode_disk: radius must be finite, >= 0 and <= 16000 px");
+  }
+  DiskErosionBuffers local;
+  DiskErosionBuffers& b = buffers ? *buffers : local;
+  const int w = mask.cols, h = mask.rows;
+  dst.create(h, w, CV_8UC1);
+  if (mask.empty()) return;
+  const double r2 = radius_px * radius_px;
+  const int R = static_cast<int>(std::floor(radius_px));
+  const bool outside_bg = options.outside_is_background;
+  // Half-width of the blocked interval for a background pixel at vertical distance v <= R:
+  // floor(sqrt(r^2 - v^2)); -1 = blocks nothing. Distances are capped at R + 1.
+  const int cap = R + 1;
+  std::vector<short> half_width(cap + 1, -1);
+  for (int v = 0; v <= R; ++v) {
+    int hw = static_cast<int>(std::floor(std::sqrt(std::max(0.0, r2 - static_cast<double>(v) * v))));
+    while (static_cast<double>(hw + 1) * (hw + 1) + static_cast<double>(v) * v <= r2) ++hw;  // guard rounding
+    while (hw > 0 && static_cast<double>(hw) * hw + static_cast<double>(v) * v > r2) --hw;
+    half_width[v] = static_cast<short>(hw);
+  }
+
+  // Pass 1, down and up the columns (rows are vectors): v = vertical distance to background, capped.
+  b.vertical.create(h, w, CV_16SC1);
+  {
+    std::vector<short> run(w, static_cast<short>(outside_bg ? 1 : cap));
+    for (int y = 0; y < h; ++y) {
+      const uchar* m = mask.ptr<uchar>(y);
+      short* v = b.vertical.ptr<short>(y);
+      for (int x = 0; x < w; ++x) {
+        const short d = m[x] ? run[x] : short{0};
+        v[x] = d;
+        run[x] = static_cast<short>(d < cap ? d + 1 : cap);
+      }
+    }
+    std::fill(run.begin(), run.end(), static_cast<short>(outside_bg ? 1 : cap));
+    for (int y = h - 1; y >= 0; --y) {
+      short* v = b.vertical.ptr<short>(y);
+      for (int x = 0; x < w; ++x) {
+        const short d = v[x] < run[x] ? v[x] : run[x];
+        v[x] = d;
+        run[x] = static_cast<short>(d < cap ? d + 1 : cap);
+      }
+    }
+  }
+  // Each pixel's blocked half-width along its row.
+  b.reach.create(h, w, CV_16SC1);
+  const short* hw_table = half_width.data();
+  for (int y = 0; y < h; ++y) {
+    const short* v = b.vertical.ptr<short>(y);
+    short* r = b.reach.ptr<short>(y);
+    for (int x = 0; x < w; ++x) r[x] = hw_table[v[x]];
+  }
+  // Pass 2, along the rows (on the transpose, so again rows are vectors): a pixel is blocked when
+  // an interval reaches it from the left or from the right. `rem` = how far the longest interval
+  // started so far still reaches; the border columns -1 and w block with half-width R when outside
+  // is background.
+  cv::transpose(b.reach, b.reach_t);  // w x h
+  b.out_t.create(w, h, CV_8UC1);
+  const short start = static_cast<short>(outside_bg ? R - 1 : -1);
+  {
+    std::vector<short> rem(h, start);
+    for (int x = 0; x < w; ++x) {
+      const short* r = b.reach_t.ptr<short>(x);
+      uchar* o = b.out_t.ptr<uchar>(x);
+      for (int y = 0; y < h; ++y) {
+        const short cur = r[y] > rem[y] ? r[y] : rem[y];
+        o[y] = cur >= 0 ? 0 : 255;
+        rem[y] = static_cast<short>(cur - 1);
+      }
+    }
+    std::fill(rem.begin(), rem.end(), start);
+    for (int x = w - 1; x >= 0; --x) {
+      const short* r = b.reach_t.ptr<short>(x);
+      uchar* o = b.out_t.ptr<uchar>(x);
+      for (int y = 0; y < h; ++y) {
+        const short cur = r[y] > rem[y] ? r[y] : rem[y];
+        o[y] = cur >= 0 ? 0 : o[y];
+        rem[y] = static_cast<short>(cur - 1);
+      }
+    }
+  }
+  cv::transpose(b.out_t, dst);
+}
+
+}  // namespace tidewatch::image
