@@ -6,6 +6,7 @@
 #include <random>
 
 #include "tidewatch/link/frame_transport.hpp"
+#include "tidewatch/link/sim_vehicle_source.hpp"
 
 namespace tidewatch::link {
 namespace {
@@ -95,6 +96,51 @@ TEST(FrameTransport, ClientRejectsAForeignStreamAndAClosedServer) {
   } catch (const LinkError& e) {
     EXPECT_NE(std::string(e.what()).find("cannot connect to frames at tcp:127.0.0.1:"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace tidewatch::link
+
+namespace tidewatch::link {
+namespace {
+
+TEST(SimVehicleFrameSource, ReadsFramesUntilTheSimulatorCloses) {
+  auto server = std::make_unique<FrameServer>(tcp_at(0));
+  const std::string spec = "tcp:127.0.0.1:" + std::to_string(server->local_address().port);
+  EXPECT_TRUE(is_sim_vehicle_spec(spec));
+  EXPECT_FALSE(is_sim_vehicle_spec("udp:127.0.0.1:5"));
+  SimVehicleFrameSource source(spec, 5.0, 5.0);
+  ASSERT_TRUE(server->wait_for_client(5.0));
+  ASSERT_TRUE(server->send(FrameMessage{0, 0.0, cv::Mat(6, 8, CV_8UC3, cv::Scalar(10, 20, 30))}, 5.0));
+  ASSERT_TRUE(server->send(FrameMessage{1, 0.1, cv::Mat(6, 8, CV_8UC1, cv::Scalar(77))}, 5.0));
+  io::Frame f;
+  ASSERT_TRUE(source.read(f));
+  EXPECT_EQ(f.index, 0);
+  EXPECT_EQ(f.bgr.at<cv::Vec3b>(2, 3), cv::Vec3b(10, 20, 30));
+  ASSERT_TRUE(source.read(f));
+  EXPECT_EQ(f.index, 1);
+  EXPECT_DOUBLE_EQ(f.time_s, 0.1);
+  EXPECT_EQ(f.bgr.type(), CV_8UC3);
+  EXPECT_EQ(f.bgr.at<cv::Vec3b>(5, 7), cv::Vec3b(77, 77, 77));
+  server.reset();  // the simulator ends the run
+  EXPECT_FALSE(source.read(f));
+  EXPECT_NE(source.end_reason().find("closed"), std::string::npos) << source.end_reason();
+  EXPECT_EQ(source.name(), spec);
+}
+
+TEST(SimVehicleFrameSource, NobodyServingIsAnInputError) {
+  std::uint16_t port = 0;
+  {
+    FrameServer s(tcp_at(0));
+    port = s.local_address().port;
+  }
+  try {
+    SimVehicleFrameSource source("tcp:127.0.0.1:" + std::to_string(port), 0.2);
+    ADD_FAILURE() << "connected to a closed port";
+  } catch (const io::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("sim vehicle"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(SimVehicleFrameSource("tcp:nohost", 0.1), io::InputError);
 }
 
 }  // namespace
