@@ -4,6 +4,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <chrono>
+#include <optional>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -14,6 +16,8 @@
 #include "methods.hpp"
 #include "output_files.hpp"
 #include "tidewatch/baseline/water_model.hpp"
+#include "tidewatch/link/udp.hpp"
+#include "tidewatch/link/vehicle_link.hpp"
 
 namespace tidewatch::cli {
 namespace {
@@ -24,6 +28,8 @@ struct AvoidOptions {
   std::string method = "udcp";
   std::string model;
   std::string baseline_config;
+  std::string mavlink;
+  bool rc_override = false;
   ConfigOptions config;
   bool save_depth = false;
   bool no_video = false;
@@ -57,6 +63,20 @@ std::unique_ptr<AvoidMethod> make_method(const AvoidOptions& o) {
 
 int run_avoid(const AvoidOptions& o) {
   auto method = make_method(o);
+  // The vehicle link sends HEARTBEAT at 1 Hz and one MANUAL_CONTROL per frame; sends never block.
+  std::optional<link::VehicleLink> vehicle;
+  if (!o.mavlink.empty()) {
+    link::VehicleLinkOptions lo;
+    lo.rc_override = o.rc_override;
+    try {
+      vehicle.emplace(link::VehicleLink::open_udp(o.mavlink, lo));
+    } catch (const link::LinkError& e) {
+      throw UserError(kExitUsage, std::string("--mavlink: ") + e.what());
+    }
+  }
+  const auto link_start = std::chrono::steady_clock::now();
+  const auto link_now = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - link_start).count(); };
+  if (vehicle) vehicle->send_neutral(link_now(), link::CommandTrust::kNoFrame);  // stopped until the first frame
   auto source = open_input(o.input, o.frames);
   prepare_output_dir(o.out, o.overwrite);
   namespace fs = std::filesystem;
@@ -82,6 +102,10 @@ int run_avoid(const AvoidOptions& o) {
     for (const auto& [k, v] : result.json["times_ms"].items()) {
       if (v.is_number()) stage_ms[k].push_back(v.get<double>());
     }
+    if (vehicle) {
+      vehicle->poll();
+      vehicle->send_control(link_now(), result.control);  // neutral when the output cannot be trusted
+    }
     jsonl.write_line(result.json.dump());
     if (!o.no_video) video.write(result.view);
     if (o.save_depth && !result.depth.empty()) {
@@ -96,6 +120,7 @@ int run_avoid(const AvoidOptions& o) {
     progress.update(done);
   }
   progress.finish();
+  if (vehicle) vehicle->send_neutral(link_now(), link::CommandTrust::kNoFrame);  // the stream ended: stop
   jsonl.commit();
   video.commit();
 
@@ -114,6 +139,17 @@ int run_avoid(const AvoidOptions& o) {
   summary["frames_per_s"] = wall_s > 0 ? done / wall_s : 0.0;
   summary["pipeline_ms_median"] = median(total_ms);
   for (const auto& [k, v] : stage_ms) summary["stage_ms_median"][k] = median(v);
+  if (vehicle) {
+    const auto& ls = vehicle->stats();
+    summary["mavlink"] = {{"endpoint", o.mavlink},
+                          {"heartbeats_sent", ls.heartbeats_sent},
+                          {"manual_control_sent", ls.manual_control_sent},
+                          {"rc_override_sent", ls.rc_override_sent},
+                          {"neutral_commands", ls.neutral_commands},
+                          {"dropped_would_block", ls.dropped_would_block},
+                          {"send_errors", ls.send_errors},
+                          {"vehicle_heartbeats", ls.vehicle_heartbeats}};
+  }
   write_file_atomic((fs::path(o.out) / "summary.json").string(), summary.dump(2) + "\n");
 
   std::fprintf(stderr,
@@ -129,13 +165,17 @@ int run_avoid(const AvoidOptions& o) {
 const bool kRegistered = register_command([](CLI::App& app) {
   auto* sub = app.add_subcommand("avoid", "monocular obstacle avoidance (paper 000) on a video, images, camera or synthetic stream");
   auto o = std::make_shared<AvoidOptions>();
-  sub->add_option("input", o->input, "video file, image, folder or glob of images, cam:N, or synthetic[:seed]")->required();
+  sub->add_option("input", o->input,
+                  "video file, image, folder or glob of images, cam:N, synthetic[:seed], or tcp:HOST:PORT (tidewatch sim vehicle)")
+      ->required();
   sub->add_option("-o,--out", o->out, "output directory (frames.jsonl, annotated.mp4, summary.json)");
   o->config.add_to(*sub);
   sub->add_option("--method", o->method, "udcp (paper 000, default) or superpixel (the baseline [12])")
       ->check(CLI::IsMember({"udcp", "superpixel"}));
   sub->add_option("--model", o->model, "water model of the superpixel baseline (tidewatch baseline train)");
   sub->add_option("--baseline-config", o->baseline_config, "YAML config of the superpixel baseline");
+  sub->add_option("--mavlink", o->mavlink, "send the setpoints to a vehicle: udp:HOST:PORT (MAVLink 2, ArduSub MANUAL_CONTROL)");
+  sub->add_flag("--rc-override", o->rc_override, "with --mavlink, also send RC_CHANNELS_OVERRIDE");
   sub->add_flag("--save-depth", o->save_depth, "write the relative depth D per frame as float32 TIFF (udcp)");
   sub->add_option("--frames", o->frames, "stop after N frames (bounds endless inputs)")->check(CLI::NonNegativeNumber);
   sub->add_flag("--independent", o->independent, "frames are unrelated photographs: no stable averaging across them");

@@ -4,6 +4,7 @@
 #include <map>
 
 #include "cli.hpp"
+#include "tidewatch/link/sim_vehicle_source.hpp"
 #include "tidewatch/sim/synthetic_source.hpp"
 
 namespace tidewatch::cli {
@@ -15,6 +16,7 @@ std::unique_ptr<io::FrameSource> open_input(const std::string& spec, int frames)
       sim_config.frames = frames;
       return std::make_unique<sim::SyntheticFrameSource>(sim_config);
     }
+    if (link::is_sim_vehicle_spec(spec)) return std::make_unique<link::SimVehicleFrameSource>(spec);
     return io::open_frame_source(spec);
   } catch (const io::InputError& e) {
     throw UserError(kExitInput, e.what());
