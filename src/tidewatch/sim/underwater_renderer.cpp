@@ -34,6 +34,15 @@ inline float gaussian_from_bits(std::uint64_t h) {
   return (s / 65536.0f - 2.0f) * 1.7320508f;
 }
 inline double unit01(std::uint64_t h) { return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0); }
+
+// Sine to about 1e-3 (parabolic approximation with one correction step): enough for a caustic pattern and
+// several times cheaper than std::sin.
+inline double fast_sin(double x) {
+  constexpr double kTwoPi = 2.0 * kPi;
+  x -= kTwoPi * std::floor(x / kTwoPi + 0.5);  // [-pi, pi)
+  const double y = (4.0 / kPi) * x - (4.0 / (kPi * kPi)) * x * std::abs(x);
+  return 0.225 * (y * std::abs(y) - y) + y;
+}
 }  // namespace
 
 // ---- config -------------------------------------------------------------------------------------
@@ -155,13 +164,16 @@ UnderwaterFrame UnderwaterRenderer::render(const UnderwaterWorld& world, const C
 
   // 1. Per-frame culling: each primitive's bounding box projected to screen tiles.
   const int tiles_x = (w + kTile - 1) / kTile, tiles_y = (h + kTile - 1) / kTile;
-  std::vector<std::vector<int>> tiles(static_cast<std::size_t>(tiles_x) * tiles_y);
+  // Each tile lists (lower bound of the distance, primitive), nearest first, so a ray can stop early.
+  std::vector<std::vector<std::pair<float, int>>> tiles(static_cast<std::size_t>(tiles_x) * tiles_y);
   const auto& prims = world.primitives();
   for (std::size_t i = 0; i < prims.size(); ++i) {
     Eigen::Vector3d lo, hi;
     prims[i].bounds(&lo, &hi);
     const Eigen::Vector3d nearest = cam.cwiseMax(lo).cwiseMin(hi);
-    if ((nearest - cam).norm() > max_range) continue;
+    const double lower_bound = (nearest - cam).norm();
+    if (lower_bound > max_range) continue;
+    const auto bound = static_cast<float>(lower_bound * (1.0 - 1e-6) - 1e-6);  // round down
     double u0 = kInfinity, u1 = -kInfinity, v0 = kInfinity, v1 = -kInfinity;
     int in_front = 0;
     bool straddles = false;
@@ -189,7 +201,18 @@ UnderwaterFrame UnderwaterRenderer::render(const UnderwaterWorld& world, const C
       ty1 = std::clamp(static_cast<int>(std::floor((v1 + 1.0) / kTile)), 0, tiles_y - 1);
     }
     for (int ty = ty0; ty <= ty1; ++ty)
-      for (int tx = tx0; tx <= tx1; ++tx) tiles[static_cast<std::size_t>(ty) * tiles_x + tx].push_back(static_cast<int>(i));
+      for (int tx = tx0; tx <= tx1; ++tx) {
+        tiles[static_cast<std::size_t>(ty) * tiles_x + tx].emplace_back(bound, static_cast<int>(i));
+      }
+  }
+  std::vector<std::vector<int>> tile_index(tiles.size());
+  std::vector<std::vector<float>> tile_bound(tiles.size());
+  for (std::size_t k = 0; k < tiles.size(); ++k) {
+    std::sort(tiles[k].begin(), tiles[k].end());
+    for (const auto& [b, i] : tiles[k]) {
+      tile_bound[k].push_back(b);
+      tile_index[k].push_back(i);
+    }
   }
 
   // 2. Per-pixel ray cast and Eq. 4.
@@ -208,6 +231,10 @@ UnderwaterFrame UnderwaterRenderer::render(const UnderwaterWorld& world, const C
                                    flicker * c.global_light_bgr[2]};
   const double k_caustic = 2.0 * kPi / c.caustics_scale_m, w_caustic = 2.0 * kPi / c.caustics_period_s;
   const double surface_z = world.surface_z_m();
+  // Beyond this distance t < 0.14 in every channel: the albedo texture (+-30% of a dark albedo) changes
+  // the image by about 1 DN or less, so the untextured mean albedo is used.
+  const double min_eta = *std::min_element(eta.begin(), eta.end());
+  const double texture_max_m = min_eta > 0.0 ? 2.0 / min_eta : kInfinity;
 
   cv::parallel_for_(cv::Range(0, tiles_y), [&](const cv::Range& rows) {
     Hit hit;
@@ -218,9 +245,10 @@ UnderwaterFrame UnderwaterRenderer::render(const UnderwaterWorld& world, const C
         std::uint8_t* free_row = out.free_mask.ptr<std::uint8_t>(v);
         cv::Vec3f* rad_row = radiance.ptr<cv::Vec3f>(v);
         for (int u = 0; u < w; ++u) {
-          const std::vector<int>& cand = tiles[static_cast<std::size_t>(ty) * tiles_x + u / kTile];
+          const std::size_t tile = static_cast<std::size_t>(ty) * tiles_x + u / kTile;
           const Eigen::Vector3d dir = R * Eigen::Vector3d(f, cx - (u + 0.5), cy - (v + 0.5)).normalized();
-          const double d = world.cast_candidates(cam, dir, cand.data(), static_cast<int>(cand.size()), &hit, max_range);
+          const double d = world.cast_candidates(cam, dir, tile_index[tile].data(), static_cast<int>(tile_index[tile].size()),
+                                                 &hit, max_range, tile_bound[tile].data());
           if (!(d < kInfinity)) {
             range_row[u] = std::numeric_limits<float>::infinity();
             free_row[u] = 255;
@@ -229,15 +257,15 @@ UnderwaterFrame UnderwaterRenderer::render(const UnderwaterWorld& world, const C
           }
           range_row[u] = static_cast<float>(d);
           free_row[u] = d > c.free_distance_m ? 255 : 0;
-          const Eigen::Vector3d albedo = world.albedo_at(hit);
+          const Eigen::Vector3d albedo = world.albedo_at(hit, d < texture_max_m);
           const double depth_below = std::max(0.0, surface_z - hit.point_m.z());
           const double up = std::max(0.0, hit.normal.z());
           const double shade = c.ambient_fraction + (1.0 - c.ambient_fraction) * up;
           double caustic = 1.0;
           if (c.caustics_amplitude > 0.0 && up > 0.0) {
             const double x = hit.point_m.x(), y = hit.point_m.y();
-            const double pattern = std::sin(k_caustic * (x + 0.5 * y) + w_caustic * time_s) *
-                                   std::sin(k_caustic * (0.8 * y - 0.6 * x) - 0.7 * w_caustic * time_s);
+            const double pattern = fast_sin(k_caustic * (x + 0.5 * y) + w_caustic * time_s) *
+                                   fast_sin(k_caustic * (0.8 * y - 0.6 * x) - 0.7 * w_caustic * time_s);
             caustic += c.caustics_amplitude * up * std::exp(-depth_below / c.caustics_depth_m) * pattern;
           }
           const double light = c.illumination * shade * caustic;
@@ -325,7 +353,7 @@ UnderwaterFrame UnderwaterRenderer::render(const UnderwaterWorld& world, const C
           if (sigma > 0.0f) {
             value += sigma * gaussian_from_bits(mix64(nseed + (static_cast<std::uint64_t>(v) * w + u) * 3 + ch));
           }
-          dst[u][ch] = static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L));
+          dst[u][ch] = static_cast<std::uint8_t>(std::clamp(value, 0.0f, 255.0f) + 0.5f);
         }
       }
     }

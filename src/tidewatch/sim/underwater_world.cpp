@@ -212,8 +212,15 @@ void Primitive::bounds(Eigen::Vector3d* lo, Eigen::Vector3d* hi) const {
   }
 }
 
-double intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_s,
-                 Eigen::Vector3d* normal) {
+namespace {
+// Rotation about +z by the angle with cosine cs and sine sn.
+inline Eigen::Vector3d rotate_cs(const Eigen::Vector3d& v, double cs, double sn) {
+  return {cs * v.x() - sn * v.y(), sn * v.x() + cs * v.y(), v.z()};
+}
+
+// intersect() with the box yaw's cosine and sine given (the world caches them per primitive).
+double intersect_impl(const Primitive& p, double cs, double sn, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                      double max_s, Eigen::Vector3d* normal) {
   const Eigen::Vector3d& c = p.centre_m;
   switch (p.kind) {
     case PrimitiveKind::Sphere: {
@@ -272,8 +279,8 @@ double intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vect
       return best;
     }
     case PrimitiveKind::Box: {
-      const Eigen::Vector3d lo = rotate_z(o - c, -p.yaw_rad);
-      const Eigen::Vector3d ld = rotate_z(d, -p.yaw_rad);
+      const Eigen::Vector3d lo = rotate_cs(o - c, cs, -sn);
+      const Eigen::Vector3d ld = rotate_cs(d, cs, -sn);
       const Eigen::Vector3d& h = p.half_extents_m;
       double t_near = -kInfinity, t_far = kInfinity;
       int axis = -1;
@@ -300,7 +307,7 @@ double intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vect
       if (normal) {
         Eigen::Vector3d ln = Eigen::Vector3d::Zero();
         ln[axis] = ld[axis] > 0.0 ? -1.0 : 1.0;
-        *normal = rotate_z(ln, p.yaw_rad);
+        *normal = rotate_cs(ln, cs, sn);
       }
       return t_near;
     }
@@ -384,6 +391,13 @@ double intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vect
   return kInfinity;
 }
 
+}  // namespace
+
+double intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_s,
+                 Eigen::Vector3d* normal) {
+  return intersect_impl(p, std::cos(p.yaw_rad), std::sin(p.yaw_rad), o, d, max_s, normal);
+}
+
 double signed_distance(const Primitive& p, const Eigen::Vector3d& q) {
   const Eigen::Vector3d& c = p.centre_m;
   switch (p.kind) {
@@ -454,6 +468,12 @@ UnderwaterWorld::UnderwaterWorld(std::vector<Primitive> primitives, Seabed seabe
 }
 
 void UnderwaterWorld::build_grid() {
+  yaw_cos_.resize(primitives_.size());
+  yaw_sin_.resize(primitives_.size());
+  for (std::size_t i = 0; i < primitives_.size(); ++i) {
+    yaw_cos_[i] = std::cos(primitives_[i].yaw_rad);
+    yaw_sin_[i] = std::sin(primitives_[i].yaw_rad);
+  }
   grid_nx_ = grid_ny_ = 0;
   cell_start_.clear();
   cell_items_.clear();
@@ -511,7 +531,7 @@ inline void finish_hit(bool found, double best, const Eigen::Vector3d& o, const 
 }  // namespace
 
 double UnderwaterWorld::cast_candidates(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const int* candidates,
-                                        int count, Hit* hit, double max_distance) const {
+                                        int count, Hit* hit, double max_distance, const float* lower_bounds) const {
   double best = max_distance;
   bool found = false;
   if (hit) {
@@ -527,8 +547,9 @@ double UnderwaterWorld::cast_candidates(const Eigen::Vector3d& o, const Eigen::V
   }
   Eigen::Vector3d n;
   for (int k = 0; k < count; ++k) {
+    if (lower_bounds && lower_bounds[k] > best) break;
     const int i = candidates[k];
-    const double s = intersect(primitives_[i], o, d, best, hit ? &n : nullptr);
+    const double s = intersect_impl(primitives_[i], yaw_cos_[i], yaw_sin_[i], o, d, best, hit ? &n : nullptr);
     if (s < best || (!found && s < kInfinity && s <= best)) {
       best = s;
       found = true;
@@ -568,7 +589,7 @@ double UnderwaterWorld::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
       const std::size_t k = static_cast<std::size_t>(cy) * grid_nx_ + cx;
       for (int j = cell_start_[k]; j < cell_start_[k + 1]; ++j) {
         const int i = cell_items_[j];
-        const double s = intersect(primitives_[i], o, d, best, hit ? &n : nullptr);
+        const double s = intersect_impl(primitives_[i], yaw_cos_[i], yaw_sin_[i], o, d, best, hit ? &n : nullptr);
         if (s < best || (!found && s < kInfinity && s <= best)) {
           best = s;
           found = true;
@@ -652,8 +673,9 @@ int UnderwaterWorld::nearest(const Eigen::Vector3d& p, double* distance_m) const
   return index;
 }
 
-Eigen::Vector3d UnderwaterWorld::albedo_at(const Hit& hit) const {
+Eigen::Vector3d UnderwaterWorld::albedo_at(const Hit& hit, bool textured) const {
   const Eigen::Vector3d& q = hit.point_m;
+  if (hit.seabed && !textured) return seabed_.albedo_bgr;
   if (hit.seabed) {
     if (seabed_.style == Seabed::Style::White) {
       return seabed_.albedo_bgr * (0.97 + 0.06 * value_noise(q * 3.0, 7u));
@@ -677,7 +699,7 @@ Eigen::Vector3d UnderwaterWorld::albedo_at(const Hit& hit) const {
   }
   if (hit.primitive < 0) return Eigen::Vector3d::Zero();
   const Primitive& p = primitives_[hit.primitive];
-  if (p.texture_amplitude <= 0.0) return p.albedo_bgr;
+  if (p.texture_amplitude <= 0.0 || !textured) return p.albedo_bgr;
   const double n = value_noise(q * 2.3, static_cast<std::uint32_t>(hit.primitive) * 31u + 3u);
   return p.albedo_bgr * (1.0 + p.texture_amplitude * (2.0 * n - 1.0));
 }

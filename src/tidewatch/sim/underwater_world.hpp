@@ -156,8 +156,10 @@ class UnderwaterWorld {
   double cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, Hit* hit = nullptr,
               double max_distance_m = kInfinity) const;
   /// Same, testing only the listed primitives (and the seabed): used by the renderer's screen tiles.
+  /// With `lower_bounds_m` (one per candidate, a lower bound of the distance from `origin` to it, sorted
+  /// ascending) the loop stops at the first candidate that cannot be nearer than the best hit so far.
   double cast_candidates(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, const int* candidates,
-                         int count, Hit* hit, double max_distance_m) const;
+                         int count, Hit* hit, double max_distance_m, const float* lower_bounds_m = nullptr) const;
   /// Signed distance from p to the nearest obstacle surface (seabed included; < 0 inside an obstacle).
   double clearance_m(const Eigen::Vector3d& p) const;
   /// True when a sphere of radius_m at centre touches or penetrates any obstacle (or the seabed).
@@ -166,7 +168,8 @@ class UnderwaterWorld {
   int nearest(const Eigen::Vector3d& p, double* distance_m = nullptr) const;
 
   /// Textured diffuse reflectance at a hit (procedural, deterministic in the hit position).
-  Eigen::Vector3d albedo_at(const Hit& hit) const;
+  /// textured = false gives the untextured mean (the renderer uses it where the texture is invisible).
+  Eigen::Vector3d albedo_at(const Hit& hit, bool textured = true) const;
 
   const std::vector<Primitive>& primitives() const { return primitives_; }
   const Seabed& seabed() const { return seabed_; }
@@ -196,6 +199,7 @@ class UnderwaterWorld {
   int grid_nx_ = 0, grid_ny_ = 0;
   std::vector<int> cell_start_;  ///< size nx*ny+1, offsets into cell_items_
   std::vector<int> cell_items_;
+  std::vector<double> yaw_cos_, yaw_sin_;  ///< per primitive, for boxes
 };
 
 /// The world as JSON (seabed, surface, start/goal, every primitive with kind, geometry, albedo, label),
