@@ -26,12 +26,14 @@ inline std::uint64_t mix64(std::uint64_t z) {
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
   return z ^ (z >> 31);
 }
-// Approximately standard-normal number from 64 random bits: sum of four 16-bit uniforms (Irwin-Hall),
-// centred and scaled to unit variance (tails are bounded at +-3.46 sigma).
+// Approximately standard-normal number from 20 random bits: sum of four 5-bit uniforms (Irwin-Hall),
+// centred and scaled to unit variance (tails bounded at +-3.3 sigma; 125 levels, plenty for 8-bit noise).
+// One 64-bit hash gives the three channels of a pixel.
 inline float gaussian_from_bits(std::uint64_t h) {
-  const float s = static_cast<float>(h & 0xFFFF) + static_cast<float>((h >> 16) & 0xFFFF) +
-                  static_cast<float>((h >> 32) & 0xFFFF) + static_cast<float>(h >> 48);
-  return (s / 65536.0f - 2.0f) * 1.7320508f;
+  const int s = static_cast<int>(h & 31u) + static_cast<int>((h >> 5) & 31u) + static_cast<int>((h >> 10) & 31u) +
+                static_cast<int>((h >> 15) & 31u);
+  // Mean 4 * 15.5 = 62, variance 4 * (32^2 - 1) / 12 = 341.
+  return (static_cast<float>(s) - 62.0f) * 0.054153f;
 }
 inline double unit01(std::uint64_t h) { return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0); }
 
@@ -271,9 +273,10 @@ UnderwaterFrame UnderwaterRenderer::render(const UnderwaterWorld& world, const C
           const double light = c.illumination * shade * caustic;
           cv::Vec3f px;
           for (int ch = 0; ch < 3; ++ch) {
-            const double J = albedo[ch] * light * std::exp(-eta[ch] * depth_below);  // scene radiance
-            const double t = std::exp(-eta[ch] * d);                                  // transmission t_r (Eq. 2)
-            px[ch] = static_cast<float>(flicker * J * t + A[ch] * (1.0 - t));         // Eq. 4
+            const float J = static_cast<float>(albedo[ch] * light) *
+                            std::exp(static_cast<float>(-eta[ch] * depth_below));  // scene radiance
+            const float t = std::exp(static_cast<float>(-eta[ch] * d));            // transmission t_r (Eq. 2)
+            px[ch] = static_cast<float>(flicker) * J * t + static_cast<float>(A[ch]) * (1.0f - t);  // Eq. 4
           }
           rad_row[u] = px;
         }
@@ -348,11 +351,10 @@ UnderwaterFrame UnderwaterRenderer::render(const UnderwaterWorld& world, const C
       const cv::Vec3f* rad_row = radiance.ptr<cv::Vec3f>(v);
       cv::Vec3b* dst = out.bgr.ptr<cv::Vec3b>(v);
       for (int u = 0; u < w; ++u) {
+        const std::uint64_t bits = sigma > 0.0f ? mix64(nseed + static_cast<std::uint64_t>(v) * w + u) : 0;
         for (int ch = 0; ch < 3; ++ch) {
           float value = rad_row[u][ch] * 255.0f;
-          if (sigma > 0.0f) {
-            value += sigma * gaussian_from_bits(mix64(nseed + (static_cast<std::uint64_t>(v) * w + u) * 3 + ch));
-          }
+          if (sigma > 0.0f) value += sigma * gaussian_from_bits(bits >> (20 * ch));
           dst[u][ch] = static_cast<std::uint8_t>(std::clamp(value, 0.0f, 255.0f) + 0.5f);
         }
       }

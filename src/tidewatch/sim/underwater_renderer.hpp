@@ -56,7 +56,7 @@ struct UnderwaterSimConfig {
   double noise_sigma_dn = 2.0;   ///< std-dev of additive sensor noise, 8-bit digital numbers
   // ground truth
   double free_distance_m = 8.0;  ///< pixel is free when its ray hits nothing within this distance
-  double max_range_m = 40.0;     ///< rays are cast to this distance; beyond it range_m is +inf (t < 1e-3)
+  double max_range_m = 25.0;     ///< rays are cast this far; beyond, range_m is +inf (default: t_G < 0.007, < 1 DN of contrast)
   // scene (UnderwaterWorld::random_field)
   double altitude_m = 3.0;       ///< mean camera height above the seabed
   double water_depth_m = 6.0;    ///< seabed depth below the surface

@@ -91,11 +91,16 @@ double value_noise(const Eigen::Vector3d& p, std::uint32_t seed) {
              iz = static_cast<std::int32_t>(fz);
   auto smooth = [](double t) { return t * t * (3.0 - 2.0 * t); };
   const double tx = smooth(p.x() - fx), ty = smooth(p.y() - fy), tz = smooth(p.z() - fz);
+  auto lerp = [](double u, double v, double t) { return u + (v - u) * t; };
+  if (tz == 0.0) {  // on a lattice plane (the seabed): 2D noise, four corners
+    const double a = unit(hash3(ix, iy, iz, seed)), b = unit(hash3(ix + 1, iy, iz, seed));
+    const double c0 = unit(hash3(ix, iy + 1, iz, seed)), d = unit(hash3(ix + 1, iy + 1, iz, seed));
+    return lerp(lerp(a, b, tx), lerp(c0, d, tx), ty);
+  }
   double c[2][2][2];
   for (int a = 0; a < 2; ++a)
     for (int b = 0; b < 2; ++b)
       for (int d = 0; d < 2; ++d) c[a][b][d] = unit(hash3(ix + a, iy + b, iz + d, seed));
-  auto lerp = [](double u, double v, double t) { return u + (v - u) * t; };
   const double x00 = lerp(c[0][0][0], c[1][0][0], tx), x10 = lerp(c[0][1][0], c[1][1][0], tx);
   const double x01 = lerp(c[0][0][1], c[1][0][1], tx), x11 = lerp(c[0][1][1], c[1][1][1], tx);
   return lerp(lerp(x00, x10, ty), lerp(x01, x11, ty), tz);
@@ -680,8 +685,8 @@ Eigen::Vector3d UnderwaterWorld::albedo_at(const Hit& hit, bool textured) const 
     if (seabed_.style == Seabed::Style::White) {
       return seabed_.albedo_bgr * (0.97 + 0.06 * value_noise(q * 3.0, 7u));
     }
-    // Sediment: mottled mud plus one possible stone per 0.7 m cell.
-    Eigen::Vector3d a = seabed_.albedo_bgr * (0.6 + 0.8 * value_noise(q * 1.7, 11u));
+    // Sediment: mottled mud (2D noise: the seabed is a plane) plus one possible stone per 0.7 m cell.
+    Eigen::Vector3d a = seabed_.albedo_bgr * (0.6 + 0.8 * value_noise(Eigen::Vector3d(q.x() * 1.7, q.y() * 1.7, 0.0), 11u));
     constexpr double kCell = 0.7;
     const double fx = std::floor(q.x() / kCell), fy = std::floor(q.y() / kCell);
     const std::uint32_t h = hash3(static_cast<std::int32_t>(fx), static_cast<std::int32_t>(fy), 0, 23u);
