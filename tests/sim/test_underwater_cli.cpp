@@ -106,5 +106,14 @@ TEST(SimUnderwaterConfig, DescribeCoversTheKeysAndValidates) {
   EXPECT_THROW(UnderwaterRenderer{c}, ConfigError);
 }
 
+TEST(SimUnderwaterConfig, ShippedYamlHoldsTheDefaults) {
+  const std::string path = std::string(TIDEWATCH_SOURCE_DIR) + "/config/sim_underwater.yaml";
+  UnderwaterSimConfig defaults, loaded;
+  loaded.seed = 12345;  // must be overwritten by the file
+  ParamList from_file = describe(loaded);
+  from_file.load_yaml_file(path);
+  EXPECT_EQ(from_file.dump_yaml(), describe(defaults).dump_yaml());
+}
+
 }  // namespace
 }  // namespace tidewatch::sim

@@ -365,7 +365,7 @@ cv::Mat udcp_depth(const cv::Mat& bgr, int patch) {
 // Spearman correlation of the UDCP depth and the true range over frames 0, 500, ..., 2500 of a stream.
 // D saturates at -log(t_min) = log 10: every surface beyond d_sat = log(10) / eta (for the channel of the
 // dark channel with the smaller eta) looks the same to any UDCP estimate, so ranges beyond it are ranked
-// as ties, like D. (Without this clamp the default scenes give a mean of about 0.93.)
+// as ties, like D. (Unclamped, the same frames give a mean of 0.95, worst 0.85.)
 std::vector<double> udcp_rank_correlations(UnderwaterSimConfig c, const std::vector<int>& seeds) {
   const double d_sat = std::log(10.0) / std::min(c.eta_bgr_per_m[0], c.eta_bgr_per_m[1]);
   std::vector<double> out;
