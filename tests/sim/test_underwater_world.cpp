@@ -369,6 +369,21 @@ TEST(World, ClearanceMatchesRaySampling) {
   }
 }
 
+TEST(World, SparseWorldTenKilometresWide) {
+  // The grid's cell size grows with the extent (at most 1024 cells per axis): casts stay exact.
+  Seabed none;
+  none.enabled = false;
+  const Eigen::Vector3d a(0.1, 0.1, 0.1);
+  const UnderwaterWorld w({Primitive::sphere({0, 0, 0}, 1.0, a), Primitive::sphere({10000, 5000, 0}, 2.0, a),
+                           Primitive::cylinder({5000, 2500}, -5, 10, 0.5, a)},
+                          none);
+  const Eigen::Vector3d dir = Eigen::Vector3d(10000, 5000, 0).normalized();
+  EXPECT_NEAR(w.cast({0, 0, 0.0}, dir), 0.0, 1e-12);  // inside the first sphere
+  EXPECT_NEAR(w.cast(dir * 2.0, dir), std::hypot(5000.0, 2500.0) - 0.5 - 2.0, 1e-6);  // the pillar
+  EXPECT_NEAR(w.cast({10000, 5000, 10}, {0, 0, -1}), 8.0, 1e-9);
+  EXPECT_FALSE(std::isfinite(w.cast({10000, 5000, 10}, {0, 0, 1})));
+}
+
 TEST(World, ClearanceOfSingleSphereAndSeabed) {
   Seabed seabed;
   seabed.z_m = -10.0;

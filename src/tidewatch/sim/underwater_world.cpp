@@ -491,7 +491,8 @@ void UnderwaterWorld::build_grid() {
     hi_all = hi_all.cwiseMax(boxes[i].second);
   }
   const double extent = std::max(hi_all.x() - lo_all.x(), hi_all.y() - lo_all.y());
-  cell_m_ = std::max(0.25, std::min(2.0, extent / 8.0));
+  // Cells of at most 2 m (finer for small worlds such as the pool), and at most 1024 per axis.
+  cell_m_ = std::max({0.25, std::min(2.0, extent / 8.0), extent / 1024.0});
   grid_x0_ = lo_all.x();
   grid_y0_ = lo_all.y();
   grid_nx_ = std::max(1, static_cast<int>(std::ceil((hi_all.x() - lo_all.x()) / cell_m_)) + 1);
