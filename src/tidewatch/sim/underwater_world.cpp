@@ -91,11 +91,16 @@ double value_noise(const Eigen::Vector3d& p, std::uint32_t seed) {
              iz = static_cast<std::int32_t>(fz);
   auto smooth = [](double t) { return t * t * (3.0 - 2.0 * t); };
   const double tx = smooth(p.x() - fx), ty = smooth(p.y() - fy), tz = smooth(p.z() - fz);
+  auto lerp = [](double u, double v, double t) { return u + (v - u) * t; };
+  if (tz == 0.0) {  // on a lattice plane (the seabed): 2D noise, four corners
+    const double a = unit(hash3(ix, iy, iz, seed)), b = unit(hash3(ix + 1, iy, iz, seed));
+    const double c0 = unit(hash3(ix, iy + 1, iz, seed)), d = unit(hash3(ix + 1, iy + 1, iz, seed));
+    return lerp(lerp(a, b, tx), lerp(c0, d, tx), ty);
+  }
   double c[2][2][2];
   for (int a = 0; a < 2; ++a)
     for (int b = 0; b < 2; ++b)
       for (int d = 0; d < 2; ++d) c[a][b][d] = unit(hash3(ix + a, iy + b, iz + d, seed));
-  auto lerp = [](double u, double v, double t) { return u + (v - u) * t; };
   const double x00 = lerp(c[0][0][0], c[1][0][0], tx), x10 = lerp(c[0][1][0], c[1][1][0], tx);
   const double x01 = lerp(c[0][0][1], c[1][0][1], tx), x11 = lerp(c[0][1][1], c[1][1][1], tx);
   return lerp(lerp(x00, x10, ty), lerp(x01, x11, ty), tz);
@@ -212,8 +217,15 @@ void Primitive::bounds(Eigen::Vector3d* lo, Eigen::Vector3d* hi) const {
   }
 }
 
-double intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_s,
-                 Eigen::Vector3d* normal) {
+namespace {
+// Rotation about +z by the angle with cosine cs and sine sn.
+inline Eigen::Vector3d rotate_cs(const Eigen::Vector3d& v, double cs, double sn) {
+  return {cs * v.x() - sn * v.y(), sn * v.x() + cs * v.y(), v.z()};
+}
+
+// intersect() with the box yaw's cosine and sine given (the world caches them per primitive).
+double intersect_impl(const Primitive& p, double cs, double sn, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                      double max_s, Eigen::Vector3d* normal) {
   const Eigen::Vector3d& c = p.centre_m;
   switch (p.kind) {
     case PrimitiveKind::Sphere: {
@@ -272,8 +284,8 @@ double intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vect
       return best;
     }
     case PrimitiveKind::Box: {
-      const Eigen::Vector3d lo = rotate_z(o - c, -p.yaw_rad);
-      const Eigen::Vector3d ld = rotate_z(d, -p.yaw_rad);
+      const Eigen::Vector3d lo = rotate_cs(o - c, cs, -sn);
+      const Eigen::Vector3d ld = rotate_cs(d, cs, -sn);
       const Eigen::Vector3d& h = p.half_extents_m;
       double t_near = -kInfinity, t_far = kInfinity;
       int axis = -1;
@@ -300,7 +312,7 @@ double intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vect
       if (normal) {
         Eigen::Vector3d ln = Eigen::Vector3d::Zero();
         ln[axis] = ld[axis] > 0.0 ? -1.0 : 1.0;
-        *normal = rotate_z(ln, p.yaw_rad);
+        *normal = rotate_cs(ln, cs, sn);
       }
       return t_near;
     }
@@ -384,6 +396,13 @@ double intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vect
   return kInfinity;
 }
 
+}  // namespace
+
+double intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_s,
+                 Eigen::Vector3d* normal) {
+  return intersect_impl(p, std::cos(p.yaw_rad), std::sin(p.yaw_rad), o, d, max_s, normal);
+}
+
 double signed_distance(const Primitive& p, const Eigen::Vector3d& q) {
   const Eigen::Vector3d& c = p.centre_m;
   switch (p.kind) {
@@ -454,6 +473,12 @@ UnderwaterWorld::UnderwaterWorld(std::vector<Primitive> primitives, Seabed seabe
 }
 
 void UnderwaterWorld::build_grid() {
+  yaw_cos_.resize(primitives_.size());
+  yaw_sin_.resize(primitives_.size());
+  for (std::size_t i = 0; i < primitives_.size(); ++i) {
+    yaw_cos_[i] = std::cos(primitives_[i].yaw_rad);
+    yaw_sin_[i] = std::sin(primitives_[i].yaw_rad);
+  }
   grid_nx_ = grid_ny_ = 0;
   cell_start_.clear();
   cell_items_.clear();
@@ -466,7 +491,8 @@ void UnderwaterWorld::build_grid() {
     hi_all = hi_all.cwiseMax(boxes[i].second);
   }
   const double extent = std::max(hi_all.x() - lo_all.x(), hi_all.y() - lo_all.y());
-  cell_m_ = std::max(0.25, std::min(2.0, extent / 8.0));
+  // Cells of at most 2 m (finer for small worlds such as the pool), and at most 1024 per axis.
+  cell_m_ = std::max({0.25, std::min(2.0, extent / 8.0), extent / 1024.0});
   grid_x0_ = lo_all.x();
   grid_y0_ = lo_all.y();
   grid_nx_ = std::max(1, static_cast<int>(std::ceil((hi_all.x() - lo_all.x()) / cell_m_)) + 1);
@@ -511,7 +537,7 @@ inline void finish_hit(bool found, double best, const Eigen::Vector3d& o, const 
 }  // namespace
 
 double UnderwaterWorld::cast_candidates(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const int* candidates,
-                                        int count, Hit* hit, double max_distance) const {
+                                        int count, Hit* hit, double max_distance, const float* lower_bounds) const {
   double best = max_distance;
   bool found = false;
   if (hit) {
@@ -527,8 +553,9 @@ double UnderwaterWorld::cast_candidates(const Eigen::Vector3d& o, const Eigen::V
   }
   Eigen::Vector3d n;
   for (int k = 0; k < count; ++k) {
+    if (lower_bounds && lower_bounds[k] > best) break;
     const int i = candidates[k];
-    const double s = intersect(primitives_[i], o, d, best, hit ? &n : nullptr);
+    const double s = intersect_impl(primitives_[i], yaw_cos_[i], yaw_sin_[i], o, d, best, hit ? &n : nullptr);
     if (s < best || (!found && s < kInfinity && s <= best)) {
       best = s;
       found = true;
@@ -568,7 +595,7 @@ double UnderwaterWorld::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
       const std::size_t k = static_cast<std::size_t>(cy) * grid_nx_ + cx;
       for (int j = cell_start_[k]; j < cell_start_[k + 1]; ++j) {
         const int i = cell_items_[j];
-        const double s = intersect(primitives_[i], o, d, best, hit ? &n : nullptr);
+        const double s = intersect_impl(primitives_[i], yaw_cos_[i], yaw_sin_[i], o, d, best, hit ? &n : nullptr);
         if (s < best || (!found && s < kInfinity && s <= best)) {
           best = s;
           found = true;
@@ -652,14 +679,15 @@ int UnderwaterWorld::nearest(const Eigen::Vector3d& p, double* distance_m) const
   return index;
 }
 
-Eigen::Vector3d UnderwaterWorld::albedo_at(const Hit& hit) const {
+Eigen::Vector3d UnderwaterWorld::albedo_at(const Hit& hit, bool textured) const {
   const Eigen::Vector3d& q = hit.point_m;
+  if (hit.seabed && !textured) return seabed_.albedo_bgr;
   if (hit.seabed) {
     if (seabed_.style == Seabed::Style::White) {
       return seabed_.albedo_bgr * (0.97 + 0.06 * value_noise(q * 3.0, 7u));
     }
-    // Sediment: mottled mud plus one possible stone per 0.7 m cell.
-    Eigen::Vector3d a = seabed_.albedo_bgr * (0.6 + 0.8 * value_noise(q * 1.7, 11u));
+    // Sediment: mottled mud (2D noise: the seabed is a plane) plus one possible stone per 0.7 m cell.
+    Eigen::Vector3d a = seabed_.albedo_bgr * (0.6 + 0.8 * value_noise(Eigen::Vector3d(q.x() * 1.7, q.y() * 1.7, 0.0), 11u));
     constexpr double kCell = 0.7;
     const double fx = std::floor(q.x() / kCell), fy = std::floor(q.y() / kCell);
     const std::uint32_t h = hash3(static_cast<std::int32_t>(fx), static_cast<std::int32_t>(fy), 0, 23u);
@@ -677,7 +705,7 @@ Eigen::Vector3d UnderwaterWorld::albedo_at(const Hit& hit) const {
   }
   if (hit.primitive < 0) return Eigen::Vector3d::Zero();
   const Primitive& p = primitives_[hit.primitive];
-  if (p.texture_amplitude <= 0.0) return p.albedo_bgr;
+  if (p.texture_amplitude <= 0.0 || !textured) return p.albedo_bgr;
   const double n = value_noise(q * 2.3, static_cast<std::uint32_t>(hit.primitive) * 31u + 3u);
   return p.albedo_bgr * (1.0 + p.texture_amplitude * (2.0 * n - 1.0));
 }
