@@ -1,0 +1,196 @@
+#include "tidewatch/io/stereo_sequence.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <set>
+
+namespace tidewatch::io {
+namespace fs = std::filesystem;
+namespace {
+
+std::string size_text(const cv::Size& s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
+
+struct FrameScan {
+  std::string extension;
+  std::vector<int> indices;
+};
+
+/// Collects %08dL.ext / %08dR.ext pairs; throws for unpaired images or mixed extensions.
+FrameScan scan_frames(const std::string& dir) {
+  std::map<std::string, std::pair<std::set<int>, std::set<int>>> by_ext;  // ext -> (L, R)
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    if (!entry.is_regular_file()) continue;
+    const std::string name = entry.path().filename().string();
+    std::string ext = entry.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (ext != ".jpg" && ext != ".png" && ext != ".jpeg") continue;
+    const std::string stem = entry.path().stem().string();
+    if (stem.size() < 2) continue;
+    const char side = stem.back();
+    const std::string digits = stem.substr(0, stem.size() - 1);
+    if ((side != 'L' && side != 'R') || digits.empty() ||
+        !std::all_of(digits.begin(), digits.end(), [](unsigned char c) { return std::isdigit(c) != 0; })) {
+      continue;
+    }
+    const int index = std::stoi(digits);
+    (side == 'L' ? by_ext[entry.path().extension().string()].first : by_ext[entry.path().extension().string()].second)
+        .insert(index);
+    (void)name;
+  }
+  if (ec) throw SequenceError(dir + ": cannot list directory: " + ec.message());
+  if (by_ext.empty()) return {};
+  if (by_ext.size() > 1) {
+    std::string exts;
+    for (const auto& e : by_ext) exts += " " + e.first;
+    throw SequenceError(dir + ": frames with several extensions (" + exts + " ); expected one");
+  }
+  const auto& [ext, lr] = *by_ext.begin();
+  for (int i : lr.first) {
+    if (!lr.second.count(i)) {
+      throw SequenceError(dir + "/" + frame_number(i) + "L" + ext + " has no right image " + frame_number(i) + "R" + ext);
+    }
+  }
+  for (int i : lr.second) {
+    if (!lr.first.count(i)) {
+      throw SequenceError(dir + "/" + frame_number(i) + "R" + ext + " has no left image " + frame_number(i) + "L" + ext);
+    }
+  }
+  return {ext, std::vector<int>(lr.first.begin(), lr.first.end())};
+}
+
+}  // namespace
+
+std::string frame_number(int index) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%08d", index);
+  return buf;
+}
+
+StereoSequence StereoSequence::open(const std::string& dir, const StereoSequenceOptions& options) {
+  options.imu.validate();
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) throw SequenceError(dir + ": sequence directory does not exist");
+  if (!fs::is_directory(dir, ec)) throw SequenceError(dir + ": not a directory (expected a MODD2-layout sequence)");
+  StereoSequence s;
+  s.dir_ = dir;
+  s.options_ = options;
+  const std::string rect_dir = (fs::path(dir) / "framesRectified").string();
+  const std::string raw_dir = (fs::path(dir) / "frames").string();
+  FrameScan scan;
+  if (options.prefer_rectified && fs::is_directory(rect_dir, ec)) {
+    scan = scan_frames(rect_dir);
+    if (!scan.indices.empty()) {
+      s.frames_dir_ = rect_dir;
+      s.source_rectified_ = true;
+    }
+  }
+  if (s.frames_dir_.empty() && fs::is_directory(raw_dir, ec)) {
+    scan = scan_frames(raw_dir);
+    if (!scan.indices.empty()) s.frames_dir_ = raw_dir;
+  }
+  if (s.frames_dir_.empty() && !options.prefer_rectified && fs::is_directory(rect_dir, ec)) {
+    scan = scan_frames(rect_dir);
+    if (!scan.indices.empty()) {
+      s.frames_dir_ = rect_dir;
+      s.source_rectified_ = true;
+    }
+  }
+  if (s.frames_dir_.empty()) {
+    throw SequenceError(dir + ": no frames (expected frames/%08dL.jpg + %08dR.jpg or framesRectified/%08dL.jpg + "
+                        "%08dR.jpg; .png also accepted)");
+  }
+  s.extension_ = scan.extension;
+  s.indices_ = scan.indices;
+  s.has_imu_dir_ = fs::is_directory(fs::path(dir) / "imu", ec);
+
+  const std::string calib_path = (fs::path(dir) / "calibration.yaml").string();
+  if (!fs::exists(calib_path, ec)) throw CalibrationError(calib_path + ": calibration file is missing");
+  s.calibration_ = read_stereo_calibration(calib_path);
+
+  // The first pair fixes the image size; it must agree between the views and with the calibration.
+  const cv::Mat left = cv::imread(s.left_path(0), cv::IMREAD_UNCHANGED);
+  const cv::Mat right = cv::imread(s.right_path(0), cv::IMREAD_UNCHANGED);
+  if (left.empty()) throw SequenceError(s.left_path(0) + ": cannot read image");
+  if (right.empty()) throw SequenceError(s.right_path(0) + ": cannot read image");
+  if (left.size() != right.size()) {
+    throw SequenceError(s.left_path(0) + " is " + size_text(left.size()) + " but " + s.right_path(0) + " is " +
+                        size_text(right.size()) + " (left/right size mismatch)");
+  }
+  s.image_size_ = left.size();
+  if (s.image_size_ != s.calibration_.image_size) {
+    throw CalibrationError(calib_path + ": field 'imageSize' is [" + std::to_string(s.calibration_.image_size.width) +
+                           ", " + std::to_string(s.calibration_.image_size.height) + "] but the images are " +
+                           size_text(s.image_size_) + " (" + s.left_path(0) + ")");
+  }
+  s.rectification_ = s.source_rectified_ ? rectification_for_rectified_input(s.calibration_, options.rectification)
+                                         : compute_rectification(s.calibration_, options.rectification);
+  return s;
+}
+
+int StereoSequence::index(int i) const {
+  if (i < 0 || i >= size()) {
+    throw SequenceError(dir_ + ": frame position " + std::to_string(i) + " out of range [0, " +
+                        std::to_string(size()) + ")");
+  }
+  return indices_[static_cast<std::size_t>(i)];
+}
+
+std::string StereoSequence::left_path(int i) const {
+  return (fs::path(frames_dir_) / (frame_number(index(i)) + "L" + extension_)).string();
+}
+std::string StereoSequence::right_path(int i) const {
+  return (fs::path(frames_dir_) / (frame_number(index(i)) + "R" + extension_)).string();
+}
+std::string StereoSequence::imu_path(int i) const {
+  return (fs::path(dir_) / "imu" / (frame_number(index(i)) + ".txt")).string();
+}
+std::string StereoSequence::ground_truth_path(int i) const {
+  const std::string p = (fs::path(dir_) / "ground_truth" / (frame_number(index(i)) + ".json")).string();
+  std::error_code ec;
+  return fs::exists(p, ec) ? p : std::string();
+}
+
+StereoFrame StereoSequence::read(int i) const {
+  StereoFrame f;
+  f.index = index(i);
+  const int flags = options_.grayscale ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR;
+  cv::Mat left = cv::imread(left_path(i), flags);
+  cv::Mat right = cv::imread(right_path(i), flags);
+  if (left.empty()) throw SequenceError(left_path(i) + ": cannot read image");
+  if (right.empty()) throw SequenceError(right_path(i) + ": cannot read image");
+  if (left.size() != right.size()) {
+    throw SequenceError(left_path(i) + " is " + size_text(left.size()) + " but " + right_path(i) + " is " +
+                        size_text(right.size()) + " (left/right size mismatch)");
+  }
+  if (left.size() != image_size_) {
+    throw SequenceError(left_path(i) + " is " + size_text(left.size()) + "; the sequence (and calibration.yaml "
+                        "imageSize) is " + size_text(image_size_));
+  }
+  if (source_rectified_ || !options_.rectify_raw) {
+    f.left = left;
+    f.right = right;
+    f.rectified = source_rectified_;
+  } else {
+    rectify_pair(rectification_, left, right, f.left, f.right);
+    f.rectified = true;
+  }
+  const std::string imu = imu_path(i);
+  std::error_code ec;
+  if (!fs::exists(imu, ec)) {
+    f.imu_error = imu + ": IMU file missing";
+  } else {
+    try {
+      f.imu = read_imu_file(imu, options_.imu);
+    } catch (const ImuError& e) {
+      f.imu_error = e.what();
+    }
+  }
+  return f;
+}
+
+}  // namespace tidewatch::io

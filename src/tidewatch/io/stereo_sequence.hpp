@@ -1,0 +1,90 @@
+#pragma once
+// A stereo sequence in the MODD2 layout:
+//   DIR/frames/%08dL.jpg, %08dR.jpg      raw images (.png also accepted)
+//   DIR/framesRectified/%08dL.jpg, ...   already rectified images (preferred when present)
+//   DIR/calibration.yaml                 OpenCV FileStorage: M1 D1 M2 D2 R T imageSize
+//   DIR/imu/%08d.txt                     optional per-frame attitude (see imu.hpp)
+//   DIR/ground_truth/%08d.json           optional synthetic ground truth (sim/maritime_truth.hpp)
+// Frame numbers need not start at 0 or be contiguous: the sequence is the sorted list of numbers for
+// which both the L and the R image exist.
+#include <opencv2/core.hpp>
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "tidewatch/io/imu.hpp"
+#include "tidewatch/io/stereo_calibration.hpp"
+
+namespace tidewatch::io {
+
+/// Missing directory, no frames, unpaired frame, unreadable image, size mismatch.
+class SequenceError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct StereoSequenceOptions {
+  bool prefer_rectified = true;  ///< use framesRectified/ when it holds frames, else frames/
+  bool rectify_raw = true;       ///< read() remaps raw frames with the rectification maps
+  bool grayscale = false;        ///< read images as 8-bit grey instead of BGR
+  ImuFormat imu;                 ///< how imu/%08d.txt is parsed
+  RectificationOptions rectification;
+};
+
+struct StereoFrame {
+  int index = -1;        ///< the frame number in the file names
+  cv::Mat left, right;   ///< CV_8UC3 (BGR) or CV_8UC1
+  bool rectified = false;  ///< left/right are rectified (pre-rectified input, or remapped raw input)
+  std::optional<ImuSample> imu;  ///< empty when the IMU file is missing or unreadable
+  std::string imu_error;         ///< why `imu` is empty ("" otherwise)
+};
+
+class StereoSequence {
+ public:
+  /// Opens and checks the directory (throws SequenceError / CalibrationError with file and field):
+  /// directory exists, frames present and paired, the first pair's sizes agree with each other and
+  /// with calibration imageSize. Rectification is computed here, once.
+  static StereoSequence open(const std::string& dir, const StereoSequenceOptions& options = {});
+
+  int size() const { return static_cast<int>(indices_.size()); }
+  /// Frame number of the i-th frame.
+  int index(int i) const;
+  const std::vector<int>& indices() const { return indices_; }
+  /// Reads the i-th frame (0 <= i < size()); a missing IMU file is not an error (see StereoFrame).
+  /// Throws SequenceError for an unreadable image or a left/right size mismatch.
+  StereoFrame read(int i) const;
+
+  const std::string& directory() const { return dir_; }
+  /// True when the images come from framesRectified/.
+  bool source_rectified() const { return source_rectified_; }
+  const StereoCalibration& calibration() const { return calibration_; }
+  /// The rectification matching what read() returns (Q, P1, P2 for reprojection).
+  const Rectification& rectification() const { return rectification_; }
+  cv::Size image_size() const { return image_size_; }
+
+  std::string left_path(int i) const;
+  std::string right_path(int i) const;
+  std::string imu_path(int i) const;
+  /// DIR/ground_truth/%08d.json, or "" when that file does not exist.
+  std::string ground_truth_path(int i) const;
+  bool has_imu_directory() const { return has_imu_dir_; }
+
+ private:
+  std::string dir_;
+  std::string frames_dir_;
+  std::string extension_;  ///< ".jpg" or ".png"
+  std::vector<int> indices_;
+  bool source_rectified_ = false;
+  bool has_imu_dir_ = false;
+  StereoSequenceOptions options_;
+  StereoCalibration calibration_;
+  Rectification rectification_;
+  cv::Size image_size_;
+};
+
+/// "%08d" formatting used by MODD2 file names.
+std::string frame_number(int index);
+
+}  // namespace tidewatch::io
