@@ -91,6 +91,14 @@ ImuSample parse_imu_text(const std::string& text, const ImuFormat& format, const
     const auto first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
     split_numbers(line, tokens);
+    for (std::size_t i = 0; i < tokens.size() && i < columns.size(); ++i) {
+      char* end = nullptr;
+      std::strtod(tokens[i].c_str(), &end);
+      if (end == tokens[i].c_str() || *end != '\0') {
+        throw ImuError(source + ":" + std::to_string(line_no) + ": column " + std::to_string(i + 1) + " '" +
+                       tokens[i] + "' is not a number (columns " + format.columns + ")");
+      }
+    }
     if (tokens.size() < columns.size()) {
       throw ImuError(source + ":" + std::to_string(line_no) + ": " + std::to_string(tokens.size()) +
                      " values, expected at least " + std::to_string(columns.size()) + " (columns " +
