@@ -29,8 +29,8 @@ struct MaritimeCameraOptions {
 struct MaritimeSeaOptions {
   double wave_amplitude_m = 0.05;  ///< amplitude of the dominant swell component
   double wave_length_m = 4.0;      ///< wavelength of the dominant component; 3 shorter ones follow
-  double texture_contrast = 0.45;  ///< relative amplitude of the multi-octave surface texture
-  double texture_scale_m = 6.0;    ///< wavelength of the coarsest texture octave
+  double texture_contrast = 0.6;   ///< relative amplitude of the multi-octave surface texture
+  double texture_scale_m = 3.0;    ///< wavelength of the coarsest texture octave
   double glitter = 0.25;           ///< share of bright sun-glitter specks in the surface texture (view-consistent)
   double fog_distance_m = 400.0;   ///< distance at which the haze reaches 63%
   bool shore = true;               ///< distant coast line (no ground truth; near zero disparity)

@@ -456,7 +456,7 @@ io::ImuSample MaritimeRenderer::imu(int index) const {
 double MaritimeRenderer::wave_height(double x, double z, double t) const {
   double h = 0.0;
   for (const auto& w : scene_.waves) h += w.amplitude_m * std::sin(w.kx * x + w.kz * z - w.omega * t + w.phase);
-  return h;
+  return h / (1.0 + (x * x + z * z) / (80.0 * 80.0));  // the same range fade as the rendered surface
 }
 
 void MaritimeRenderer::obstacle_pose(const MaritimeObstacle& o, int index, Eigen::Matrix3d& R, Eigen::Vector3d& t) const {
@@ -596,21 +596,21 @@ cv::Vec3d water_colour(const FrameContext& ctx, const Eigen::Vector3d& p, double
   const double footprint = std::max(1e-4, r / ctx.focal);
   const auto seed = static_cast<std::uint32_t>(ctx.config->seed) * 0x27d4eb2dU;
   double acc = 0.0, weight = 0.0;
-  static constexpr double kOctaveWeight[9] = {1.0, 0.8, 0.64, 0.512, 0.4096, 0.32768, 0.262144, 0.2097152, 0.16777216};
-  double lambda = sea.texture_scale_m;
-  for (int i = 0; i < 9 && lambda >= 0.02; ++i, lambda *= 0.5) {
+    double lambda = sea.texture_scale_m;
+  for (int i = 0; i < 10 && lambda >= 0.01; ++i, lambda *= 0.5) {
     const double a = smoothstep(2.5, 5.0, lambda / footprint);
     if (a <= 0.0) break;
-    const double w = a * kOctaveWeight[i];
+    const double w = a;  // equal weights: the fine octaves carry as much contrast as the coarse
     acc += w * (value_noise2(p.x() / lambda + 0.37 * i, zeta / lambda + 0.11 * i, seed + 97U * i) - 0.5);
-    weight += w;
+    weight += w * w;
   }
-  const double texture = weight > 0 ? acc / weight : 0.0;
+  // Normalised to a constant variance whatever the number of octaves left (value noise: sd ~ 0.2).
+  const double texture = weight > 0 ? acc / std::sqrt(weight) : 0.0;
   // Wave facets towards the sun are lighter (a view-independent shading of the surface normal).
   const Eigen::Vector3d n_up = Eigen::Vector3d(gx, -1.0, gz).normalized();
   const double facet = std::clamp(n_up.dot(kSunUp), 0.0, 1.0);
   cv::Vec3d c = lerp(kWater, kWaterLight, std::clamp(0.35 + 1.6 * (facet - 0.57), 0.0, 1.0));
-  c *= std::max(0.0, 1.0 + 2.0 * sea.texture_contrast * texture);
+  c *= std::max(0.05, 1.0 + 2.0 * sea.texture_contrast * texture);
   if (sea.glitter > 0) {
     const double lg = std::max(0.06, 3.5 * footprint);
     const double g = value_noise2(p.x() / lg, zeta / lg, seed ^ 0xabcdefU);
@@ -804,12 +804,13 @@ MaritimeFrameTruth MaritimeRenderer::truth(int index) const {
   truth.water_normal = -down_c;
   truth.water_offset_m = config_.camera.height_m;
   const double W = config_.camera.width_px, H = config_.camera.height_px;
-  const double h = config_.camera.height_m;
 
   for (const auto& o : scene_.obstacles) {
     Eigen::Matrix3d R;
     Eigen::Vector3d t;
     obstacle_pose(o, index, R, t);
+    // The water level at the obstacle: the local wave height at its centre for floating obstacles.
+    const double h = config_.camera.height_m - (o.bobs ? wave_height(t.x(), t.z(), truth.time_s) : 0.0);
     // Sample the surface of the part above the mean water level (world y <= h).
     std::vector<Eigen::Vector3d> pts;
     for (const auto& part : o.parts) {

@@ -109,7 +109,8 @@ class MaritimeRenderer {
   Eigen::Matrix3d world_from_camera(int index) const;
   /// Object-to-world pose of an obstacle at a frame: x_W = R * x_local + t.
   void obstacle_pose(const MaritimeObstacle& obstacle, int index, Eigen::Matrix3d& R, Eigen::Vector3d& t) const;
-  /// Water surface displacement above the mean level (metres, up positive) at (x, z), time t.
+  /// Water surface displacement above the mean level (metres, up positive) at (x, z), time t; the waves
+  /// fade with range r as 1 / (1 + (r / 80 m)^2) so the far sea is flat.
   double wave_height(double x_m, double z_m, double t_s) const;
 
  private:

@@ -23,8 +23,10 @@ class TruthError : public std::runtime_error {
 struct MaritimeObstacleTruth {
   int id = 0;                  ///< stable over the sequence, >= 1
   std::string kind;            ///< "buoy", "boat", "swimmer", "pier", "ship"
-  Eigen::Vector3d centre_m = Eigen::Vector3d::Zero();  ///< centre of the part above the mean water level
-  /// Extent of the part above the mean water level along the level world axes (x across, y up, z along
+  /// Centre of the bounding box of the part above the water level at the obstacle (the wave height at its
+  /// centre for floating obstacles, the mean level for piers and ships).
+  Eigen::Vector3d centre_m = Eigen::Vector3d::Zero();
+  /// Extent of that part along the level world axes (x across, y up, z along
   /// the zero-yaw view direction), metres.
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
   cv::Rect2d box_px;           ///< bounding box of the projected silhouette above water, clipped to the image
