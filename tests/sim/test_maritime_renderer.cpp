@@ -454,3 +454,30 @@ TEST(MaritimeRenderer, ConfigValidation) {
 
 }  // namespace
 }  // namespace tidewatch::sim
+
+namespace tidewatch::sim {
+namespace {
+
+// The wave field (evaluated with a fast sin/cos inside the renderer) against std::sin over a grid.
+TEST(MaritimeRenderer, WaveHeightMatchesReference) {
+  MaritimeSimConfig c;
+  c.sea.wave_amplitude_m = 0.08;
+  const MaritimeRenderer r(c, 0);
+  ASSERT_EQ(r.scene().waves.size(), 4u);
+  double max_h = 0;
+  for (double x = -300; x <= 300; x += 7.3) {
+    for (double z = 0.5; z <= 900; z += 11.1) {
+      for (double t = 0; t < 100; t += 13.7) {
+        double ref = 0;
+        for (const auto& w : r.scene().waves) ref += w.amplitude_m * std::sin(w.kx * x + w.kz * z - w.omega * t + w.phase);
+        ref /= 1.0 + (x * x + z * z) / (80.0 * 80.0);
+        ASSERT_NEAR(r.wave_height(x, z, t), ref, 1e-9) << x << " " << z << " " << t;
+        max_h = std::max(max_h, std::abs(ref));
+      }
+    }
+  }
+  EXPECT_GT(max_h, 0.05);
+}
+
+}  // namespace
+}  // namespace tidewatch::sim

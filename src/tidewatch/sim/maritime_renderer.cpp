@@ -25,7 +25,7 @@ inline std::uint32_t mix32(std::uint32_t h) {
   return h;
 }
 inline std::uint32_t hash2(std::int32_t x, std::int32_t y, std::uint32_t seed) {
-  return mix32(static_cast<std::uint32_t>(x) * 0x9e3779b1U ^ mix32(static_cast<std::uint32_t>(y) * 0x85ebca77U ^ seed));
+  return mix32((static_cast<std::uint32_t>(x) * 0x8da6b343U) ^ (static_cast<std::uint32_t>(y) * 0xd8163841U) ^ seed);
 }
 inline std::uint32_t hash3(std::int32_t x, std::int32_t y, std::int32_t z, std::uint32_t seed) {
   return hash2(x, y, mix32(static_cast<std::uint32_t>(z) * 0xc2b2ae3dU ^ seed));
@@ -55,6 +55,24 @@ double value_noise3(double x, double y, double z, std::uint32_t seed) {
     layer[k] = ab + (cd - ab) * ty;
   }
   return layer[0] + (layer[1] - layer[0]) * tz;
+}
+
+/// sin and cos to about 1e-9 (range reduction to [-pi/2, pi/2] and Taylor polynomials); the waves call
+/// this a dozen times per pixel, where libm's sincos dominated the render time.
+inline void fast_sincos(double x, double& s, double& c) {
+  constexpr double kTwoPi = 2.0 * kPi, kInvTwoPi = 1.0 / (2.0 * kPi), kHalfPi = 0.5 * kPi;
+  x -= kTwoPi * std::nearbyint(x * kInvTwoPi);  // [-pi, pi]
+  double sign_c = 1.0;
+  if (x > kHalfPi) {
+    x = kPi - x;
+    sign_c = -1.0;
+  } else if (x < -kHalfPi) {
+    x = -kPi - x;
+    sign_c = -1.0;
+  }
+  const double x2 = x * x;
+  s = x * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040 + x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800 + x2 / 6227020800.0))))));
+  c = sign_c * (1.0 + x2 * (-0.5 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320 + x2 * (-1.0 / 3628800 + x2 / 479001600.0))))));
 }
 
 inline double smoothstep(double e0, double e1, double x) {
@@ -303,7 +321,7 @@ MaritimeScene make_maritime_scene(const MaritimeSimConfig& config, int glint_hor
     o.kind = "ship";
     o.bobs = false;
     const double length = 70.0, beam = 12.0, freeboard = 8.0;
-    o.parts.push_back(box_primitive({-length / 2, -freeboard, -beam / 2}, {length / 2, 1.0, beam / 2}, cv::Vec3d(0.18, 0.14, 0.12)));
+    o.parts.push_back(box_primitive({-length / 2, -freeboard, -beam / 2}, {length / 2, 1.0, beam / 2}, cv::Vec3d(0.32, 0.26, 0.24)));
     o.parts.push_back(box_primitive({-12.0, -freeboard - 7.0, -4.0}, {6.0, -freeboard + 0.01, 4.0}, cv::Vec3d(0.85, 0.85, 0.83)));
     o.position0_m = Eigen::Vector3d(uni(-8.0, 8.0), config.camera.height_m, 18.0 + beam / 2);
     o.heading_rad = uni(-0.15, 0.15);
@@ -455,7 +473,11 @@ io::ImuSample MaritimeRenderer::imu(int index) const {
 
 double MaritimeRenderer::wave_height(double x, double z, double t) const {
   double h = 0.0;
-  for (const auto& w : scene_.waves) h += w.amplitude_m * std::sin(w.kx * x + w.kz * z - w.omega * t + w.phase);
+  for (const auto& w : scene_.waves) {
+    double sn, cs;
+    fast_sincos(w.kx * x + w.kz * z - w.omega * t + w.phase, sn, cs);
+    h += w.amplitude_m * sn;
+  }
   return h / (1.0 + (x * x + z * z) / (80.0 * 80.0));  // the same range fade as the rendered surface
 }
 
@@ -484,11 +506,11 @@ double wave_and_gradient(const MaritimeScene& scene, double x, double z, double 
   double h = 0.0;
   gx = gz = 0.0;
   for (const auto& w : scene.waves) {
-    const double ph = w.kx * x + w.kz * z - w.omega * t + w.phase;
-    h += w.amplitude_m * std::sin(ph);
-    const double c = w.amplitude_m * std::cos(ph);
-    gx += c * w.kx;
-    gz += c * w.kz;
+    double sn, cs;
+    fast_sincos(w.kx * x + w.kz * z - w.omega * t + w.phase, sn, cs);
+    h += w.amplitude_m * sn;
+    gx += w.amplitude_m * cs * w.kx;
+    gz += w.amplitude_m * cs * w.kz;
   }
   const double r2 = x * x + z * z;
   const double fade_w = 1.0 / (1.0 + r2 / (80.0 * 80.0));
@@ -504,9 +526,9 @@ double intersect_water(const FrameContext& ctx, const Eigen::Vector3d& o, const 
   if (d.y() <= 1e-9) return kInf;
   double t = (h - o.y()) / d.y();
   if (t <= 0) return kInf;
-  if (t > 1500.0) return t;  // the faded waves are below a millimetre there
+  if (t > 150.0) return t;  // waves faded to < 1.5 cm, far below a pixel's footprint at that range
   const double t0 = t;
-  for (int it = 0; it < 5; ++it) {
+  for (int it = 0; it < 4; ++it) {
     const double x = o.x() + t * d.x(), z = o.z() + t * d.z();
     const double w = wave_and_gradient(*ctx.scene, x, z, ctx.time_s, gx, gz);
     const double f = o.y() + t * d.y() - h + w;  // surface at y = h - w
@@ -514,7 +536,7 @@ double intersect_water(const FrameContext& ctx, const Eigen::Vector3d& o, const 
     if (df < 0.3 * d.y()) df = d.y();
     const double step = f / df;
     t = std::clamp(t - step, 0.5 * t0, 2.0 * t0);
-    if (std::abs(step) < 2e-4) break;  // the gradient of the last evaluation is kept for shading
+    if (std::abs(step) < 1e-3) break;  // the gradient of the last evaluation is kept for shading
   }
   return t;
 }
@@ -632,7 +654,7 @@ cv::Vec3d obstacle_colour(const FrameContext& ctx, const Hit& hit, const Eigen::
   const auto seed = static_cast<std::uint32_t>(hit.instance->obstacle->id) * 0x3243f6a9U;
   const double n = 0.6 * value_noise3(local.x() / 0.12, local.y() / 0.12, local.z() / 0.12, seed) +
                    0.4 * value_noise3(local.x() / 0.04, local.y() / 0.04, local.z() / 0.04, seed + 1);
-  const double lambert = std::max(0.0, -hit.normal.dot(-kSunUp) * -1.0);
+  const double lambert = std::max(0.0, hit.normal.dot(kSunUp));  // kSunUp points towards the sun
   const double shade = 0.45 + 0.55 * lambert;
   cv::Vec3d c = hit.part->colour_bgr * (shade * (0.7 + 0.6 * n));
   return lerp(c, kHaze, 1.0 - std::exp(-hit.t / ctx.config->sea.fog_distance_m));
@@ -929,6 +951,7 @@ MaritimeStereoFrame MaritimeRenderer::render(int index) const {
             for (const auto& dec : decals) {
               const double du = u + (view == 1 ? dec.disparity_px : 0.0) - dec.cx;
               const double dv = v - dec.cy;
+              if (std::abs(du) >= dec.rx || std::abs(dv) >= dec.ry) continue;
               const double m = 1.0 - (du * du) / (dec.rx * dec.rx) - (dv * dv) / (dec.ry * dec.ry);
               if (m <= 0) continue;
               double alpha;
