@@ -52,6 +52,8 @@ std::string calibration_text(const std::string& skip, const std::string& replace
   return text;
 }
 
+void expect_error_naming(const std::string& path, const std::vector<std::string>& words);
+
 std::string write_text(const std::string& dir, const std::string& text) {
   const std::string path = dir + "/calibration.yaml";
   std::ofstream(path) << text;
@@ -71,6 +73,32 @@ TEST(StereoCalibration, RoundTripKeepsEveryField) {
   EXPECT_EQ(r.image_size, c.image_size);
   EXPECT_NEAR(r.baseline_m(), cv::norm(c.T), 1e-12);
   EXPECT_FALSE(r.is_ideal());
+}
+
+TEST(StereoCalibration, StoredRectificationRoundTripsAndIsUsed) {
+  const std::string dir = temp_dir("stored");
+  StereoCalibration c = sample_calibration();
+  const Rectification computed = compute_rectification(c);
+  c.R1 = computed.R1;
+  c.R2 = computed.R2;
+  c.P1 = computed.P1;
+  c.P2 = computed.P2;
+  write_stereo_calibration(dir + "/calibration.yaml", c);
+  const StereoCalibration r = read_stereo_calibration(dir + "/calibration.yaml");
+  ASSERT_TRUE(r.has_rectification());
+  EXPECT_LE(cv::norm(r.P2, c.P2, cv::NORM_INF), 1e-12);
+  // Perturb the stored P1/P2 focal: the rectification must follow the stored values, not recompute.
+  StereoCalibration s = r;
+  s.P1.at<double>(0, 0) = s.P1.at<double>(1, 1) = 800.0;
+  s.P2.at<double>(0, 0) = s.P2.at<double>(1, 1) = 800.0;
+  s.P2.at<double>(0, 3) = -800.0 * 0.2;
+  EXPECT_NEAR(compute_rectification(s).focal_px(), 800.0, 1e-12);
+  EXPECT_NEAR(rectification_for_rectified_input(s).focal_px(), 800.0, 1e-12);
+  EXPECT_NEAR(rectification_for_rectified_input(s).baseline_m(), 0.2, 1e-12);
+  // Only some of R1 R2 P1 P2: the missing ones are named.
+  const std::string text = calibration_text("") +
+                           "P1: !!opencv-matrix\n   rows: 3\n   cols: 4\n   dt: d\n   data: [ 900., 0., 320., 0., 0., 900., 240., 0., 0., 0., 1., 0. ]\n";
+  expect_error_naming(write_text(dir, text), {"'R1'", "'R2'", "'P2'", "missing"});
 }
 
 TEST(StereoCalibration, HandWrittenFileWithSequenceImageSizeReads) {

@@ -66,5 +66,31 @@ TEST(SimMaritimeCli, WritesAReadableModd2Sequence) {
   fs::remove_all(dir);
 }
 
+TEST(SimMaritimeCli, RawFramesRectifyOntoTheRectifiedFolder) {
+  const fs::path dir = fs::temp_directory_path() / ("tidewatch_test_simcli_raw_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  ASSERT_EQ(run("sim maritime -o " + dir.string() +
+                " --frames 2 --seed 9 -q --set camera.width_px=192 --set camera.height_px=144"
+                " --set output.write_raw=true --set output.image_format=png --set camera.sensor_noise=0"),
+            0);
+  const io::StereoSequence rectified = io::StereoSequence::open(dir.string());
+  io::StereoSequenceOptions options;
+  options.prefer_rectified = false;
+  const io::StereoSequence raw = io::StereoSequence::open(dir.string(), options);
+  ASSERT_TRUE(rectified.source_rectified());
+  ASSERT_FALSE(raw.source_rectified());
+  ASSERT_EQ(raw.size(), 2);
+  EXPECT_NEAR(raw.rectification().focal_px(), rectified.rectification().focal_px(), 1e-9);
+  EXPECT_LE(cv::norm(raw.rectification().Q, rectified.rectification().Q, cv::NORM_INF), 1e-9);
+  const cv::Rect inner(20, 15, 152, 114);
+  for (int i = 0; i < 2; ++i) {
+    const io::StereoFrame a = rectified.read(i), b = raw.read(i);
+    ASSERT_TRUE(b.rectified);
+    EXPECT_LT(cv::norm(a.left(inner), b.left(inner), cv::NORM_L1) / (inner.area() * 3.0), 5.0);
+    EXPECT_LT(cv::norm(a.right(inner), b.right(inner), cv::NORM_L1) / (inner.area() * 3.0), 5.0);
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace tidewatch::sim

@@ -481,3 +481,45 @@ TEST(MaritimeRenderer, WaveHeightMatchesReference) {
 
 }  // namespace
 }  // namespace tidewatch::sim
+
+namespace tidewatch::sim {
+namespace {
+
+// Raw views made from the rendered pair, rectified again by the reader's path (stored R1 R2 P1 P2 ->
+// cv::initUndistortRectifyMap -> remap), give back the rendered rectified views. Also: cv::stereoRectify
+// on the raw calibration finds the same rotations R1 = G, R2 = G^T (the construction is consistent).
+TEST(MaritimeRenderer, RawCamerasRectifyBackToTheRenderedViews) {
+  MaritimeSimConfig c = MaritimeSimConfig::scenario("open");
+  c.camera.width_px = 320;
+  c.camera.height_px = 240;
+  c.camera.sensor_noise = 0.0;
+  c.output.raw_distortion_k1 = -0.12;
+  c.output.raw_rotation_deg = 1.0;
+  const MaritimeRenderer r(c, 0);
+  const MaritimeRawCameras raw(r);
+  const io::StereoCalibration calib = raw.calibration();
+  ASSERT_TRUE(calib.has_rectification());
+  EXPECT_FALSE(calib.is_ideal());
+  cv::Mat R1, R2, P1, P2, Q;
+  cv::stereoRectify(calib.M1, calib.D1, calib.M2, calib.D2, calib.image_size, calib.R, calib.T, R1, R2, P1, P2, Q,
+                    cv::CALIB_ZERO_DISPARITY, 0);
+  EXPECT_LE(cv::norm(R1, calib.R1, cv::NORM_INF), 1e-9);
+  EXPECT_LE(cv::norm(R2, calib.R2, cv::NORM_INF), 1e-9);
+
+  const MaritimeStereoFrame fr = r.render(4);
+  cv::Mat left_raw, right_raw;
+  raw.distort(fr.left, fr.right, left_raw, right_raw);
+  const io::Rectification rect = io::compute_rectification(calib);
+  cv::Mat left_back, right_back;
+  io::rectify_pair(rect, left_raw, right_raw, left_back, right_back);
+  EXPECT_NEAR(rect.focal_px(), r.focal_px(), 1e-9);
+  EXPECT_NEAR(rect.baseline_m(), c.camera.baseline_m, 1e-12);
+  const cv::Rect inner(32, 24, 256, 192);
+  const auto mean_abs = [&](const cv::Mat& a, const cv::Mat& b) { return cv::norm(a(inner), b(inner), cv::NORM_L1) / (inner.area() * 3.0); };
+  EXPECT_LT(mean_abs(left_back, fr.left), 4.0);
+  EXPECT_LT(mean_abs(right_back, fr.right), 4.0);
+  EXPECT_GT(mean_abs(left_raw, fr.left), 8.0) << "the raw view must differ from the rectified one";
+}
+
+}  // namespace
+}  // namespace tidewatch::sim

@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 
 namespace tidewatch::io {
@@ -137,6 +138,17 @@ void validate_stereo_calibration(const StereoCalibration& c, const std::string& 
   if (cv::norm(rtr, cv::Mat::eye(3, 3, CV_64F), cv::NORM_INF) > 1e-3 || cv::determinant(c.R) < 0) {
     throw CalibrationError(source + ": field 'R' is not a rotation matrix");
   }
+  if (!c.R1.empty() || !c.R2.empty() || !c.P1.empty() || !c.P2.empty()) {
+    need(c.R1, 3, 3, "R1");
+    need(c.R2, 3, 3, "R2");
+    need(c.P1, 3, 4, "P1");
+    need(c.P2, 3, 4, "P2");
+    if (!(c.P1.at<double>(0, 0) > 0) || std::abs(c.P2.at<double>(0, 0) - c.P1.at<double>(0, 0)) > 1e-9 * c.P1.at<double>(0, 0) ||
+        c.P2.at<double>(0, 3) == 0.0) {
+      throw CalibrationError(source + ": fields 'P1'/'P2' are not a rectified pair (expected equal focal lengths > 0 "
+                             "and P2(0,3) = -f B != 0)");
+    }
+  }
   if (c.image_size.width <= 0 || c.image_size.height <= 0) {
     throw CalibrationError(source + ": field 'imageSize' must be positive, got [" +
                            std::to_string(c.image_size.width) + ", " + std::to_string(c.image_size.height) + "]");
@@ -144,6 +156,10 @@ void validate_stereo_calibration(const StereoCalibration& c, const std::string& 
 }
 
 StereoCalibration read_stereo_calibration(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw CalibrationError(path + ": cannot open calibration file (missing or not a file)");
+  }
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ)) {
@@ -160,6 +176,23 @@ StereoCalibration read_stereo_calibration(const std::string& path) {
   c.R = read_matrix(fs, "R", path);
   c.T = read_matrix(fs, "T", path);
   c.image_size = read_image_size(fs, path);
+  const char* optional[] = {"R1", "R2", "P1", "P2"};
+  int present = 0;
+  for (const char* name : optional) present += fs[name].empty() || fs[name].isNone() ? 0 : 1;
+  if (present != 0 && present != 4) {
+    std::string missing;
+    for (const char* name : optional) {
+      if (fs[name].empty() || fs[name].isNone()) missing += std::string(missing.empty() ? "" : ", ") + "'" + name + "'";
+    }
+    throw CalibrationError(path + ": rectification fields R1 R2 P1 P2 must come together; field " + missing +
+                           " is missing");
+  }
+  if (present == 4) {
+    c.R1 = read_matrix(fs, "R1", path);
+    c.R2 = read_matrix(fs, "R2", path);
+    c.P1 = read_matrix(fs, "P1", path);
+    c.P2 = read_matrix(fs, "P2", path);
+  }
   validate_stereo_calibration(c, path);
   c.T = c.T.reshape(1, 3).clone();
   return c;
@@ -176,6 +209,7 @@ void write_stereo_calibration(const std::string& path, const StereoCalibration& 
   if (!fs.isOpened()) throw CalibrationError(path + ": cannot write calibration file");
   fs << "M1" << c.M1 << "D1" << c.D1 << "M2" << c.M2 << "D2" << c.D2 << "R" << c.R << "T" << c.T.reshape(1, 3);
   fs << "imageSize" << "[" << c.image_size.width << c.image_size.height << "]";
+  if (c.has_rectification()) fs << "R1" << c.R1 << "R2" << c.R2 << "P1" << c.P1 << "P2" << c.P2;
   fs.release();
 }
 
@@ -200,6 +234,15 @@ Rectification stereo_rectify(const StereoCalibration& c, const RectificationOpti
   validate_stereo_calibration(c, "calibration");
   Rectification r;
   r.image_size = c.image_size;
+  if (c.has_rectification()) {
+    r.R1 = c.R1.clone();
+    r.R2 = c.R2.clone();
+    r.P1 = c.P1.clone();
+    r.P2 = c.P2.clone();
+    r.Q = disparity_to_depth_matrix(r.P1, r.P2);
+    r.roi1 = r.roi2 = cv::Rect(0, 0, c.image_size.width, c.image_size.height);
+    return r;
+  }
   cv::stereoRectify(c.M1, c.D1, c.M2, c.D2, c.image_size, c.R, c.T, r.R1, r.R2, r.P1, r.P2, r.Q,
                     cv::CALIB_ZERO_DISPARITY, options.alpha, c.image_size, &r.roi1, &r.roi2);
   return r;
@@ -215,7 +258,7 @@ Rectification compute_rectification(const StereoCalibration& c, const Rectificat
 }
 
 Rectification rectification_for_rectified_input(const StereoCalibration& c, const RectificationOptions& options) {
-  if (!c.is_ideal(1e-9)) {
+  if (c.has_rectification() || !c.is_ideal(1e-9)) {
     Rectification r = stereo_rectify(c, options);
     r.remap_needed = false;
     return r;

@@ -23,6 +23,12 @@ class CalibrationError : public std::runtime_error {
 struct StereoCalibration {
   cv::Mat M1, D1, M2, D2, R, T;  ///< CV_64F: 3x3, 1xN, 3x3, 1xN, 3x3, 3x1
   cv::Size image_size;           ///< width x height of the raw images the calibration was made for
+  /// Optional rectification stored with the calibration (as OpenCV's stereo_calib sample writes it):
+  /// 3x3, 3x3, 3x4, 3x4, all four or none. When present it defines the rectification (no recomputation),
+  /// so rectified images made with it and ground truth in its frame stay consistent.
+  cv::Mat R1, R2, P1, P2;
+
+  bool has_rectification() const { return !P1.empty(); }
 
   /// Baseline |T| in the unit of T (metres).
   double baseline_m() const;
@@ -31,7 +37,8 @@ struct StereoCalibration {
 };
 
 /// Reads an OpenCV FileStorage file (YAML or XML). imageSize may be a [w, h] sequence (cv::Size form)
-/// or a 1x2 / 2x1 matrix. Throws CalibrationError naming the file and the missing / ill-shaped field.
+/// or a 1x2 / 2x1 matrix; R1 R2 P1 P2 are optional (all or none). Throws CalibrationError naming the
+/// file and the missing / ill-shaped field.
 StereoCalibration read_stereo_calibration(const std::string& path);
 /// Writes the same fields (imageSize as [w, h]); throws CalibrationError if the file cannot be written.
 void write_stereo_calibration(const std::string& path, const StereoCalibration& calibration);
@@ -57,11 +64,13 @@ struct RectificationOptions {
 };
 
 /// Raw input: cv::stereoRectify (CALIB_ZERO_DISPARITY) + cv::initUndistortRectifyMap, computed once.
+/// A calibration with R1 R2 P1 P2 uses those instead of cv::stereoRectify.
 Rectification compute_rectification(const StereoCalibration& calibration, const RectificationOptions& options = {});
 
 /// Input that is already rectified (MODD2 `framesRectified/`, the synthetic stream): no remap. For an
 /// ideal calibration (StereoCalibration::is_ideal) P1, P2 and Q are built directly from M1 and T;
-/// otherwise they come from cv::stereoRectify (the projection the rectified images were made with).
+/// with stored R1 R2 P1 P2 those are used; otherwise they come from cv::stereoRectify (the projection
+/// the rectified images were made with).
 Rectification rectification_for_rectified_input(const StereoCalibration& calibration,
                                                  const RectificationOptions& options = {});
 

@@ -64,6 +64,9 @@ void MaritimeSimConfig::describe(ParamList& list) {
     list.add("image_format", &output.image_format, {"jpg", "png"}, "image files: jpg (MODD2) or png");
     list.add("jpeg_quality", &output.jpeg_quality, 50, 100, "1", "JPEG quality");
     list.add("imu_units", &output.imu_units, {"deg", "rad"}, "units of imu/%08d.txt");
+    list.add("write_raw", &output.write_raw, "also write distorted raw frames/ (rectification stored in calibration.yaml)");
+    list.add("raw_distortion_k1", &output.raw_distortion_k1, -0.5, 0.5, "1", "radial distortion k1 of the raw cameras");
+    list.add("raw_rotation_deg", &output.raw_rotation_deg, 0.0, 10.0, "deg", "raw camera rotation from its rectified view");
   }
 }
 

@@ -72,6 +72,11 @@ struct MaritimeOutputOptions {
   std::string image_format = "jpg";  ///< "jpg" (MODD2's format) or "png" (lossless, about 5x larger)
   int jpeg_quality = 95;             ///< JPEG quality when image_format is jpg
   std::string imu_units = "deg";     ///< units written to imu/%08d.txt (columns: roll pitch yaw)
+  /// Also write frames/%08dL/R: distorted, slightly rotated raw views whose stored rectification
+  /// (calibration.yaml R1 R2 P1 P2) maps them back onto framesRectified/ (exercises the remap path).
+  bool write_raw = false;
+  double raw_distortion_k1 = -0.10;  ///< radial distortion k1 of the raw cameras (k2 = -0.3 k1)
+  double raw_rotation_deg = 0.8;     ///< rotation between each raw camera and its rectified view
 };
 
 struct MaritimeSimConfig {

@@ -1,6 +1,9 @@
 #include "tidewatch/sim/maritime_renderer.hpp"
 
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -995,6 +998,63 @@ MaritimeStereoFrame MaritimeRenderer::render(int index) const {
   }
 
   return out;
+}
+
+// ---- raw cameras ---------------------------------------------------------------------------------------
+MaritimeRawCameras::MaritimeRawCameras(const MaritimeRenderer& renderer) {
+  const auto& config = renderer.config();
+  const io::StereoCalibration ideal = renderer.calibration();
+  const double f = renderer.focal_px(), W = config.camera.width_px, H = config.camera.height_px;
+  const double B = config.camera.baseline_m;
+  const Eigen::Matrix3d G =
+      Eigen::AngleAxisd(config.output.raw_rotation_deg * kPi / 180.0, Eigen::Vector3d(0.3, 1.0, 0.2).normalized())
+          .toRotationMatrix();
+  cv::Mat Gcv, GtCv;
+  cv::eigen2cv(G, Gcv);
+  cv::eigen2cv(Eigen::Matrix3d(G.transpose()), GtCv);
+  io::StereoCalibration& c = calibration_;
+  c.M1 = (cv::Mat_<double>(3, 3) << 1.08 * f, 0, 0.5 * (W - 1) + 0.01 * W, 0, 1.08 * f, 0.5 * (H - 1) - 0.008 * H, 0, 0, 1);
+  c.M2 = (cv::Mat_<double>(3, 3) << 1.08 * f, 0, 0.5 * (W - 1) - 0.006 * W, 0, 1.08 * f, 0.5 * (H - 1) + 0.005 * H, 0, 0, 1);
+  const double k1 = config.output.raw_distortion_k1;
+  c.D1 = (cv::Mat_<double>(1, 5) << k1, -0.3 * k1, 0.0, 0.0, 0.0);
+  c.D2 = (cv::Mat_<double>(1, 5) << 0.9 * k1, -0.25 * k1, 0.0, 0.0, 0.0);
+  c.R = Gcv * Gcv;
+  c.T = -Gcv * (cv::Mat_<double>(3, 1) << B, 0.0, 0.0);
+  c.image_size = ideal.image_size;
+  c.R1 = Gcv.clone();
+  c.R2 = GtCv.clone();
+  c.P1 = cv::Mat::zeros(3, 4, CV_64F);
+  ideal.M1.copyTo(c.P1(cv::Rect(0, 0, 3, 3)));
+  c.P2 = c.P1.clone();
+  c.P2.at<double>(0, 3) = -f * B;
+  // For every raw pixel, where its ray lands in the rectified view: undistort, rotate by R_k, project.
+  std::vector<cv::Point2f> raw;
+  raw.reserve(static_cast<std::size_t>(W * H));
+  for (int v = 0; v < H; ++v) {
+    for (int u = 0; u < W; ++u) raw.emplace_back(static_cast<float>(u), static_cast<float>(v));
+  }
+  const auto build = [&](const cv::Mat& M, const cv::Mat& D, const cv::Mat& Rk, cv::Mat& mx, cv::Mat& my) {
+    std::vector<cv::Point2f> rect;
+    cv::undistortPoints(raw, rect, M, D, Rk, ideal.M1,
+                        cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 1e-6));
+    mx.create(c.image_size, CV_32F);
+    my.create(c.image_size, CV_32F);
+    for (int v = 0; v < c.image_size.height; ++v) {
+      for (int u = 0; u < c.image_size.width; ++u) {
+        const auto& p = rect[static_cast<std::size_t>(v) * c.image_size.width + u];
+        mx.at<float>(v, u) = p.x;
+        my.at<float>(v, u) = p.y;
+      }
+    }
+  };
+  build(c.M1, c.D1, c.R1, map1x_, map1y_);
+  build(c.M2, c.D2, c.R2, map2x_, map2y_);
+}
+
+void MaritimeRawCameras::distort(const cv::Mat& left_rectified, const cv::Mat& right_rectified, cv::Mat& left_raw,
+                                 cv::Mat& right_raw) const {
+  cv::remap(left_rectified, left_raw, map1x_, map1y_, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  cv::remap(right_rectified, right_raw, map2x_, map2y_, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
 }
 
 }  // namespace tidewatch::sim

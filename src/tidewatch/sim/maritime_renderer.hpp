@@ -119,6 +119,25 @@ class MaritimeRenderer {
   double focal_px_ = 0, cx_ = 0, cy_ = 0;
 };
 
+/// Raw (unrectified) cameras for the renderer's ideal pair: radial distortion, a focal length 8% longer,
+/// an offset principal point and a rotation G (output.raw_rotation_deg about a fixed tilted axis) with
+/// X_raw1 = G^T X_rect1 and X_raw2 = G X_rect2. Then R = G^2, T = -G [B 0 0]^T, and cv::stereoRectify
+/// would give R1 = G, R2 = G^T; calibration() stores R1 R2 P1 P2 with P1 = [M | 0] of the ideal pair, so
+/// rectifying the raw images gives back the rendered rectified views and the ground truth frame.
+class MaritimeRawCameras {
+ public:
+  explicit MaritimeRawCameras(const MaritimeRenderer& renderer);
+  /// Raw M1 D1 M2 D2 R T imageSize plus the stored rectification.
+  io::StereoCalibration calibration() const { return calibration_; }
+  /// Raw views from rectified ones (bilinear; pixels seeing outside the rectified view are black).
+  void distort(const cv::Mat& left_rectified, const cv::Mat& right_rectified, cv::Mat& left_raw,
+               cv::Mat& right_raw) const;
+
+ private:
+  io::StereoCalibration calibration_;
+  cv::Mat map1x_, map1y_, map2x_, map2y_;
+};
+
 /// Draws the scene of a config (what the first constructor does).
 MaritimeScene make_maritime_scene(const MaritimeSimConfig& config, int glint_horizon_frames);
 

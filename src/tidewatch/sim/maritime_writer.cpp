@@ -5,6 +5,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <stdexcept>
 
 #include "tidewatch/io/imu.hpp"
@@ -22,11 +23,16 @@ MaritimeWriteResult write_maritime_sequence(const std::string& dir, const Mariti
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw std::runtime_error(dir + ": output directory does not exist");
   const MaritimeRenderer renderer(config, frames);
-  for (const char* sub : {"framesRectified", "imu", "ground_truth"}) {
+  std::vector<std::string> subdirs = {"framesRectified", "imu", "ground_truth"};
+  if (config.output.write_raw) subdirs.emplace_back("frames");
+  for (const auto& sub : subdirs) {
     fs::create_directories(fs::path(dir) / sub, ec);
     if (ec) throw std::runtime_error((fs::path(dir) / sub).string() + ": cannot create directory: " + ec.message());
   }
-  io::write_stereo_calibration((fs::path(dir) / "calibration.yaml").string(), renderer.calibration());
+  std::optional<MaritimeRawCameras> raw;
+  if (config.output.write_raw) raw.emplace(renderer);
+  io::write_stereo_calibration((fs::path(dir) / "calibration.yaml").string(),
+                               raw ? raw->calibration() : renderer.calibration());
   {
     MaritimeSimConfig copy = config;
     ParamList list = describe(copy);
@@ -49,6 +55,14 @@ MaritimeWriteResult write_maritime_sequence(const std::string& dir, const Mariti
     const std::string right = (fs::path(dir) / "framesRectified" / (number + "R" + ext)).string();
     if (!cv::imwrite(left, frame.left, params)) throw std::runtime_error(left + ": cannot write image");
     if (!cv::imwrite(right, frame.right, params)) throw std::runtime_error(right + ": cannot write image");
+    if (raw) {
+      cv::Mat left_raw, right_raw;
+      raw->distort(frame.left, frame.right, left_raw, right_raw);
+      const std::string lr = (fs::path(dir) / "frames" / (number + "L" + ext)).string();
+      const std::string rr = (fs::path(dir) / "frames" / (number + "R" + ext)).string();
+      if (!cv::imwrite(lr, left_raw, params)) throw std::runtime_error(lr + ": cannot write image");
+      if (!cv::imwrite(rr, right_raw, params)) throw std::runtime_error(rr + ": cannot write image");
+    }
     io::write_imu_file((fs::path(dir) / "imu" / (number + ".txt")).string(), frame.imu, config.output.imu_units);
     write_maritime_truth((fs::path(dir) / "ground_truth" / (number + ".json")).string(), frame.truth);
     result.frames_written = i + 1;

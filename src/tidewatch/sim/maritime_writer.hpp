@@ -1,7 +1,9 @@
 #pragma once
 // Writes a rendered maritime sequence in the MODD2 layout so the real-data readers read it:
 //   DIR/framesRectified/%08dL.<ext>, %08dR.<ext>   (ext from output.image_format)
-//   DIR/calibration.yaml                           (ideal: D = 0, R = I, T = [-B, 0, 0])
+//   DIR/calibration.yaml                           (ideal: D = 0, R = I, T = [-B, 0, 0]; with
+//                                                   output.write_raw the raw cameras + R1 R2 P1 P2)
+//   DIR/frames/%08dL.<ext>, %08dR.<ext>            (only with output.write_raw: distorted raw views)
 //   DIR/imu/%08d.txt                               ("roll pitch yaw" in output.imu_units)
 //   DIR/ground_truth/%08d.json                     (MaritimeFrameTruth)
 //   DIR/sim_config.yaml                            (the parameters used, for reproduction)
