@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "tidewatch/io/imu.hpp"
 #include "tidewatch/sim/maritime_renderer.hpp"
@@ -348,9 +349,63 @@ TEST(MaritimeRenderer, WaterTextureSupportsBlockMatching) {
 
 // Reflections and glints are drawn with disparity_factor x the water's disparity: the right view's
 // decal is shifted by that much, and StereoBM puts the points above the water.
+MaritimeStereoFrame render_one_glint(double top_factor, double base_factor, MaritimeRenderer** out_renderer = nullptr) {
+  MaritimeSimConfig c = quiet_config(640, 480);
+  c.distractors.disparity_factor = top_factor;
+  c.distractors.base_disparity_factor = base_factor;
+  c.distractors.factor_jitter = 0.0;
+  MaritimeScene scene = make_maritime_scene(c, 0);
+  MaritimeGlint g;
+  g.first_frame = 0;
+  g.last_frame = 5;
+  g.x_m = -1.0;
+  g.z_m = 7.0;
+  g.size_m = 0.8;
+  g.texture_seed = 99;
+  scene.glints.push_back(g);
+  static std::unique_ptr<MaritimeRenderer> keep;
+  keep = std::make_unique<MaritimeRenderer>(c, scene);
+  if (out_renderer != nullptr) *out_renderer = keep.get();
+  return keep->render(1);
+}
+
+/// Heights above the water of the StereoBM points on the distractor pixels of the left view.
+std::vector<double> distractor_heights(const MaritimeRenderer& r, const MaritimeStereoFrame& fr) {
+  const double f = r.focal_px(), cy = r.principal_point().y;
+  const double h = r.config().camera.height_m, B = r.config().camera.baseline_m;
+  cv::Mat gl, gr, disp;
+  cv::cvtColor(fr.left, gl, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(fr.right, gr, cv::COLOR_BGR2GRAY);
+  cv::StereoBM::create(96, 11)->compute(gl, gr, disp);
+  std::vector<double> heights;
+  for (int v = 0; v < disp.rows; ++v) {
+    for (int u = 0; u < disp.cols; ++u) {
+      if (fr.left_labels.at<int>(v, u) != kLabelDistractor) continue;
+      const short d = disp.at<short>(v, u);
+      if (d <= 0) continue;
+      const double z = f * B / (d / 16.0);
+      heights.push_back(h - (v - cy) * z / f);
+    }
+  }
+  std::sort(heights.begin(), heights.end());
+  return heights;
+}
+
+// With a bottom factor near 1 the false points form a slanted patch rising from near the water.
+TEST(MaritimeRenderer, DistractorPatchRisesFromTheWater) {
+  MaritimeRenderer* r = nullptr;
+  const MaritimeStereoFrame fr = render_one_glint(2.5, 1.1, &r);
+  const std::vector<double> heights = distractor_heights(*r, fr);
+  ASSERT_GT(heights.size(), 20u);
+  EXPECT_LT(heights[heights.size() / 10], 0.25) << "low end of the patch";
+  EXPECT_GT(heights[heights.size() * 9 / 10], 0.3) << "high end of the patch";
+}
+
 TEST(MaritimeRenderer, DistractorsHaveWrongDisparity) {
   MaritimeSimConfig c = quiet_config(640, 480);
   c.distractors.disparity_factor = 2.5;
+  c.distractors.base_disparity_factor = 2.5;
+  c.distractors.factor_jitter = 0.0;
   MaritimeScene scene = make_maritime_scene(c, 0);
   MaritimeGlint g;
   g.first_frame = 0;
@@ -384,24 +439,14 @@ TEST(MaritimeRenderer, DistractorsHaveWrongDisparity) {
     return n > 0 ? su / n : -1.0;
   };
   EXPECT_NEAR(centroid(fr.left_labels) - centroid(fr.right_labels), expected_d, 0.5);
-  // StereoBM on the glint: a disparity well above the water's, i.e. a point above the surface.
-  cv::Mat gl, gr, disp;
-  cv::cvtColor(fr.left, gl, cv::COLOR_BGR2GRAY);
-  cv::cvtColor(fr.right, gr, cv::COLOR_BGR2GRAY);
-  cv::StereoBM::create(96, 11)->compute(gl, gr, disp);
-  std::vector<double> heights;
-  for (int v = static_cast<int>(box.y); v < box.y + box.height; ++v) {
-    for (int u = static_cast<int>(box.x); u < box.x + box.width; ++u) {
-      if (fr.left_labels.at<int>(v, u) != kLabelDistractor) continue;
-      const short d = disp.at<short>(v, u);
-      if (d <= 0) continue;
-      const double z = f * B / (d / 16.0);
-      heights.push_back(h - (v - cy) * z / f);
-    }
-  }
+  // StereoBM on the glint: where it locks on the specks (not the water between them), a disparity
+  // k times the water's, i.e. points at h (1 - 1/k) = 0.42 m.
+  const std::vector<double> heights = distractor_heights(r, fr);
   ASSERT_GT(heights.size(), 20u);
-  std::sort(heights.begin(), heights.end());
-  EXPECT_GT(heights[heights.size() / 2], 0.2) << "median height of the glint's stereo points";
+  const auto above = std::count_if(heights.begin(), heights.end(), [](double y) { return y > 0.2; });
+  EXPECT_GT(static_cast<double>(above) / heights.size(), 0.4) << "share of the glint's points above epsilon";
+  const std::vector<double> lifted(heights.end() - above, heights.end());  // sorted: the points above 0.2 m
+  EXPECT_NEAR(lifted[lifted.size() / 2], h * (1.0 - 1.0 / 2.5), 0.1) << "median height of the glint's false points";
 }
 
 TEST(MaritimeRenderer, ScenariosAndSeaEdge) {

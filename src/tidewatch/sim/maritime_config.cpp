@@ -57,7 +57,10 @@ void MaritimeSimConfig::describe(ParamList& list) {
     list.add("glint_rate", &distractors.glint_rate, 0.0, 20.0, "1/frame", "new glint clusters per frame");
     list.add("glint_lifetime_frames", &distractors.glint_lifetime_frames, 1, 1000, "frames", "glint lifetime");
     list.add("disparity_factor", &distractors.disparity_factor, 0.0, 10.0, "1",
-             "distractor disparity / water disparity (> 1.4: points above 0.2 m)");
+             "distractor disparity / water disparity at its top edge (> 1.4: points above 0.2 m)");
+    list.add("base_disparity_factor", &distractors.base_disparity_factor, 0.0, 10.0, "1",
+             "distractor disparity / water disparity at its bottom edge (linear in between)");
+    list.add("factor_jitter", &distractors.factor_jitter, 0.0, 0.9, "1", "relative +- jitter of both factors per distractor");
   }
   {
     ScopedPrefix s(list, "output");

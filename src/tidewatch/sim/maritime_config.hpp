@@ -63,9 +63,14 @@ struct MaritimeDistractorOptions {
   double reflection_share = 0.5;    ///< share of obstacles that get a false reflection
   double glint_rate = 0.3;          ///< new glint clusters per frame (Poisson mean)
   int glint_lifetime_frames = 3;    ///< frames a glint cluster lives
-  /// Disparity of reflections and glints as a multiple of the water's disparity below them (> 1.4 puts
-  /// the matched points above epsilon = 0.2 m for a 0.7 m camera height).
+  /// Disparity of reflections and glints at their TOP edge as a multiple of the water's disparity there
+  /// (k > 1.4 puts the matched points above epsilon = 0.2 m for a 0.7 m camera height: h (1 - 1/k)).
   double disparity_factor = 2.5;
+  /// The same multiple at their BOTTOM edge (linear in between): near 1 the false points rise from
+  /// close to the water, so they cannot be told apart by a floating test alone.
+  double base_disparity_factor = 1.2;
+  /// Relative uniform jitter of both factors per reflection / glint (+-).
+  double factor_jitter = 0.2;
 };
 
 struct MaritimeOutputOptions {

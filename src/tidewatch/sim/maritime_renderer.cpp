@@ -223,7 +223,7 @@ struct Instance {
 
 struct Decal {
   double cx, cy, rx, ry;  // left image
-  double disparity_px;
+  double disparity_top_px, disparity_bottom_px;  // right-view shift at the top / bottom edge (linear between)
   cv::Vec3d colour;
   double strength;
   std::uint32_t seed;
@@ -705,13 +705,28 @@ std::vector<Decal> make_decals(const MaritimeRenderer& r, int index, const std::
   const double W = config.camera.width_px, H = config.camera.height_px, h = config.camera.height_m;
   const Eigen::Matrix3d R_wc = r.world_from_camera(index);
   const Eigen::Matrix3d R_cw = R_wc.transpose();
-  const double factor = config.distractors.disparity_factor;
+  const auto& dist = config.distractors;
   const double B = config.camera.baseline_m;
   // Depth (camera z) of the mean water plane seen through a left pixel.
   const auto water_z = [&](double u, double v) {
     const Eigen::Vector3d d = R_wc * Eigen::Vector3d((u - cx) / f, (v - cy) / f, 1.0);
     if (d.y() <= 1e-6) return kInf;
     return h / d.y();  // camera z = t * 1 since the camera-frame ray has z = 1
+  };
+  // Disparity k times the water's, k from base_disparity_factor at the bottom edge to disparity_factor
+  // at the top (each jittered per decal): a slanted patch of false points rising from near the water.
+  const auto set_disparity = [&](Decal& d) {
+    const std::uint32_t hsh = mix32(d.seed ^ 0x2545f491U);
+    const double j1 = 2.0 * unit(hsh) - 1.0, j2 = 2.0 * unit(mix32(hsh)) - 1.0;
+    const double k_top = dist.disparity_factor * (1.0 + dist.factor_jitter * j1);
+    const double k_bottom = std::min(k_top, dist.base_disparity_factor * (1.0 + dist.factor_jitter * j2));
+    double z_top = water_z(d.cx, d.cy - d.ry);
+    const double z_bottom = water_z(d.cx, d.cy + d.ry);
+    if (!std::isfinite(z_bottom)) return false;
+    if (!std::isfinite(z_top)) z_top = z_bottom;
+    d.disparity_top_px = k_top * f * B / z_top;
+    d.disparity_bottom_px = k_bottom * f * B / z_bottom;
+    return true;
   };
   const cv::Rect2d full(-0.5, -0.5, W, H);
   const auto add = [&](const Decal& d, const char* kind) {
@@ -733,13 +748,11 @@ std::vector<Decal> make_decals(const MaritimeRenderer& r, int index, const std::
     d.ry = std::max(3.0, 0.35 * bh);
     d.cy = ob.box_px.y + ob.box_px.height + d.ry + 1.0;
     d.rx = std::max(4.0, 0.42 * ob.box_px.width);
-    const double z = water_z(d.cx, d.cy);
-    if (!std::isfinite(z)) continue;
-    d.disparity_px = factor * f * B / z;
     d.colour = o->parts.front().colour_bgr * 0.8;
     d.strength = 0.85;
     d.seed = static_cast<std::uint32_t>(o->id) * 0x51ed27U + static_cast<std::uint32_t>(index / 3);
     d.glint = false;
+    if (!set_disparity(d)) continue;
     add(d, "reflection");
   }
   const int life = config.distractors.glint_lifetime_frames;
@@ -753,11 +766,11 @@ std::vector<Decal> make_decals(const MaritimeRenderer& r, int index, const std::
     d.cy = cy + f * c.y() / c.z();
     d.rx = std::max(4.0, 0.5 * f * g.size_m / c.z());
     d.ry = std::max(3.0, 0.5 * d.rx);
-    d.disparity_px = factor * f * B / c.z();
     d.colour = cv::Vec3d(1.0, 1.0, 1.0);
     d.strength = 0.95;
     d.seed = g.texture_seed;
     d.glint = true;
+    if (!set_disparity(d)) continue;
     add(d, "glint");
   }
   return decals;
@@ -952,8 +965,11 @@ MaritimeStereoFrame MaritimeRenderer::render(int index) const {
           int label = hit.label;
           if (hit.label == kLabelWater) {
             for (const auto& dec : decals) {
-              const double du = u + (view == 1 ? dec.disparity_px : 0.0) - dec.cx;
               const double dv = v - dec.cy;
+              const double shift = view == 1 ? dec.disparity_top_px + (dec.disparity_bottom_px - dec.disparity_top_px) *
+                                                                         (dv + dec.ry) / (2.0 * dec.ry)
+                                             : 0.0;
+              const double du = u + shift - dec.cx;
               if (std::abs(du) >= dec.rx || std::abs(dv) >= dec.ry) continue;
               const double m = 1.0 - (du * du) / (dec.rx * dec.rx) - (dv * dv) / (dec.ry * dec.ry);
               if (m <= 0) continue;
@@ -961,7 +977,7 @@ MaritimeStereoFrame MaritimeRenderer::render(int index) const {
               cv::Vec3d colour = dec.colour;
               if (dec.glint) {
                 const double n = value_noise2(du / 1.7, dv / 1.7, dec.seed);
-                alpha = dec.strength * smoothstep(0.0, 0.25, m) * smoothstep(0.45, 0.7, n);
+                alpha = dec.strength * smoothstep(0.0, 0.25, m) * smoothstep(0.3, 0.55, n);
               } else {
                 const double n = 0.6 * value_noise2(du / 3.0, dv / 1.2, dec.seed) +
                                  0.4 * value_noise2(du / 1.5, dv / 2.5, dec.seed + 1);
