@@ -60,6 +60,7 @@ TEST(SimMaritimeCli, WritesAReadableModd2Sequence) {
   // Output protection and argument errors, with the documented exit codes.
   EXPECT_EQ(run("sim maritime -o " + dir.string() + " --frames 1" + common), 4);
   EXPECT_EQ(run("sim maritime -o " + dir.string() + " --frames 1 --overwrite" + common), 0);
+  EXPECT_EQ(io::StereoSequence::open(dir.string()).size(), 1) << "no stale frames after --overwrite";
   EXPECT_EQ(run("sim maritime -o " + dir.string() + " --frames 1 --overwrite --scenario harbour" + common), 2);
   EXPECT_EQ(run("sim maritime -o " + dir.string() + " --frames 1 --overwrite --set camera.baseline_m=-1" + common), 5);
   EXPECT_EQ(run("config --dump sim_maritime"), 0);

@@ -349,7 +349,8 @@ TEST(MaritimeRenderer, WaterTextureSupportsBlockMatching) {
 
 // Reflections and glints are drawn with disparity_factor x the water's disparity: the right view's
 // decal is shifted by that much, and StereoBM puts the points above the water.
-MaritimeStereoFrame render_one_glint(double top_factor, double base_factor, MaritimeRenderer** out_renderer = nullptr) {
+/// A renderer of a flat, quiet sea with a single glint 7 m ahead.
+std::unique_ptr<MaritimeRenderer> one_glint_renderer(double top_factor, double base_factor) {
   MaritimeSimConfig c = quiet_config(640, 480);
   c.distractors.disparity_factor = top_factor;
   c.distractors.base_disparity_factor = base_factor;
@@ -363,10 +364,7 @@ MaritimeStereoFrame render_one_glint(double top_factor, double base_factor, Mari
   g.size_m = 0.8;
   g.texture_seed = 99;
   scene.glints.push_back(g);
-  static std::unique_ptr<MaritimeRenderer> keep;
-  keep = std::make_unique<MaritimeRenderer>(c, scene);
-  if (out_renderer != nullptr) *out_renderer = keep.get();
-  return keep->render(1);
+  return std::make_unique<MaritimeRenderer>(c, scene);
 }
 
 /// Heights above the water of the StereoBM points on the distractor pixels of the left view.
@@ -393,8 +391,8 @@ std::vector<double> distractor_heights(const MaritimeRenderer& r, const Maritime
 
 // With a bottom factor near 1 the false points form a slanted patch rising from near the water.
 TEST(MaritimeRenderer, DistractorPatchRisesFromTheWater) {
-  MaritimeRenderer* r = nullptr;
-  const MaritimeStereoFrame fr = render_one_glint(2.5, 1.1, &r);
+  const auto r = one_glint_renderer(2.5, 1.1);
+  const MaritimeStereoFrame fr = r->render(1);
   const std::vector<double> heights = distractor_heights(*r, fr);
   ASSERT_GT(heights.size(), 20u);
   EXPECT_LT(heights[heights.size() / 10], 0.25) << "low end of the patch";

@@ -50,7 +50,7 @@ struct MaritimeObstacleOptions {
   int buoys = 3;       ///< spherical and spar buoys, red / yellow
   int boats = 2;       ///< small boats: tapered hull box with a cabin
   int swimmers = 1;    ///< heads (about 24 cm) at the surface
-  double moving_share = 0.4;     ///< share of buoys... boats and swimmers given a constant velocity
+  double moving_share = 0.4;     ///< share of boats and swimmers given a constant velocity
   double max_speed_mps = 1.5;    ///< speed of moving obstacles is uniform in [0.3, max]
   double min_distance_m = 4.0;   ///< obstacles are placed at a range in [min, max]
   double max_distance_m = 22.0;

@@ -23,6 +23,11 @@ MaritimeWriteResult write_maritime_sequence(const std::string& dir, const Mariti
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw std::runtime_error(dir + ": output directory does not exist");
   const MaritimeRenderer renderer(config, frames);
+  // Remove what an earlier run may have left in the folders this writer owns, so no stale frame remains.
+  for (const char* sub : {"framesRectified", "frames", "imu", "ground_truth"}) {
+    fs::remove_all(fs::path(dir) / sub, ec);
+    if (ec) throw std::runtime_error((fs::path(dir) / sub).string() + ": cannot clear: " + ec.message());
+  }
   std::vector<std::string> subdirs = {"framesRectified", "imu", "ground_truth"};
   if (config.output.write_raw) subdirs.emplace_back("frames");
   for (const auto& sub : subdirs) {

@@ -21,7 +21,8 @@ struct MaritimeWriteResult {
   double render_seconds = 0;  ///< time spent rendering (without encoding / writing)
 };
 
-/// Renders frames [0, frames) into `dir` (which must exist). `progress(done)` is called after each
+/// Renders frames [0, frames) into `dir` (which must exist). The folders framesRectified/, frames/, imu/
+/// and ground_truth/ of `dir` are emptied first (the caller decides whether `dir` may be overwritten). `progress(done)` is called after each
 /// frame when set. Throws std::runtime_error naming the file when a write fails.
 MaritimeWriteResult write_maritime_sequence(const std::string& dir, const MaritimeSimConfig& config, int frames,
                                             const std::function<void(int)>& progress = {});
