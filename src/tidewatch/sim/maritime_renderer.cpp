@@ -523,7 +523,10 @@ double wave_and_gradient(const MaritimeScene& scene, double x, double z, double 
 }
 
 /// Water hit: t along the ray (inf if the ray does not go down to the sea), with the surface gradient.
-double intersect_water(const FrameContext& ctx, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double& gx, double& gz) {
+/// Newton steps start at `ratio` times the flat-plane distance (the previous pixel's ratio: neighbouring
+/// rays hit nearby points, so one or two steps suffice) and `ratio` is updated.
+double intersect_water(const FrameContext& ctx, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double& gx, double& gz,
+                       double& ratio) {
   gx = gz = 0.0;
   const double h = ctx.config->camera.height_m;
   if (d.y() <= 1e-9) return kInf;
@@ -531,6 +534,7 @@ double intersect_water(const FrameContext& ctx, const Eigen::Vector3d& o, const 
   if (t <= 0) return kInf;
   if (t > 150.0) return t;  // waves faded to < 1.5 cm, far below a pixel's footprint at that range
   const double t0 = t;
+  t = t0 * std::clamp(ratio, 0.5, 2.0);
   for (int it = 0; it < 4; ++it) {
     const double x = o.x() + t * d.x(), z = o.z() + t * d.z();
     const double w = wave_and_gradient(*ctx.scene, x, z, ctx.time_s, gx, gz);
@@ -541,6 +545,7 @@ double intersect_water(const FrameContext& ctx, const Eigen::Vector3d& o, const 
     t = std::clamp(t - step, 0.5 * t0, 2.0 * t0);
     if (std::abs(step) < 1e-3) break;  // the gradient of the last evaluation is kept for shading
   }
+  ratio = t / t0;
   return t;
 }
 
@@ -559,9 +564,9 @@ double intersect_shore(const FrameContext& ctx, const Eigen::Vector3d& o, const 
 }
 
 Hit trace(const FrameContext& ctx, const Eigen::Vector3d& o, const Eigen::Vector3d& d, int u, int v, bool obstacles,
-          double& gx, double& gz) {
+          double& gx, double& gz, double& ratio) {
   Hit hit;
-  const double tw = intersect_water(ctx, o, d, gx, gz);
+  const double tw = intersect_water(ctx, o, d, gx, gz, ratio);
   if (tw < hit.t) {
     hit.t = tw;
     hit.label = kLabelWater;
@@ -813,8 +818,8 @@ std::vector<cv::Point2d> sea_edge(FrameContext ctx) {
     int row = H;
     for (int v = 0; v < H; ++v) {
       const Eigen::Vector3d d = (ctx.R_wc * Eigen::Vector3d((u - ctx.cx) / ctx.focal, (v - ctx.cy) / ctx.focal, 1.0)).normalized();
-      double gx, gz;
-      if (trace(ctx, origin, d, u, v, false, gx, gz).label == kLabelWater) {
+      double gx, gz, ratio = 1.0;
+      if (trace(ctx, origin, d, u, v, false, gx, gz, ratio).label == kLabelWater) {
         row = v;
         break;
       }
@@ -944,11 +949,12 @@ MaritimeStereoFrame MaritimeRenderer::render(int index) const {
         auto* px = image.ptr<cv::Vec3b>(v);
         auto* lab = labels.ptr<int>(v);
         float* dep = view == 0 ? depth.ptr<float>(v) : nullptr;
+        double ratio = 1.0;  // Newton start for the water hit, carried along the row
         for (int u = 0; u < W; ++u) {
           const Eigen::Vector3d dc((u - cx_) / focal_px_, (v - cy_) / focal_px_, 1.0);
           const Eigen::Vector3d d = (ctx.R_wc * dc).normalized();
           double gx = 0, gz = 0;
-          const Hit hit = trace(ctx, origin, d, u, v, true, gx, gz);
+          const Hit hit = trace(ctx, origin, d, u, v, true, gx, gz, ratio);
           cv::Vec3d c;
           if (hit.label == kLabelSky) {
             c = sky_colour(d, seed ^ 0x13572468U);
