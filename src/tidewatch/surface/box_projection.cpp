@@ -1,0 +1,88 @@
+#include "tidewatch/surface/box_projection.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+namespace tidewatch::surface {
+
+ImageBox project_cuboid(const std::array<Eigen::Vector3d, 8>& corners, const Eigen::Matrix<double, 3, 4>& p1,
+                        int image_width, int image_height, double min_depth_m) {
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const auto& c : corners) {
+    Eigen::Vector3d p = c;
+    if (p.z() < min_depth_m) p.z() = min_depth_m;
+    const Eigen::Vector3d h = p1 * p.homogeneous();
+    const double u = h.x() / h.z(), v = h.y() / h.z();
+    x0 = std::min(x0, u);
+    y0 = std::min(y0, v);
+    x1 = std::max(x1, u);
+    y1 = std::max(y1, v);
+  }
+  ImageBox b;
+  x0 = std::clamp(x0, 0.0, static_cast<double>(image_width));
+  x1 = std::clamp(x1, 0.0, static_cast<double>(image_width));
+  y0 = std::clamp(y0, 0.0, static_cast<double>(image_height));
+  y1 = std::clamp(y1, 0.0, static_cast<double>(image_height));
+  b.x = x0;
+  b.y = y0;
+  b.width = std::max(0.0, x1 - x0);
+  b.height = std::max(0.0, y1 - y0);
+  return b;
+}
+
+BoxResult project_obstacles(const std::vector<Obstacle>& obstacles, const PlaneFrame& frame,
+                            const Eigen::Matrix<double, 3, 4>& p1, int image_width, int image_height,
+                            const BoxOptions& options) {
+  if (!(options.max_overlap_fraction > 0.0 && options.max_overlap_fraction <= 1.0)) {
+    throw std::invalid_argument("box options: max_overlap_fraction must be in (0, 1]");
+  }
+  if (image_width <= 0 || image_height <= 0) throw std::invalid_argument("project_obstacles: empty image size");
+  BoxResult result;
+  result.boxes.reserve(obstacles.size());
+  for (const Obstacle& o : obstacles) {
+    Eigen::Vector3d lo = o.min_plane;
+    if (options.extend_to_water) lo.z() = std::min(0.0, lo.z());
+    result.boxes.push_back(
+        project_cuboid(cuboid_corners(lo, o.max_plane, frame), p1, image_width, image_height, options.min_depth_m));
+  }
+  result.kept.assign(obstacles.size(), true);
+  for (std::size_t i = 0; i < obstacles.size(); ++i) {
+    if (result.boxes[i].area() < options.min_area_px2 || result.boxes[i].area() <= 0.0) {
+      result.kept[i] = false;
+      ++result.dropped_small;
+    }
+  }
+  std::vector<std::size_t> order(obstacles.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return obstacles[a].point_count > obstacles[b].point_count;
+  });
+  std::vector<std::size_t> kept_so_far;
+  for (std::size_t i : order) {
+    if (!result.kept[i]) continue;
+    const ImageBox& b = result.boxes[i];
+    bool covered = false;
+    for (std::size_t j : kept_so_far) {
+      const ImageBox& k = result.boxes[j];
+      const double iw = std::min(b.x + b.width, k.x + k.width) - std::max(b.x, k.x);
+      const double ih = std::min(b.y + b.height, k.y + k.height) - std::max(b.y, k.y);
+      if (iw > 0 && ih > 0 && iw * ih >= options.max_overlap_fraction * b.area()) {
+        covered = true;
+        break;
+      }
+    }
+    if (covered) {
+      result.kept[i] = false;
+      ++result.dropped_overlap;
+    } else {
+      kept_so_far.push_back(i);
+    }
+  }
+  return result;
+}
+
+}  // namespace tidewatch::surface

@@ -1,0 +1,51 @@
+#pragma once
+// Obstacle cuboids projected into the left rectified image (paper 002, section 4).
+//
+// The plane-frame box of each obstacle (extended down to the water, height 0, when extend_to_water: the
+// points within epsilon of the water were removed as water, but the obstacle reaches it) gives 8 corners,
+// projected with the 3x4 rectified projection matrix P1; the box is their bounding rectangle clipped to
+// the image. Corners closer than min_depth_m to the image plane are moved to that depth first.
+//
+// Filtering (section 4: "overlapping and too small boxes were filtered out"):
+//  1. boxes with area < min_area_px2 (after clipping) are dropped;
+//  2. the remaining boxes are visited by decreasing member point count; a box is dropped when the
+//     intersection with an already kept box covers at least max_overlap_fraction of its own area.
+#include <Eigen/Core>
+
+#include <array>
+#include <vector>
+
+#include "tidewatch/surface/obstacles.hpp"
+#include "tidewatch/surface/plane_frame.hpp"
+
+namespace tidewatch::surface {
+
+struct ImageBox {
+  double x = 0, y = 0, width = 0, height = 0;  ///< pixels, left rectified image
+  double area() const { return width * height; }
+};
+
+struct BoxOptions {
+  double min_area_px2 = 25.0;          ///< smaller boxes are dropped, px^2, [0, 1e8]
+  double max_overlap_fraction = 0.5;   ///< drop a box covered by a kept box to this share, (0, 1]
+  bool extend_to_water = true;         ///< cuboid bottom at the water (height 0) instead of the lowest point
+  double min_depth_m = 0.1;            ///< corners are clamped to at least this camera depth, m
+};
+
+/// Bounding rectangle of the projections of `corners` (camera frame) with `p1` (3x4), clipped to
+/// [0, width) x [0, height). Empty (zero area) when nothing is in the image.
+ImageBox project_cuboid(const std::array<Eigen::Vector3d, 8>& corners, const Eigen::Matrix<double, 3, 4>& p1,
+                        int image_width, int image_height, double min_depth_m);
+
+struct BoxResult {
+  std::vector<ImageBox> boxes;      ///< one per obstacle (same order)
+  std::vector<bool> kept;           ///< after the section-4 filter
+  int dropped_small = 0;
+  int dropped_overlap = 0;
+};
+
+BoxResult project_obstacles(const std::vector<Obstacle>& obstacles, const PlaneFrame& frame,
+                            const Eigen::Matrix<double, 3, 4>& p1, int image_width, int image_height,
+                            const BoxOptions& options);
+
+}  // namespace tidewatch::surface

@@ -1,0 +1,127 @@
+#include "tidewatch/surface/config.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace tidewatch::surface {
+void SurfaceConfig::describe(ParamList& list) {
+  {
+    ScopedPrefix s(list, "stereo");
+    list.add("matcher", &stereo.matcher, {"bm", "sgbm", "sgbm_3way"},
+             "Stereo(ImagePair) of Algorithm 1: OpenCV block matching (paper) or semi-global matching");
+    list.add("num_disparities", &stereo.num_disparities, 16, 512, "px", "disparity search range, multiple of 16");
+    list.add("min_disparity", &stereo.min_disparity, -256, 256, "px", "smallest disparity searched");
+    list.add("block_size_px", &stereo.block_size_px, 1, 51, "px", "matching window side, odd (BM: >= 5)");
+    list.add("uniqueness_ratio", &stereo.uniqueness_ratio, 0, 100, "%", "best match margin over the second best");
+    list.add("texture_threshold", &stereo.texture_threshold, 0, 1000, "1", "BM: minimum window texture");
+    list.add("pre_filter_cap", &stereo.pre_filter_cap, 1, 63, "1", "pre-filter clipping value");
+    list.add("speckle_window_size_px", &stereo.speckle_window_size_px, 0, 10000, "px",
+             "speckle filter region size; 0 = off");
+    list.add("speckle_range_px", &stereo.speckle_range_px, 0, 64, "px", "max disparity variation in a speckle");
+    list.add("point_stride_px", &stereo.point_stride_px, 1, 16, "px",
+             "reproject every n-th pixel in x and y (cloud subsampling)");
+  }
+  {
+    ScopedPrefix s(list, "range");
+    list.add("min_range_m", &range.min_range_m, 0.0, 1000.0, "m", "points closer are dropped (paper: 1 m)");
+    list.add("max_range_m", &range.max_range_m, 0.1, 1000.0, "m", "points farther are dropped (paper: ~20 m)");
+  }
+  {
+    ScopedPrefix s(list, "imu");
+    list.add("use_imu", &imu.use_imu, "constrain the plane fit by the IMU normal; IMU plane as fallback");
+    list.add("roll_offset_deg", &imu.mount.roll_offset_deg, -180.0, 180.0, "deg", "camera-to-IMU roll offset");
+    list.add("pitch_offset_deg", &imu.mount.pitch_offset_deg, -90.0, 90.0, "deg",
+             "camera-to-IMU pitch offset (camera tilted down: negative)");
+    list.add("yaw_offset_deg", &imu.mount.yaw_offset_deg, -180.0, 180.0, "deg", "camera-to-IMU yaw offset");
+  }
+  {
+    ScopedPrefix s(list, "plane");
+    list.add("max_iterations", &plane.max_iterations, 1, 100000, "1", "RANSAC iteration budget (PlaneFit)");
+    list.add("min_iterations", &plane.min_iterations, 1, 100000, "1", "iterations before the adaptive stop");
+    list.add("confidence", &plane.confidence, 0.5, 0.999999, "1",
+             "p of the stopping rule N = log(1-p)/log(1-w^3)");
+    list.add("sample_points", &plane.sample_points, 100, 10000000, "points", "random subset RANSAC scores");
+    list.add("inlier_threshold_m", &plane.inlier_threshold_m, 0.005, 2.0, "m", "point-to-plane inlier distance");
+    list.add("max_normal_angle_deg", &plane.max_normal_angle_deg, 0.1, 90.0, "deg",
+             "candidates farther from the IMU normal are discarded (roll/pitch check)");
+    list.add("min_inlier_ratio", &plane.min_inlier_ratio, 0.0, 1.0, "1",
+             "SeaSurface OK when inliers/scored >= this; else IMUFit");
+    list.add("seed", &plane.seed, 0, 2147483647, "1", "RANSAC random seed (std::mt19937)");
+    list.add("camera_height_m", &plane.camera_height_m, 0.01, 100.0, "m",
+             "camera above the water (paper: ~0.7 m); IMU-plane offset and height prior");
+    list.add("height_prior_tolerance_m", &plane.height_prior_tolerance_m, 0.0, 100.0, "m",
+             "without IMU: candidates with |d - camera_height_m| above this are discarded; 0 = off");
+    list.add("refine_iterations", &plane.refine_iterations, 0, 10, "1", "least-squares refinement rounds");
+  }
+  {
+    ScopedPrefix s(list, "above");
+    list.add("epsilon_m", &above.epsilon_m, 0.0, 10.0, "m", "epsilon: points higher than this are above the surface");
+  }
+  {
+    ScopedPrefix s(list, "density");
+    list.add("voxel_size_m", &density.voxel_size_m, 0.01, 5.0, "m", "voxel edge of the density grid");
+    list.add("min_obstacle_size_m", &density.min_obstacle_size_m, 0.01, 20.0, "m",
+             "s: smallest obstacle (paper: 20 cm); sets the 3D box filter and required density");
+    list.add("required_fraction", &density.required_fraction, 0.0, 10.0, "1",
+             "share of the expected points of a size-s obstacle at range Z that a voxel's box must hold");
+    list.add("min_required_points", &density.min_required_points, 1, 100000, "points", "floor of the required density");
+    list.add("from_calibration", &density_from_calibration,
+             "stereo: take focal_px and baseline_m from the calibration");
+    list.add("focal_px", &density.focal_px, 1.0, 1e6, "px", "f in (f s / Z)^2 (LIDAR: 1 / angular resolution)");
+    list.add("baseline_m", &density.baseline_m, 0.001, 100.0, "m", "b in the depth spread Z^2 sigma_d / (f b)");
+    list.add("disparity_noise_px", &density.disparity_noise_px, 0.0, 10.0, "px",
+             "sigma_d; 0 = no depth spread (LIDAR)");
+    list.add("max_height_m", &density.max_height_m, 0.01, 100.0, "m", "points higher above the water are ignored");
+  }
+  {
+    ScopedPrefix s(list, "objects");
+    list.add("connectivity", &objects.connectivity, 6, 26, "1", "FloodFill neighbourhood: 6 or 26");
+    list.add("min_points", &objects.min_points, 1, 10000000, "points", "smaller objects are dropped");
+  }
+  {
+    ScopedPrefix s(list, "boxes");
+    list.add("min_area_px2", &boxes.min_area_px2, 0.0, 1e8, "px^2", "image boxes smaller than this are dropped");
+    list.add("max_overlap_fraction", &boxes.max_overlap_fraction, 0.01, 1.0, "1",
+             "a box covered to this share by a box with more points is dropped");
+    list.add("extend_to_water", &boxes.extend_to_water, "cuboid bottom at the water line (height 0)");
+  }
+}
+
+void SurfaceConfig::validate() const {
+  auto wrap = [](auto&& f) {
+    try {
+      f();
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(e.what());
+    }
+  };
+  if (!(range.min_range_m < range.max_range_m)) {
+    throw ConfigError("range: expected min_range_m < max_range_m, got " + std::to_string(range.min_range_m) +
+                      " and " + std::to_string(range.max_range_m));
+  }
+  if (plane.min_iterations > plane.max_iterations) {
+    throw ConfigError("plane: min_iterations " + std::to_string(plane.min_iterations) + " > max_iterations " +
+                      std::to_string(plane.max_iterations));
+  }
+  if (objects.connectivity != 6 && objects.connectivity != 26) {
+    throw ConfigError("objects.connectivity = " + std::to_string(objects.connectivity) + ": expected 6 or 26");
+  }
+  wrap([&] { surface::validate(stereo_options()); });
+  wrap([&] { surface::validate(plane); });
+  wrap([&] { surface::validate(density_options()); });
+}
+
+StereoOptions SurfaceConfig::stereo_options() const {
+  StereoOptions s = stereo;
+  s.min_range_m = range.min_range_m;
+  s.max_range_m = range.max_range_m;
+  return s;
+}
+
+DensityOptions SurfaceConfig::density_options() const {
+  DensityOptions d = density;
+  d.max_range_m = range.max_range_m;
+  return d;
+}
+
+}  // namespace tidewatch::surface

@@ -1,0 +1,50 @@
+#pragma once
+// Parameters of the surface-vessel obstacle detector (paper 002, section 3.2, Algorithm 1).
+// Every stage's options live in the stage's header; this struct aggregates them and lists each field once
+// for YAML / --set / `tidewatch config --dump surface` (config/surface.yaml holds the defaults).
+#include "tidewatch/core/params.hpp"
+#include "tidewatch/surface/box_projection.hpp"
+#include "tidewatch/surface/density_grid.hpp"
+#include "tidewatch/surface/obstacles.hpp"
+#include "tidewatch/surface/stereo_cloud.hpp"
+#include "tidewatch/surface/water_plane.hpp"
+
+namespace tidewatch::surface {
+
+/// Range limits applied to every cloud, stereo or file (paper: no closer than 1 m, cloud good to ~20 m).
+struct RangeOptions {
+  double min_range_m = 1.0;
+  double max_range_m = 20.0;
+};
+
+struct ImuOptions {
+  bool use_imu = true;   ///< constrain RANSAC with the IMU normal and fall back to the IMU plane
+  CameraMount mount;     ///< camera-to-IMU rotation (roll/pitch/yaw offsets, deg)
+};
+
+/// Algorithm 1 step 7: points with height > epsilon_m above the plane are kept.
+struct AboveSurfaceOptions {
+  double epsilon_m = 0.2;  ///< epsilon (paper: 20 cm, bounded by the waves tolerated and the smallest obstacle)
+};
+
+struct SurfaceConfig {
+  StereoOptions stereo;       // range fields are overwritten from `range`
+  RangeOptions range;
+  ImuOptions imu;
+  WaterPlaneOptions plane;
+  AboveSurfaceOptions above;
+  DensityOptions density;     // max_range_m is overwritten from `range`
+  /// For stereo input take density.focal_px and density.baseline_m from the calibration.
+  bool density_from_calibration = true;
+  ObstacleOptions objects;
+  BoxOptions boxes;
+
+  void describe(ParamList& list);
+  /// Cross-field checks; throws ConfigError naming the keys.
+  void validate() const;
+  /// The stage options with the shared fields (range) filled in.
+  StereoOptions stereo_options() const;
+  DensityOptions density_options() const;
+};
+
+}  // namespace tidewatch::surface

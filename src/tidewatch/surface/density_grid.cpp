@@ -1,0 +1,206 @@
+#include "tidewatch/surface/density_grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace tidewatch::surface {
+namespace {
+
+[[noreturn]] void bad(const std::string& field, double v, const std::string& expected) {
+  throw std::invalid_argument("density options: " + field + " = " + std::to_string(v) + ": expected " + expected);
+}
+
+inline std::uint16_t sat16(int v) { return static_cast<std::uint16_t>(v > 65535 ? 65535 : v); }
+
+// One running-sum pass along an axis with `stride` between consecutive cells and `len` cells, for
+// `lines` lines whose first cells are given by start(i). Window radius r.
+template <class Start>
+void running_sum_pass(const std::uint16_t* in, std::uint16_t* out, int len, long stride, long lines, Start start,
+                      int r) {
+  for (long l = 0; l < lines; ++l) {
+    const long s = start(l);
+    const std::uint16_t* src = in + s;
+    std::uint16_t* dst = out + s;
+    int acc = 0;
+    for (int i = 0; i < std::min(r, len); ++i) acc += src[i * stride];
+    for (int i = 0; i < len; ++i) {
+      if (i + r < len) acc += src[(i + r) * stride];
+      if (i - r - 1 >= 0) acc -= src[(i - r - 1) * stride];
+      dst[i * stride] = sat16(acc);
+    }
+  }
+}
+
+// Pass along an outer axis (y or z) processing whole contiguous rows at once (vectorisable): `row` is
+// the number of contiguous cells per step, `len` the steps, for `blocks` blocks of len*row cells.
+void running_sum_rows(const std::uint16_t* in, std::uint16_t* out, long row, int len, long blocks, int r,
+                      std::vector<int>& acc) {
+  acc.assign(static_cast<std::size_t>(row), 0);
+  int* a = acc.data();
+  for (long b = 0; b < blocks; ++b) {
+    const std::uint16_t* src = in + b * row * len;
+    std::uint16_t* dst = out + b * row * len;
+    std::fill(acc.begin(), acc.end(), 0);
+    for (int i = 0; i < std::min(r, len); ++i) {
+      const std::uint16_t* s = src + i * row;
+      for (long x = 0; x < row; ++x) a[x] += s[x];
+    }
+    for (int i = 0; i < len; ++i) {
+      if (i + r < len) {
+        const std::uint16_t* s = src + (i + r) * row;
+        for (long x = 0; x < row; ++x) a[x] += s[x];
+      }
+      if (i - r - 1 >= 0) {
+        const std::uint16_t* s = src + (i - r - 1) * row;
+        for (long x = 0; x < row; ++x) a[x] -= s[x];
+      }
+      std::uint16_t* d = dst + i * row;
+      for (long x = 0; x < row; ++x) d[x] = sat16(a[x]);
+    }
+  }
+}
+
+}  // namespace
+
+void validate(const DensityOptions& o) {
+  if (!(o.voxel_size_m >= 0.01 && o.voxel_size_m <= 5.0)) bad("voxel_size_m", o.voxel_size_m, "[0.01, 5]");
+  if (!(o.min_obstacle_size_m >= 0.01 && o.min_obstacle_size_m <= 20.0))
+    bad("min_obstacle_size_m", o.min_obstacle_size_m, "[0.01, 20]");
+  if (!(o.required_fraction >= 0.0 && o.required_fraction <= 10.0))
+    bad("required_fraction", o.required_fraction, "[0, 10]");
+  if (o.min_required_points < 1 || o.min_required_points > 100000)
+    bad("min_required_points", o.min_required_points, "[1, 100000]");
+  if (!(o.focal_px >= 1.0 && o.focal_px <= 1e6)) bad("focal_px", o.focal_px, "[1, 1e6]");
+  if (!(o.baseline_m >= 0.001 && o.baseline_m <= 100.0)) bad("baseline_m", o.baseline_m, "[0.001, 100]");
+  if (!(o.disparity_noise_px >= 0.0 && o.disparity_noise_px <= 10.0))
+    bad("disparity_noise_px", o.disparity_noise_px, "[0, 10]");
+  if (!(o.max_height_m > 0.0 && o.max_height_m <= 100.0)) bad("max_height_m", o.max_height_m, "(0, 100]");
+  if (!(o.max_range_m > 0.0 && o.max_range_m <= 1000.0)) bad("max_range_m", o.max_range_m, "(0, 1000]");
+  if (o.max_grid_cells < 1) bad("max_grid_cells", static_cast<double>(o.max_grid_cells), ">= 1");
+}
+
+int box_size_voxels(const DensityOptions& o) {
+  int k = static_cast<int>(std::lround(o.min_obstacle_size_m / o.voxel_size_m));
+  if (k < 1) k = 1;
+  if (k % 2 == 0) ++k;
+  return k;
+}
+
+double required_density(const DensityOptions& o, double range_m, double point_fraction) {
+  const double z = std::max(range_m, 1e-3);
+  const double pixels = std::pow(o.focal_px * o.min_obstacle_size_m / z, 2.0);
+  const double box_depth = box_size_voxels(o) * o.voxel_size_m;
+  const double dz = z * z * o.disparity_noise_px / (o.focal_px * o.baseline_m);
+  const double depth_share = dz > 0.0 ? std::min(1.0, box_depth / (2.0 * dz)) : 1.0;
+  return std::max(static_cast<double>(o.min_required_points),
+                  o.required_fraction * pixels * depth_share * point_fraction);
+}
+
+void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const DensityOptions& options,
+              VoxelGrid& grid) {
+  validate(options);
+  const double v = options.voxel_size_m;
+  grid.voxel_size_m = v;
+  grid.point_cell.assign(points.size(), -1);
+  const Eigen::Matrix3f rot = frame.rotation.cast<float>();
+  const Eigen::Vector3f org = frame.origin.cast<float>();
+  const float rmax = static_cast<float>(options.max_range_m);
+  const float hmax = static_cast<float>(options.max_height_m);
+  // Bounding box of the points inside the limits.
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
+  Eigen::Vector3f hi = Eigen::Vector3f::Constant(std::numeric_limits<float>::lowest());
+  std::size_t inside = 0;
+  for (const auto& p : points) {
+    const Eigen::Vector3f q = rot * (p - org);
+    if (std::abs(q.x()) > rmax || std::abs(q.y()) > rmax || q.z() > hmax || q.z() < -hmax) continue;
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+    ++inside;
+  }
+  grid.counts.clear();
+  if (inside == 0) {
+    grid.dims = {0, 0, 0};
+    return;
+  }
+  grid.origin = lo.cast<double>();
+  std::array<int, 3> dims{};
+  long cells = 1;
+  for (int a = 0; a < 3; ++a) {
+    dims[static_cast<std::size_t>(a)] = static_cast<int>(std::floor((hi[a] - lo[a]) / v)) + 1;
+    cells *= dims[static_cast<std::size_t>(a)];
+  }
+  if (cells > options.max_grid_cells) {
+    throw std::invalid_argument("voxelise: the occupied region needs " + std::to_string(cells) +
+                                " cells > max_grid_cells " + std::to_string(options.max_grid_cells) +
+                                "; raise density.voxel_size_m or lower the range/height limits");
+  }
+  grid.dims = dims;
+  grid.counts.assign(static_cast<std::size_t>(cells), 0);
+  const float inv = static_cast<float>(1.0 / v);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3f q = rot * (points[i] - org);
+    if (std::abs(q.x()) > rmax || std::abs(q.y()) > rmax || q.z() > hmax || q.z() < -hmax) continue;
+    const int ix = std::min(dims[0] - 1, static_cast<int>((q.x() - lo.x()) * inv));
+    const int iy = std::min(dims[1] - 1, static_cast<int>((q.y() - lo.y()) * inv));
+    const int iz = std::min(dims[2] - 1, static_cast<int>((q.z() - lo.z()) * inv));
+    const long idx = grid.index(ix, iy, iz);
+    grid.point_cell[i] = static_cast<std::int32_t>(idx);
+    std::uint16_t& c = grid.counts[static_cast<std::size_t>(idx)];
+    if (c < 65535) ++c;
+  }
+}
+
+void box_filter(const std::vector<std::uint16_t>& counts, const std::array<int, 3>& dims, int k,
+                std::vector<std::uint16_t>& out, std::vector<std::uint16_t>& tmp) {
+  if (k < 1 || k % 2 == 0) throw std::invalid_argument("box_filter: k must be odd and >= 1, got " + std::to_string(k));
+  const long nx = dims[0], ny = dims[1], nz = dims[2];
+  const long cells = nx * ny * nz;
+  if (static_cast<long>(counts.size()) != cells) throw std::invalid_argument("box_filter: counts size != dims");
+  out.resize(static_cast<std::size_t>(cells));
+  tmp.resize(static_cast<std::size_t>(cells));
+  if (cells == 0) return;
+  const int r = k / 2;
+  std::vector<int> acc;
+  // x: along contiguous rows.
+  running_sum_pass(counts.data(), tmp.data(), static_cast<int>(nx), 1, ny * nz, [nx](long l) { return l * nx; }, r);
+  // y: rows of nx cells, ny steps, nz blocks.
+  running_sum_rows(tmp.data(), out.data(), nx, static_cast<int>(ny), nz, r, acc);
+  // z: planes of nx*ny cells, nz steps, one block.
+  running_sum_rows(out.data(), tmp.data(), nx * ny, static_cast<int>(nz), 1, r, acc);
+  out.swap(tmp);
+}
+
+void threshold_density(const VoxelGrid& grid, const PlaneFrame& frame, const DensityOptions& options,
+                       double point_fraction, DensityResult& result, std::vector<std::uint16_t>& tmp) {
+  validate(options);
+  result.box_voxels = box_size_voxels(options);
+  box_filter(grid.counts, grid.dims, result.box_voxels, result.density, tmp);
+  const long cells = grid.cells();
+  result.mask.assign(static_cast<std::size_t>(cells), 0);
+  result.marked_cells = 0;
+  if (cells == 0) return;
+  // required(Z) is at least the floor, so cells below it are skipped without computing their range.
+  const double floor_points = required_density(options, 1e9, point_fraction);
+  const int floor_int = static_cast<int>(std::ceil(floor_points - 1e-9));
+  const std::uint16_t* d = result.density.data();
+  std::uint8_t* m = result.mask.data();
+  for (int z = 0; z < grid.dims[2]; ++z) {
+    for (int y = 0; y < grid.dims[1]; ++y) {
+      const long row = grid.index(0, y, z);
+      for (int x = 0; x < grid.dims[0]; ++x) {
+        const int value = d[row + x];
+        if (value < floor_int) continue;
+        const double range = frame.to_camera(grid.cell_centre(x, y, z)).norm();
+        if (value >= required_density(options, range, point_fraction)) {
+          m[row + x] = 1;
+          ++result.marked_cells;
+        }
+      }
+    }
+  }
+}
+
+}  // namespace tidewatch::surface

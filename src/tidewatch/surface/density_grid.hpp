@@ -1,0 +1,86 @@
+#pragma once
+// Point density of the above-water cloud (Algorithm 1 steps 8-9: PDEstimation, Threshold).
+//
+// The above-water points are counted in a bounded dense voxel grid in the plane frame (plane_frame.hpp),
+// covering only the bounding box of those points (clipped to the range and height limits). The count grid
+// is filtered with a k x k x k box by three separable running sums (x, then y, then z), k odd and sized
+// from the minimum obstacle size s: k = s / voxel_size_m rounded to the nearest integer, then up to the next
+// odd number (s = 0.2 m, voxel 0.1 m -> k = 3, a 0.3 m box). A voxel is kept when its box sum reaches the required density at its range Z:
+//
+//   expected(Z) = (f s / Z)^2 * min(1, L / (2 dz(Z))),   dz(Z) = Z^2 sigma_d / (f b),   L = k * voxel
+//   required(Z) = max(min_required_points, required_fraction * expected(Z) * point_fraction)
+//
+// (f s / Z)^2 is the number of pixels (= stereo points) a minimum-size obstacle of side s covers at range Z
+// with focal length f; dz is the depth spread of those points for a disparity noise sigma_d and baseline b,
+// of which a box of depth L sees about L / (2 dz). For a LIDAR set f = 1 / angular resolution (rad) and
+// sigma_d = 0. point_fraction is the share of points kept when the cloud was subsampled. Z is the distance
+// of the voxel centre from the camera. See docs/surface.md.
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "tidewatch/surface/plane_frame.hpp"
+#include "tidewatch/surface/point_cloud.hpp"
+
+namespace tidewatch::surface {
+
+struct DensityOptions {
+  double voxel_size_m = 0.1;          ///< voxel edge, metres, [0.01, 5]
+  double min_obstacle_size_m = 0.2;   ///< s: smallest obstacle to detect (paper: 20 cm), [0.01, 20]
+  double required_fraction = 0.25;    ///< share of expected(Z) required, [0, 10]
+  int min_required_points = 4;        ///< floor of required(Z), points, [1, 100000]
+  double focal_px = 700.0;            ///< f, pixels (stereo: taken from the calibration), [1, 1e6]
+  double baseline_m = 0.2;            ///< b, metres (stereo: from the calibration), [0.001, 100]
+  double disparity_noise_px = 0.5;    ///< sigma_d, pixels; 0 = no depth spread (LIDAR), [0, 10]
+  double max_height_m = 3.0;          ///< points higher above the water are not voxelised, metres, (0, 100]
+  double max_range_m = 20.0;          ///< grid extent: |lateral|, forward <= this, metres, (0, 1000]
+  long max_grid_cells = 16L * 1024 * 1024;  ///< a larger bounding box is an error (raise voxel_size_m)
+};
+
+void validate(const DensityOptions& options);
+
+/// Box side in voxels (odd) for the options.
+int box_size_voxels(const DensityOptions& options);
+
+/// required(Z) of the header comment.
+double required_density(const DensityOptions& options, double range_m, double point_fraction = 1.0);
+
+struct VoxelGrid {
+  std::array<int, 3> dims{0, 0, 0};           ///< cells along lateral, forward, up
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< plane-frame position of cell (0,0,0)'s min corner
+  double voxel_size_m = 0.1;
+  std::vector<std::uint16_t> counts;          ///< points per cell (saturating at 65535), x fastest
+  std::vector<std::int32_t> point_cell;       ///< per input point: linear cell index, or -1 if outside
+
+  long cells() const { return static_cast<long>(dims[0]) * dims[1] * dims[2]; }
+  long index(int x, int y, int z) const { return (static_cast<long>(z) * dims[1] + y) * dims[0] + x; }
+  /// Plane-frame centre of a cell.
+  Eigen::Vector3d cell_centre(int x, int y, int z) const {
+    return origin + voxel_size_m * Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5);
+  }
+};
+
+/// Counts `points` (camera frame, all above the water) in the plane-frame grid. Reuses `grid`'s buffers.
+void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const DensityOptions& options,
+              VoxelGrid& grid);
+
+/// Box sums of side k (odd) by separable running sums; out[i] = sum of counts in the k^3 box centred on
+/// cell i, clipped at the grid border and saturated at 65535. `tmp` and `out` are reused buffers.
+void box_filter(const std::vector<std::uint16_t>& counts, const std::array<int, 3>& dims, int k,
+                std::vector<std::uint16_t>& out, std::vector<std::uint16_t>& tmp);
+
+struct DensityResult {
+  std::vector<std::uint16_t> density;  ///< box sums per cell
+  std::vector<std::uint8_t> mask;      ///< 1 = dense enough (obstacle voxel), Algorithm 1 "3Dblobs"
+  int box_voxels = 0;                  ///< k
+  long marked_cells = 0;
+};
+
+/// Box filter + range-dependent threshold: mask = density >= required(range of the cell centre). As in the
+/// paper's 3D convolution, empty cells next to dense ones can be marked too (they join nearby fragments).
+void threshold_density(const VoxelGrid& grid, const PlaneFrame& frame, const DensityOptions& options,
+                       double point_fraction, DensityResult& result, std::vector<std::uint16_t>& tmp);
+
+}  // namespace tidewatch::surface

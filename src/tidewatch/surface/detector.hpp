@@ -1,0 +1,78 @@
+#pragma once
+// The surface-vessel obstacle detector: paper 002, Algorithm 1 ("plane pop-out").
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include <optional>
+#include <vector>
+
+#include "tidewatch/surface/box_projection.hpp"
+#include "tidewatch/surface/config.hpp"
+#include "tidewatch/surface/density_grid.hpp"
+#include "tidewatch/surface/obstacles.hpp"
+#include "tidewatch/surface/plane_frame.hpp"
+#include "tidewatch/surface/point_cloud.hpp"
+#include "tidewatch/surface/stereo_cloud.hpp"
+#include "tidewatch/surface/water_plane.hpp"
+
+namespace tidewatch::surface {
+
+/// Wall-clock time per stage, milliseconds.
+struct StageTimes {
+  double rectify_ms = 0, stereo_ms = 0, reproject_ms = 0;  ///< step 2 (stereo input only)
+  double range_ms = 0;      ///< range limits (cloud input only)
+  double plane_ms = 0;      ///< steps 3-6
+  double above_ms = 0;      ///< step 7
+  double density_ms = 0;    ///< steps 8-9 (voxelise, box filter, threshold)
+  double objects_ms = 0;    ///< steps 10-11 (flood fill, MeanMinMax)
+  double boxes_ms = 0;      ///< section 4 box projection and filtering
+  double post_stereo_ms() const { return range_ms + plane_ms + above_ms + density_ms + objects_ms + boxes_ms; }
+  double total_ms() const { return rectify_ms + stereo_ms + reproject_ms + post_stereo_ms(); }
+};
+
+struct DetectionResult {
+  WaterPlaneResult plane;          ///< SeaSurface
+  PlaneFrame frame;                ///< plane-aligned frame of the voxel grid
+  PointCloud above_water;          ///< AboveSurface (camera frame); obstacles' members index into it
+  std::vector<Obstacle> obstacles; ///< Obstacles (MeanMinMax), nearest first
+  BoxResult boxes;                 ///< per obstacle; empty when no camera projection is known
+  long input_points = 0;           ///< points before the range limits (stereo: valid disparities)
+  long cloud_points = 0;           ///< points within the range limits
+  long marked_voxels = 0;          ///< thresholded voxels (3Dblobs)
+  std::array<int, 3> grid_dims{0, 0, 0};
+  bool imu_available = false;      ///< an IMU sample was given (and imu.use_imu)
+  StageTimes times;
+};
+
+class SurfaceDetector {
+ public:
+  /// `geometry` is needed by detect_stereo (matcher, Q) and for image boxes; without it detect_cloud
+  /// reports obstacles without boxes. Throws ConfigError for an invalid config.
+  explicit SurfaceDetector(const SurfaceConfig& config, std::optional<StereoGeometry> geometry = std::nullopt);
+
+  /// Algorithm 1 on a stereo pair (raw when the geometry has rectification maps, else rectified).
+  DetectionResult detect_stereo(const cv::Mat& left, const cv::Mat& right, const std::optional<ImuAttitude>& imu);
+  /// Algorithm 1 from step 3 on any camera-frame cloud (the range limits are applied first).
+  DetectionResult detect_cloud(const PointCloud& cloud, const std::optional<ImuAttitude>& imu);
+
+  const SurfaceConfig& config() const { return config_; }
+  const std::optional<StereoGeometry>& geometry() const { return geometry_; }
+  /// IMU-predicted plane normal for an attitude (with the configured mount).
+  Eigen::Vector3d imu_normal(const ImuAttitude& imu) const;
+
+ private:
+  /// Steps 3-11 and the boxes; `cloud` is already range-limited.
+  void detect_from_cloud(const std::vector<Point3f>& cloud, const std::optional<ImuAttitude>& imu,
+                         DetectionResult& result);
+
+  SurfaceConfig config_;
+  DensityOptions density_options_;
+  std::optional<StereoGeometry> geometry_;
+  std::optional<StereoCloud> stereo_;
+  // Buffers reused from frame to frame (no state carried between frames).
+  VoxelGrid grid_;
+  DensityResult density_;
+  std::vector<std::uint16_t> tmp_;
+};
+
+}  // namespace tidewatch::surface
