@@ -212,13 +212,15 @@ WaterPlaneResult fit_water_plane(const std::vector<Point3f>& points, const std::
   if (best_count < 0) return finish_fallback("no candidate plane passed the " +
                                              std::string(imu_normal ? "IMU angle" : "camera-height") + " check");
 
-  // Least-squares refinement; a refined plane that leaves the IMU cone or loses inliers is not taken.
+  // Least-squares refinement. The LS plane minimises squared distances, not the inlier count, so it may
+  // count slightly fewer inliers than the 3-point candidate; it is rejected only when it leaves the IMU cone
+  // or loses more than 5 % of the inliers (a sign it was pulled towards a second structure).
   for (int r = 0; r < options.refine_iterations; ++r) {
     Candidate refined;
     if (!refine(pts, best, thr, refined)) break;
     if (imu_normal && refined.n.dot(*imu_normal) < cos_max) break;
     const int count = count_inliers(pts, refined, thr);
-    if (count < best_count) break;
+    if (count < 0.95 * best_count) break;
     best = refined;
     best_count = count;
   }

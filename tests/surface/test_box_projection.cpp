@@ -1,0 +1,85 @@
+// Cuboid projection and the section-4 box filter against an independent projection (cv::projectPoints).
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <opencv2/calib3d.hpp>
+
+#include <random>
+
+#include "tidewatch/surface/box_projection.hpp"
+
+namespace ts = tidewatch::surface;
+
+TEST(ProjectCuboid, MatchesOpenCvProjection) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> x(-4, 4), y(-1.5, 0.6), z(2, 18), s(0.1, 2.0);
+  const double f = 640, cx = 639, cy = 479;
+  Eigen::Matrix<double, 3, 4> p1;
+  p1 << f, 0, cx, 0, 0, f, cy, 0, 0, 0, 1, 0;
+  const cv::Matx33d k(f, 0, cx, 0, f, cy, 0, 0, 1);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::array<Eigen::Vector3d, 8> corners;
+    std::vector<cv::Point3d> cv_corners;
+    const Eigen::Vector3d c(x(rng), y(rng), z(rng));
+    const Eigen::Vector3d half(s(rng), s(rng), s(rng));
+    for (int i = 0; i < 8; ++i) {
+      corners[static_cast<std::size_t>(i)] =
+          c + Eigen::Vector3d((i & 1) ? half.x() : -half.x(), (i & 2) ? half.y() : -half.y(), (i & 4) ? half.z() : -half.z());
+      const auto& p = corners[static_cast<std::size_t>(i)];
+      cv_corners.emplace_back(p.x(), p.y(), p.z());
+    }
+    std::vector<cv::Point2d> img;
+    cv::projectPoints(cv_corners, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), k, cv::noArray(), img);
+    double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+    for (const auto& q : img) {
+      x0 = std::min(x0, q.x), y0 = std::min(y0, q.y), x1 = std::max(x1, q.x), y1 = std::max(y1, q.y);
+    }
+    x0 = std::clamp(x0, 0.0, 1278.0), x1 = std::clamp(x1, 0.0, 1278.0);
+    y0 = std::clamp(y0, 0.0, 958.0), y1 = std::clamp(y1, 0.0, 958.0);
+    const ts::ImageBox b = ts::project_cuboid(corners, p1, 1278, 958, 0.1);
+    EXPECT_NEAR(b.x, x0, 1e-6);
+    EXPECT_NEAR(b.y, y0, 1e-6);
+    EXPECT_NEAR(b.width, x1 - x0, 1e-6);
+    EXPECT_NEAR(b.height, y1 - y0, 1e-6);
+  }
+}
+
+namespace {
+ts::Obstacle make_obstacle(Eigen::Vector3d lo, Eigen::Vector3d hi, int points) {
+  ts::Obstacle o;
+  o.min_plane = lo;
+  o.max_plane = hi;
+  o.point_count = points;
+  return o;
+}
+}  // namespace
+
+TEST(ProjectObstacles, ExtendToWaterAndFilters) {
+  Eigen::Vector4d plane(0, -1, 0, 0.7);
+  const auto frame = ts::make_plane_frame(plane);
+  Eigen::Matrix<double, 3, 4> p1;
+  p1 << 500, 0, 320, 0, 0, 500, 240, 0, 0, 0, 1, 0;
+  std::vector<ts::Obstacle> obs;
+  obs.push_back(make_obstacle({-0.5, 8, 0.2}, {0.5, 8.5, 1.2}, 500));     // 0: big
+  obs.push_back(make_obstacle({-0.3, 8.2, 0.3}, {0.3, 8.4, 0.9}, 100));   // 1: inside 0 -> overlap
+  obs.push_back(make_obstacle({3, 15, 0.2}, {3.05, 15.05, 0.25}, 50));    // 2: tiny -> small
+  obs.push_back(make_obstacle({-4, 10, 0.2}, {-3, 10.5, 1.0}, 80));       // 3: separate, kept
+  ts::BoxOptions o;
+  o.min_area_px2 = 25;
+  const auto r = ts::project_obstacles(obs, frame, p1, 640, 480, o);
+  ASSERT_EQ(r.boxes.size(), 4u);
+  EXPECT_TRUE(r.kept[0]);
+  EXPECT_FALSE(r.kept[1]);
+  EXPECT_FALSE(r.kept[2]);
+  EXPECT_TRUE(r.kept[3]);
+  EXPECT_EQ(r.dropped_overlap, 1);
+  EXPECT_EQ(r.dropped_small, 1);
+  // Level camera 0.7 m above the water: the bottom of obstacle 0 at the water line (height 0), nearest
+  // face at forward 8 m, projects to row 240 + 500 * 0.7 / 8.
+  EXPECT_NEAR(r.boxes[0].y + r.boxes[0].height, 240 + 500 * 0.7 / 8.0, 1e-9);
+  // Its top (height 1.2) at 8 m: row 240 + 500 * (0.7 - 1.2) / 8.
+  EXPECT_NEAR(r.boxes[0].y, 240 + 500 * (0.7 - 1.2) / 8.0, 1e-9);
+  o.extend_to_water = false;
+  const auto r2 = ts::project_obstacles(obs, frame, p1, 640, 480, o);
+  EXPECT_NEAR(r2.boxes[0].y + r2.boxes[0].height, 240 + 500 * (0.7 - 0.2) / 8.0, 1e-9);
+}

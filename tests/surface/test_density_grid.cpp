@@ -1,0 +1,209 @@
+// Density grid (Algorithm 1 steps 8-9) against brute-force references.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <map>
+#include <random>
+#include <tuple>
+
+#include "tidewatch/surface/density_grid.hpp"
+#include "tidewatch/surface/plane_frame.hpp"
+
+namespace ts = tidewatch::surface;
+
+namespace {
+
+std::vector<std::uint16_t> random_counts(const std::array<int, 3>& dims, double fill, int max_count, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::uniform_int_distribution<int> c(1, max_count);
+  std::vector<std::uint16_t> out(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2], 0);
+  for (auto& v : out) v = u(rng) < fill ? static_cast<std::uint16_t>(c(rng)) : 0;
+  return out;
+}
+
+// Direct k^3 sum per cell, clipped at the border.
+std::vector<std::uint16_t> brute_box(const std::vector<std::uint16_t>& counts, const std::array<int, 3>& d, int k) {
+  const int r = k / 2;
+  std::vector<std::uint16_t> out(counts.size());
+  for (int z = 0; z < d[2]; ++z)
+    for (int y = 0; y < d[1]; ++y)
+      for (int x = 0; x < d[0]; ++x) {
+        long sum = 0;
+        for (int zz = z - r; zz <= z + r; ++zz)
+          for (int yy = y - r; yy <= y + r; ++yy)
+            for (int xx = x - r; xx <= x + r; ++xx) {
+              if (xx < 0 || yy < 0 || zz < 0 || xx >= d[0] || yy >= d[1] || zz >= d[2]) continue;
+              sum += counts[static_cast<std::size_t>((zz * d[1] + yy) * d[0] + xx)];
+            }
+        out[static_cast<std::size_t>((z * d[1] + y) * d[0] + x)] = static_cast<std::uint16_t>(std::min(sum, 65535L));
+      }
+  return out;
+}
+
+}  // namespace
+
+class BoxFilterGrid : public ::testing::TestWithParam<std::tuple<int, int, int, int, double>> {};
+
+TEST_P(BoxFilterGrid, MatchesDirectSum) {
+  const auto [nx, ny, nz, k, fill] = GetParam();
+  const std::array<int, 3> dims{nx, ny, nz};
+  const auto counts = random_counts(dims, fill, 40, static_cast<unsigned>(nx * 131 + ny * 17 + nz + k));
+  std::vector<std::uint16_t> out, tmp;
+  ts::box_filter(counts, dims, k, out, tmp);
+  EXPECT_EQ(out, brute_box(counts, dims, k));
+}
+
+INSTANTIATE_TEST_SUITE_P(Grid, BoxFilterGrid,
+                         ::testing::Combine(::testing::Values(1, 7, 23), ::testing::Values(1, 5, 16),
+                                            ::testing::Values(1, 4, 11), ::testing::Values(1, 3, 5, 9),
+                                            ::testing::Values(0.05, 0.6)));
+
+TEST(BoxFilter, SaturatesAndRejectsEvenK) {
+  const std::array<int, 3> dims{3, 3, 3};
+  std::vector<std::uint16_t> counts(27, 60000), out, tmp;
+  ts::box_filter(counts, dims, 3, out, tmp);
+  EXPECT_EQ(out, brute_box(counts, dims, 3));  // the reference clamps the exact sum to 65535
+  EXPECT_EQ(out[13], 65535);
+  EXPECT_THROW(ts::box_filter(counts, dims, 2, out, tmp), std::invalid_argument);
+}
+
+TEST(RequiredDensity, FormulaByHand) {
+  ts::DensityOptions o;
+  o.focal_px = 700;
+  o.min_obstacle_size_m = 0.2;
+  o.voxel_size_m = 0.1;  // k = 3, L = 0.3 m
+  o.baseline_m = 0.2;
+  o.disparity_noise_px = 0.5;
+  o.required_fraction = 0.25;
+  o.min_required_points = 4;
+  // Z = 5: pixels = (700*0.2/5)^2 = 784; dz = 25*0.5/140 = 0.0893; L/(2dz) = 1.68 -> 1; 0.25*784 = 196.
+  EXPECT_NEAR(ts::required_density(o, 5.0), 196.0, 1e-9);
+  // Z = 10: pixels 196; dz = 0.357; share 0.42; 0.25*196*0.42 = 20.58.
+  EXPECT_NEAR(ts::required_density(o, 10.0), 0.25 * 196.0 * (0.3 / (2 * 100 * 0.5 / 140.0)), 1e-9);
+  // Far away the floor applies.
+  EXPECT_DOUBLE_EQ(ts::required_density(o, 60.0), 4.0);
+  // Subsampled cloud: scaled by the kept share.
+  EXPECT_NEAR(ts::required_density(o, 5.0, 0.5), 98.0, 1e-9);
+  EXPECT_EQ(ts::box_size_voxels(o), 3);
+  o.voxel_size_m = 0.05;  // 0.2/0.05 = 4 -> 5
+  EXPECT_EQ(ts::box_size_voxels(o), 5);
+}
+
+// Brute force over points: the density at a point's cell is the number of points whose cell is within
+// k/2 in every axis (O(n^2)); the mask follows the required density at the cell centre's range.
+class DensityPoints : public ::testing::TestWithParam<std::tuple<double, double, int>> {};
+
+TEST_P(DensityPoints, MatchesPairwiseCounts) {
+  const auto [voxel, min_size, seed] = GetParam();
+  std::mt19937 rng(static_cast<unsigned>(seed));
+  // A tilted plane frame and points in clumps above it.
+  Eigen::Vector3d n(0.05, -1.0, 0.08);
+  n.normalize();
+  Eigen::Vector4d plane;
+  plane << n, 0.7;
+  const ts::PlaneFrame frame = ts::make_plane_frame(plane);
+  std::vector<ts::Point3f> pts;
+  std::uniform_real_distribution<double> lat(-3, 3), fwd(2, 9), up(0.2, 1.5);
+  std::normal_distribution<double> g(0, 0.15);
+  for (int c = 0; c < 6; ++c) {
+    const Eigen::Vector3d centre(lat(rng), fwd(rng), up(rng));
+    for (int i = 0; i < 120; ++i) {
+      const Eigen::Vector3d q = centre + Eigen::Vector3d(g(rng), g(rng), g(rng));
+      pts.push_back(frame.to_camera(q).cast<float>());
+    }
+  }
+  for (int i = 0; i < 200; ++i) pts.push_back(frame.to_camera(Eigen::Vector3d(lat(rng), fwd(rng), up(rng))).cast<float>());
+  ts::DensityOptions o;
+  o.voxel_size_m = voxel;
+  o.min_obstacle_size_m = min_size;
+  o.focal_px = 120;
+  o.required_fraction = 0.3;
+  o.min_required_points = 3;
+  ts::VoxelGrid grid;
+  ts::voxelise(pts, frame, o, grid);
+  ASSERT_EQ(grid.point_cell.size(), pts.size());
+  // Reference cell coordinates from the grid's origin and voxel size.
+  std::vector<Eigen::Vector3i> cell(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Eigen::Vector3d q = frame.to_plane(pts[i].cast<double>());
+    for (int a = 0; a < 3; ++a) {
+      int c = static_cast<int>(std::floor((q[a] - grid.origin[a]) / voxel));
+      c = std::clamp(c, 0, grid.dims[static_cast<std::size_t>(a)] - 1);
+      cell[i][a] = c;
+    }
+    ASSERT_EQ(grid.point_cell[i], grid.index(cell[i].x(), cell[i].y(), cell[i].z()));
+  }
+  ts::DensityResult density;
+  std::vector<std::uint16_t> tmp;
+  ts::threshold_density(grid, frame, o, 1.0, density, tmp);
+  const int r = ts::box_size_voxels(o) / 2;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    int neighbours = 0;
+    for (std::size_t j = 0; j < pts.size(); ++j) {
+      if ((cell[i] - cell[j]).cwiseAbs().maxCoeff() <= r) ++neighbours;
+    }
+    const long idx = grid.point_cell[i];
+    ASSERT_EQ(density.density[static_cast<std::size_t>(idx)], neighbours) << "point " << i;
+    const Eigen::Vector3d centre =
+        grid.origin + voxel * Eigen::Vector3d(cell[i].x() + 0.5, cell[i].y() + 0.5, cell[i].z() + 0.5);
+    const double range = frame.to_camera(centre).norm();
+    // Independent required density: (f s / Z)^2 * min(1, L / (2 Z^2 sigma / (f b))) * fraction, floor 3.
+    const double L = ts::box_size_voxels(o) * voxel;
+    const double dz = range * range * o.disparity_noise_px / (o.focal_px * o.baseline_m);
+    const double need = std::max(3.0, 0.3 * std::pow(o.focal_px * min_size / range, 2) * std::min(1.0, L / (2 * dz)));
+    if (std::abs(neighbours - need) > 1e-6) {
+      EXPECT_EQ(density.mask[static_cast<std::size_t>(idx)] != 0, neighbours >= need) << "point " << i;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Grid, DensityPoints,
+                         ::testing::Combine(::testing::Values(0.05, 0.1, 0.25), ::testing::Values(0.1, 0.2, 0.5),
+                                            ::testing::Values(1, 2)));
+
+TEST(Voxelise, HeightAndRangeLimits) {
+  Eigen::Vector4d plane(0, -1, 0, 0.7);
+  const auto frame = ts::make_plane_frame(plane);
+  ts::DensityOptions o;
+  o.max_height_m = 2.0;
+  o.max_range_m = 10.0;
+  std::vector<ts::Point3f> pts = {frame.to_camera({0, 5, 1}).cast<float>(), frame.to_camera({0, 5, 2.5}).cast<float>(),
+                                  frame.to_camera({0, 15, 1}).cast<float>(), frame.to_camera({1, 6, 1.2}).cast<float>()};
+  ts::VoxelGrid grid;
+  ts::voxelise(pts, frame, o, grid);
+  EXPECT_GE(grid.point_cell[0], 0);
+  EXPECT_EQ(grid.point_cell[1], -1);
+  EXPECT_EQ(grid.point_cell[2], -1);
+  EXPECT_GE(grid.point_cell[3], 0);
+  long total = 0;
+  for (auto c : grid.counts) total += c;
+  EXPECT_EQ(total, 2);
+  // Empty input gives an empty grid, and thresholding it is a no-op.
+  ts::voxelise({}, frame, o, grid);
+  EXPECT_EQ(grid.cells(), 0);
+  ts::DensityResult d;
+  std::vector<std::uint16_t> tmp;
+  ts::threshold_density(grid, frame, o, 1.0, d, tmp);
+  EXPECT_EQ(d.marked_cells, 0);
+  // Too many cells is a clear error.
+  o.max_grid_cells = 10;
+  EXPECT_THROW(ts::voxelise(pts, frame, o, grid), std::invalid_argument);
+}
+
+TEST(PlaneFrame, OrthonormalAndHeight) {
+  Eigen::Vector3d n(0.1, -0.98, 0.15);
+  n.normalize();
+  Eigen::Vector4d plane;
+  plane << n, 0.8;
+  const auto f = ts::make_plane_frame(plane);
+  EXPECT_LT((f.rotation * f.rotation.transpose() - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+  EXPECT_NEAR(f.rotation.determinant(), 1.0, 1e-12);
+  const Eigen::Vector3d x(1.5, -0.3, 7.0);
+  EXPECT_NEAR(f.to_plane(x).z(), n.dot(x) + 0.8, 1e-12);
+  EXPECT_LT((f.to_camera(f.to_plane(x)) - x).norm(), 1e-12);
+  EXPECT_NEAR(f.to_plane(Eigen::Vector3d::Zero()).z(), 0.8, 1e-12);  // the camera sits at height d
+  EXPECT_GT(f.to_plane(Eigen::Vector3d(0, 0.7, 10)).y(), 9.0);        // forward is along the optical axis
+}

@@ -1,0 +1,170 @@
+// Flood fill and per-object statistics (Algorithm 1 steps 10-11) against brute-force references.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include <deque>
+#include <map>
+#include <random>
+#include <set>
+#include <tuple>
+
+#include "tidewatch/surface/obstacles.hpp"
+
+namespace ts = tidewatch::surface;
+
+namespace {
+
+using Cell = std::tuple<int, int, int>;
+
+// BFS over an explicit set of marked cells; components numbered by their smallest cell in memory order
+// (z, then y, then x), which is the order the flood fill must use.
+std::map<Cell, int> reference_components(const std::set<Cell>& marked, int connectivity) {
+  std::map<Cell, int> label;
+  // Visit seeds in memory order: sort by (z, y, x).
+  std::vector<Cell> order(marked.begin(), marked.end());
+  std::sort(order.begin(), order.end(), [](const Cell& a, const Cell& b) {
+    return std::make_tuple(std::get<2>(a), std::get<1>(a), std::get<0>(a)) <
+           std::make_tuple(std::get<2>(b), std::get<1>(b), std::get<0>(b));
+  });
+  int next = 0;
+  for (const Cell& seed : order) {
+    if (label.count(seed)) continue;
+    ++next;
+    std::deque<Cell> q{seed};
+    label[seed] = next;
+    while (!q.empty()) {
+      const auto [x, y, z] = q.front();
+      q.pop_front();
+      for (const Cell& other : marked) {
+        if (label.count(other)) continue;
+        const int dx = std::abs(std::get<0>(other) - x), dy = std::abs(std::get<1>(other) - y),
+                  dz = std::abs(std::get<2>(other) - z);
+        const bool adjacent = connectivity == 6 ? (dx + dy + dz == 1) : (std::max({dx, dy, dz}) == 1);
+        if (adjacent) {
+          label[other] = next;
+          q.push_back(other);
+        }
+      }
+    }
+  }
+  return label;
+}
+
+}  // namespace
+
+class FloodFillGrid : public ::testing::TestWithParam<std::tuple<int, double, int>> {};
+
+TEST_P(FloodFillGrid, MatchesBfsOverSets) {
+  const auto [connectivity, fill, seed] = GetParam();
+  std::mt19937 rng(static_cast<unsigned>(seed));
+  const std::array<int, 3> dims{9 + seed % 3, 7, 5 + seed % 2};
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<std::uint8_t> mask(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2]);
+  std::set<Cell> marked;
+  for (int z = 0; z < dims[2]; ++z)
+    for (int y = 0; y < dims[1]; ++y)
+      for (int x = 0; x < dims[0]; ++x)
+        if (u(rng) < fill) {
+          mask[static_cast<std::size_t>((z * dims[1] + y) * dims[0] + x)] = 1;
+          marked.insert({x, y, z});
+        }
+  const auto ref = reference_components(marked, connectivity);
+  const auto got = ts::flood_fill(mask, dims, connectivity);
+  int ref_count = 0;
+  for (const auto& kv : ref) ref_count = std::max(ref_count, kv.second);
+  EXPECT_EQ(got.count, ref_count);
+  for (int z = 0; z < dims[2]; ++z)
+    for (int y = 0; y < dims[1]; ++y)
+      for (int x = 0; x < dims[0]; ++x) {
+        const auto l = got.labels[static_cast<std::size_t>((z * dims[1] + y) * dims[0] + x)];
+        const auto it = ref.find({x, y, z});
+        EXPECT_EQ(static_cast<int>(l), it == ref.end() ? 0 : it->second) << x << "," << y << "," << z;
+      }
+}
+
+INSTANTIATE_TEST_SUITE_P(Grid, FloodFillGrid,
+                         ::testing::Combine(::testing::Values(6, 26), ::testing::Values(0.05, 0.15, 0.3, 0.6),
+                                            ::testing::Values(1, 2, 3)));
+
+TEST(FloodFill, RejectsBadConnectivity) {
+  EXPECT_THROW(ts::flood_fill(std::vector<std::uint8_t>(8), {2, 2, 2}, 18), std::invalid_argument);
+  EXPECT_THROW(ts::flood_fill(std::vector<std::uint8_t>(7), {2, 2, 2}, 6), std::invalid_argument);
+}
+
+TEST(ExtractObstacles, StatisticsMatchDirectComputation) {
+  std::mt19937 rng(5);
+  Eigen::Vector3d n(0.03, -1.0, -0.05);
+  n.normalize();
+  Eigen::Vector4d plane;
+  plane << n, 0.7;
+  const ts::PlaneFrame frame = ts::make_plane_frame(plane);
+  // Three separated clumps (plane frame) plus isolated points.
+  const std::vector<Eigen::Vector3d> centres = {{-2, 5, 0.6}, {1.5, 8, 0.5}, {0, 12, 1.0}};
+  std::vector<ts::Point3f> pts;
+  std::vector<int> truth;
+  std::uniform_real_distribution<double> box(-0.25, 0.25);
+  for (std::size_t c = 0; c < centres.size(); ++c) {
+    for (int i = 0; i < 400; ++i) {
+      pts.push_back(frame.to_camera(centres[c] + Eigen::Vector3d(box(rng), box(rng), box(rng))).cast<float>());
+      truth.push_back(static_cast<int>(c));
+    }
+  }
+  std::uniform_real_distribution<double> lat(-6, 6), fwd(3, 15), up(0.3, 2);
+  for (int i = 0; i < 30; ++i) {
+    pts.push_back(frame.to_camera({lat(rng), fwd(rng), up(rng)}).cast<float>());
+    truth.push_back(-1);
+  }
+  ts::DensityOptions d;
+  d.voxel_size_m = 0.1;
+  d.focal_px = 60;  // modest requirement so the clumps pass and isolated points do not
+  d.min_required_points = 5;
+  ts::VoxelGrid grid;
+  ts::voxelise(pts, frame, d, grid);
+  ts::DensityResult density;
+  std::vector<std::uint16_t> tmp;
+  ts::threshold_density(grid, frame, d, 1.0, density, tmp);
+  ts::ObstacleOptions o;
+  o.min_points = 50;
+  const auto result = ts::extract_obstacles(pts, grid, density, frame, o);
+  ASSERT_EQ(result.obstacles.size(), 3u);
+  for (const auto& ob : result.obstacles) {
+    // Members: the clump's points (possibly a few isolated ones falling into its cells).
+    std::map<int, int> votes;
+    for (int m : ob.members) votes[truth[static_cast<std::size_t>(m)]]++;
+    int best = -1, best_votes = 0;
+    for (auto [k, v] : votes)
+      if (v > best_votes) best = k, best_votes = v;
+    ASSERT_GE(best, 0);
+    EXPECT_GE(best_votes, 380);
+    // Direct statistics over the member list.
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero(), lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+    Eigen::Vector3d plo = lo, phi = hi;
+    double nearest = 1e9;
+    for (int m : ob.members) {
+      const Eigen::Vector3d p = pts[static_cast<std::size_t>(m)].cast<double>();
+      sum += p;
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+      const Eigen::Vector3d q = frame.to_plane(p);
+      plo = plo.cwiseMin(q);
+      phi = phi.cwiseMax(q);
+      nearest = std::min(nearest, p.norm());
+    }
+    EXPECT_EQ(ob.point_count, static_cast<int>(ob.members.size()));
+    EXPECT_EQ(ob.member_points.size(), ob.members.size());
+    EXPECT_LT((ob.centre - sum / ob.point_count).norm(), 1e-9);
+    EXPECT_LT((ob.min_camera - lo).norm(), 1e-9);
+    EXPECT_LT((ob.max_camera - hi).norm(), 1e-9);
+    EXPECT_LT((ob.min_plane - plo).norm(), 1e-6);
+    EXPECT_LT((ob.max_plane - phi).norm(), 1e-6);
+    EXPECT_NEAR(ob.range_m, nearest, 1e-6);
+    EXPECT_NEAR(ob.centre_range_m, ob.centre.norm(), 1e-12);
+    // The clump centre in the plane frame is recovered.
+    EXPECT_LT((frame.to_plane(ob.centre) - centres[static_cast<std::size_t>(best)]).norm(), 0.05);
+  }
+  // Sorted by range.
+  for (std::size_t i = 1; i < result.obstacles.size(); ++i) {
+    EXPECT_LE(result.obstacles[i - 1].range_m, result.obstacles[i].range_m);
+  }
+}
