@@ -47,8 +47,8 @@ TEST(ProjectCuboid, MatchesOpenCvProjection) {
 namespace {
 ts::Obstacle make_obstacle(Eigen::Vector3d lo, Eigen::Vector3d hi, int points) {
   ts::Obstacle o;
-  o.min_plane = lo;
-  o.max_plane = hi;
+  o.min_plane = o.min_view = lo;  // bearing 0: the view frame is the plane frame
+  o.max_plane = o.max_view = hi;
   o.point_count = points;
   return o;
 }

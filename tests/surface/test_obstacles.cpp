@@ -159,6 +159,25 @@ TEST(ExtractObstacles, StatisticsMatchDirectComputation) {
     EXPECT_LT((ob.min_plane - plo).norm(), 1e-6);
     EXPECT_LT((ob.max_plane - phi).norm(), 1e-6);
     EXPECT_NEAR(ob.range_m, nearest, 1e-6);
+    // View frame: plane frame turned so that forward points at the centre.
+    const Eigen::Vector3d cq = frame.to_plane(ob.centre);
+    const double b = std::atan2(cq.x(), cq.y());
+    Eigen::Vector3d vlo = Eigen::Vector3d::Constant(1e9), vhi = -vlo;
+    for (int m : ob.members) {
+      const Eigen::Vector3d q = frame.to_plane(pts[static_cast<std::size_t>(m)].cast<double>());
+      const Eigen::Vector3d v(q.x() * std::cos(b) - q.y() * std::sin(b), q.x() * std::sin(b) + q.y() * std::cos(b), q.z());
+      vlo = vlo.cwiseMin(v);
+      vhi = vhi.cwiseMax(v);
+    }
+    EXPECT_NEAR(ob.view_bearing_rad, b, 1e-9);
+    EXPECT_LT((ob.min_view - vlo).norm(), 1e-6);
+    EXPECT_LT((ob.max_view - vhi).norm(), 1e-6);
+    // The view cuboid's corners are the plane-frame corners of that box turned back.
+    const auto corners = ob.view_cuboid_corners(frame);
+    const Eigen::Vector3d c7 = frame.to_plane(corners[7]);
+    EXPECT_NEAR(c7.x() * std::cos(b) - c7.y() * std::sin(b), vhi.x(), 1e-6);
+    EXPECT_NEAR(c7.x() * std::sin(b) + c7.y() * std::cos(b), vhi.y(), 1e-6);
+    EXPECT_NEAR(c7.z(), vhi.z(), 1e-6);
     EXPECT_NEAR(ob.centre_range_m, ob.centre.norm(), 1e-12);
     // The clump centre in the plane frame is recovered.
     EXPECT_LT((frame.to_plane(ob.centre) - centres[static_cast<std::size_t>(best)]).norm(), 0.05);

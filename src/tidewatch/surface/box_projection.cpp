@@ -44,10 +44,10 @@ BoxResult project_obstacles(const std::vector<Obstacle>& obstacles, const PlaneF
   BoxResult result;
   result.boxes.reserve(obstacles.size());
   for (const Obstacle& o : obstacles) {
-    Eigen::Vector3d lo = o.min_plane;
+    Eigen::Vector3d lo = o.min_view;
     if (options.extend_to_water) lo.z() = std::min(0.0, lo.z());
-    result.boxes.push_back(
-        project_cuboid(cuboid_corners(lo, o.max_plane, frame), p1, image_width, image_height, options.min_depth_m));
+    result.boxes.push_back(project_cuboid(o.view_cuboid_corners(frame, lo, o.max_view), p1, image_width,
+                                          image_height, options.min_depth_m));
   }
   result.kept.assign(obstacles.size(), true);
   for (std::size_t i = 0; i < obstacles.size(); ++i) {

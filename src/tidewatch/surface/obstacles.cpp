@@ -63,6 +63,26 @@ std::array<Eigen::Vector3d, 8> cuboid_corners(const Eigen::Vector3d& lo, const E
   return corners;
 }
 
+namespace {
+// Plane frame -> view frame of bearing b (forward axis along the bearing).
+Eigen::Matrix3d view_from_plane(double b) {
+  Eigen::Matrix3d r;
+  r << std::cos(b), -std::sin(b), 0, std::sin(b), std::cos(b), 0, 0, 0, 1;
+  return r;
+}
+}  // namespace
+
+std::array<Eigen::Vector3d, 8> Obstacle::view_cuboid_corners(const PlaneFrame& frame, const Eigen::Vector3d& lo,
+                                                             const Eigen::Vector3d& hi) const {
+  const Eigen::Matrix3d plane_from_view = view_from_plane(view_bearing_rad).transpose();
+  std::array<Eigen::Vector3d, 8> corners;
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Vector3d v((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(), (i & 4) ? hi.z() : lo.z());
+    corners[static_cast<std::size_t>(i)] = frame.to_camera(plane_from_view * v);
+  }
+  return corners;
+}
+
 ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const VoxelGrid& grid,
                                  const DensityResult& density, const PlaneFrame& frame,
                                  const ObstacleOptions& options) {
@@ -109,6 +129,16 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
       nearest2 = std::min(nearest2, p.squaredNorm());
     }
     o.centre = sum / o.point_count;
+    const Eigen::Vector3d c_plane = frame.to_plane(o.centre);
+    o.view_bearing_rad = std::atan2(c_plane.x(), c_plane.y());
+    const Eigen::Matrix3d to_view = view_from_plane(o.view_bearing_rad);
+    o.min_view = Eigen::Vector3d::Constant(inf);
+    o.max_view = Eigen::Vector3d::Constant(-inf);
+    for (int idx : o.members) {
+      const Eigen::Vector3d v = to_view * frame.to_plane(points[static_cast<std::size_t>(idx)].cast<double>());
+      o.min_view = o.min_view.cwiseMin(v);
+      o.max_view = o.max_view.cwiseMax(v);
+    }
     o.range_m = std::sqrt(nearest2);
     o.centre_range_m = o.centre.norm();
     result.obstacles.push_back(std::move(o));

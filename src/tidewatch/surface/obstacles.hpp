@@ -42,14 +42,23 @@ struct Obstacle {
   Eigen::Vector3d max_camera = Eigen::Vector3d::Zero();
   Eigen::Vector3d min_plane = Eigen::Vector3d::Zero();    ///< per-axis min/max in the plane frame
   Eigen::Vector3d max_plane = Eigen::Vector3d::Zero();    ///<   (lateral, forward, height), m
+  /// The cuboid used for the image box: extents in the plane frame turned about the up axis by
+  /// view_bearing_rad (the bearing of the centre, atan2(lateral, forward)), so that its forward axis is
+  /// the viewing direction. Stereo depth noise stretches an obstacle along the viewing ray; in this frame
+  /// the stretch stays in the forward extent instead of widening the lateral one.
+  double view_bearing_rad = 0.0;
+  Eigen::Vector3d min_view = Eigen::Vector3d::Zero();
+  Eigen::Vector3d max_view = Eigen::Vector3d::Zero();
   int point_count = 0;
   double range_m = 0.0;         ///< distance from the camera to the nearest member point
   double centre_range_m = 0.0;  ///< distance from the camera to the centre
   int voxels = 0;               ///< marked cells of the object
 
-  /// The 8 corners of the plane-frame box [min_plane, max_plane], in the camera frame.
-  std::array<Eigen::Vector3d, 8> cuboid_corners(const PlaneFrame& frame) const {
-    return surface::cuboid_corners(min_plane, max_plane, frame);
+  /// The 8 corners of the view-frame cuboid [lo, hi] (see min_view), in the camera frame.
+  std::array<Eigen::Vector3d, 8> view_cuboid_corners(const PlaneFrame& frame, const Eigen::Vector3d& lo,
+                                                     const Eigen::Vector3d& hi) const;
+  std::array<Eigen::Vector3d, 8> view_cuboid_corners(const PlaneFrame& frame) const {
+    return view_cuboid_corners(frame, min_view, max_view);
   }
 };
 

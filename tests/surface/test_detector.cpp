@@ -1,0 +1,172 @@
+// End to end on ray-cast clouds (Algorithm 1 from step 3): detection F-score against projected ground
+// truth, the IMU constraint in a pier scene, bad inputs. The stereo end to end on rendered maritime
+// sequences is in test_detector_stereo.cpp.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "surface/ray_scene.hpp"
+#include "tidewatch/surface/detector.hpp"
+
+namespace ts = tidewatch::surface;
+namespace tt = tidewatch::surface::testing;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+tt::RayCamera test_camera() {
+  tt::RayCamera cam;
+  cam.width = 640;
+  cam.height = 480;
+  cam.f = 500;
+  cam.cx = 319.5;
+  cam.cy = 239.5;
+  return cam;
+}
+
+// Random obstacles on the water, separated so that their image boxes do not overlap much.
+tt::RayScene random_scene(unsigned seed, const tt::RayCamera& cam) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> dist(3.0, 19.0), size(0.25, 1.2), height(0.4, 1.5), att(-4, 4), u01(0, 1);
+  tt::RayScene s;
+  s.roll_rad = att(rng) * kPi / 180;
+  s.pitch_rad = att(rng) * kPi / 180;
+  const int n = 2 + static_cast<int>(u01(rng) * 4);
+  std::vector<std::pair<double, double>> used;  // (bearing, half-width) in radians
+  for (int tries = 0; tries < 100 && static_cast<int>(s.boxes.size()) < n; ++tries) {
+    const double y = dist(rng);
+    const double w = u01(rng) < 0.25 ? 1.5 + 2.0 * u01(rng) : size(rng);  // some boats
+    const double half_fov = std::atan(cam.width / 2.0 / cam.f) * 0.8;
+    const double bearing = (2 * u01(rng) - 1) * half_fov;
+    const double half = std::atan(w / y) + 0.04;
+    bool clash = false;
+    for (auto [b, h] : used) clash |= std::abs(b - bearing) < h + half;
+    if (clash) continue;
+    used.emplace_back(bearing, half);
+    const double x = y * std::tan(bearing);
+    const double d = std::min(w, size(rng));
+    s.boxes.push_back({{x - w / 2, y, -0.3}, {x + w / 2, y + d, height(rng)}});
+  }
+  return s;
+}
+
+struct Score {
+  int tp = 0, fp = 0, fn = 0, frames = 0;
+  double f() const { return 2.0 * tp / std::max(1, 2 * tp + fp + fn); }
+  double afp() const { return static_cast<double>(fp) / std::max(1, frames); }
+};
+
+void score_frame(const tt::RayScene& scene, const tt::RayCamera& cam, const ts::DetectionResult& r, Score& s) {
+  std::vector<tt::Rect> truth, det;
+  for (const auto& b : scene.boxes) truth.push_back(tt::ground_truth_box(scene, cam, b));
+  for (std::size_t i = 0; i < r.obstacles.size(); ++i) {
+    if (!r.boxes.kept[i]) continue;
+    const auto& b = r.boxes.boxes[i];
+    det.push_back({b.x, b.y, b.x + b.width, b.y + b.height});
+  }
+  const int m = tt::match_boxes(truth, det, 0.5);
+  s.tp += m;
+  s.fp += static_cast<int>(det.size()) - m;
+  s.fn += static_cast<int>(truth.size()) - m;
+  ++s.frames;
+}
+
+ts::SurfaceDetector make_detector(const tt::RayCamera& cam, ts::SurfaceConfig config = {}) {
+  config.density.disparity_noise_px = 0.25;
+  return ts::SurfaceDetector(config, ts::ideal_stereo_geometry({cam.width, cam.height}, cam.f, cam.cx, cam.cy, 0.2));
+}
+
+}  // namespace
+
+TEST(DetectorCloud, FScoreOnRandomScenes) {
+  const auto cam = test_camera();
+  auto detector = make_detector(cam);
+  Score with_imu, without_imu;
+  for (unsigned seed = 1; seed <= 12; ++seed) {
+    const tt::RayScene scene = random_scene(seed, cam);
+    tt::RayCloudOptions o;
+    o.seed = seed;
+    o.depth_noise_px = 0.25;
+    const tt::RayCloud rc = tt::ray_cast(scene, cam, o);
+    ts::PointCloud cloud;
+    cloud.points = rc.points;
+    const auto r = detector.detect_cloud(cloud, ts::ImuAttitude{scene.roll_rad, scene.pitch_rad, 0.0});
+    EXPECT_FALSE(r.plane.used_imu_fallback) << r.plane.reason;
+    const Eigen::Vector3d n_true = scene.camera_plane().head<3>();
+    EXPECT_LT(std::acos(std::min(1.0, r.plane.normal().dot(n_true))) * 180 / kPi, 0.5) << "seed " << seed;
+    EXPECT_NEAR(r.plane.offset(), scene.camera_height_m, 0.03) << "seed " << seed;
+    score_frame(scene, cam, r, with_imu);
+    score_frame(scene, cam, detector.detect_cloud(cloud, std::nullopt), without_imu);
+  }
+  std::cout << "[ ray-cast clouds ] with IMU: F = " << with_imu.f() << " (TP " << with_imu.tp << ", FP " << with_imu.fp
+            << ", FN " << with_imu.fn << "), aFP = " << with_imu.afp() << "; without IMU: F = " << without_imu.f()
+            << ", aFP = " << without_imu.afp() << "\n";
+  EXPECT_GE(with_imu.f(), 0.9);
+  EXPECT_GE(without_imu.f(), 0.9);
+}
+
+TEST(DetectorCloud, PierWallDoesNotBecomeTheWater) {
+  const auto cam = test_camera();
+  tt::RayScene scene;
+  scene.pitch_rad = 2 * kPi / 180;
+  // A pier wall across most of the view at 7 m, 3 m high, and a buoy in front of it.
+  scene.boxes.push_back({{-12, 7, -1}, {12, 9, 3}});
+  scene.boxes.push_back({{0.8, 4, -0.2}, {1.4, 4.5, 0.8}});
+  tt::RayCloudOptions o;
+  const auto rc = tt::ray_cast(scene, cam, o);
+  ts::PointCloud cloud;
+  cloud.points = rc.points;
+  ts::SurfaceConfig config;
+  config.plane.min_inlier_ratio = 0.15;
+  auto detector = make_detector(cam, config);
+  const auto r = detector.detect_cloud(cloud, ts::ImuAttitude{0.0, scene.pitch_rad, 0.0});
+  const Eigen::Vector3d n_true = scene.camera_plane().head<3>();
+  EXPECT_LT(std::acos(std::min(1.0, r.plane.normal().dot(n_true))) * 180 / kPi, 1.0) << r.plane.reason;
+  // The buoy is found with its distance.
+  bool buoy = false;
+  for (const auto& ob : r.obstacles) buoy |= std::abs(ob.range_m - 4.0) < 0.5 && ob.centre.x() > 0.5;
+  EXPECT_TRUE(buoy);
+}
+
+TEST(DetectorCloud, WaterHiddenUsesImuFallback) {
+  const auto cam = test_camera();
+  tt::RayScene scene;
+  scene.water_visible = false;
+  scene.boxes.push_back({{-12, 5, -1}, {12, 6, 3}});
+  const auto rc = tt::ray_cast(scene, cam, {});
+  ts::PointCloud cloud;
+  cloud.points = rc.points;
+  auto detector = make_detector(cam);
+  const auto r = detector.detect_cloud(cloud, ts::ImuAttitude{0.02, -0.01, 0.0});
+  EXPECT_TRUE(r.plane.used_imu_fallback);
+  EXPECT_LT((r.plane.normal() - detector.imu_normal({0.02, -0.01, 0.0})).norm(), 1e-12);
+}
+
+TEST(DetectorCloud, EmptyAndRangeLimitedClouds) {
+  const auto cam = test_camera();
+  auto detector = make_detector(cam);
+  const auto r = detector.detect_cloud({}, std::nullopt);
+  EXPECT_TRUE(r.plane.used_level_fallback);
+  EXPECT_TRUE(r.obstacles.empty());
+  ts::PointCloud far;
+  for (int i = 0; i < 1000; ++i) far.points.emplace_back(0.0f, 0.0f, 30.0f + static_cast<float>(i) * 0.01f);
+  const auto r2 = detector.detect_cloud(far, std::nullopt);
+  EXPECT_EQ(r2.cloud_points, 0);
+  EXPECT_EQ(r2.input_points, 1000);
+  EXPECT_TRUE(r2.obstacles.empty());
+  EXPECT_GE(r2.times.post_stereo_ms(), 0.0);
+}
+
+TEST(DetectorCloud, InvalidConfigThrows) {
+  ts::SurfaceConfig c;
+  c.range.min_range_m = 30;
+  EXPECT_THROW(ts::SurfaceDetector{c}, tidewatch::ConfigError);
+  c = {};
+  c.stereo.num_disparities = 40;
+  EXPECT_THROW(ts::SurfaceDetector{c}, tidewatch::ConfigError);
+  c = {};
+  c.objects.connectivity = 8;
+  EXPECT_THROW(ts::SurfaceDetector{c}, tidewatch::ConfigError);
+}
