@@ -126,8 +126,15 @@ TEST(ExtractObstacles, StatisticsMatchDirectComputation) {
   ts::threshold_density(grid, frame, d, 1.0, density, tmp);
   ts::ObstacleOptions o;
   o.min_points = 50;
+  o.max_base_height_m = 0.0;  // off: the third clump floats (base ~0.75 m)
   const auto result = ts::extract_obstacles(pts, grid, density, frame, o);
   ASSERT_EQ(result.obstacles.size(), 3u);
+  // With the floating-object rule only the clumps whose lowest point is below 0.6 m remain.
+  o.max_base_height_m = 0.6;
+  const auto grounded = ts::extract_obstacles(pts, grid, density, frame, o);
+  ASSERT_EQ(grounded.obstacles.size(), 2u);
+  EXPECT_EQ(grounded.rejected_floating, 1);
+  for (const auto& ob : grounded.obstacles) EXPECT_LE(ob.min_plane.z(), 0.6);
   for (const auto& ob : result.obstacles) {
     // Members: the clump's points (possibly a few isolated ones falling into its cells).
     std::map<int, int> votes;

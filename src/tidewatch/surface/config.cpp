@@ -77,6 +77,8 @@ void SurfaceConfig::describe(ParamList& list) {
     ScopedPrefix s(list, "objects");
     list.add("connectivity", &objects.connectivity, 6, 26, "1", "FloodFill neighbourhood: 6 or 26");
     list.add("min_points", &objects.min_points, 1, 10000000, "points", "smaller objects are dropped");
+    list.add("max_base_height_m", &objects.max_base_height_m, 0.0, 100.0, "m",
+             "objects whose lowest point is higher above the water are false stereo matches; 0 = off");
   }
   {
     ScopedPrefix s(list, "boxes");
@@ -102,6 +104,10 @@ void SurfaceConfig::validate() const {
   if (plane.min_iterations > plane.max_iterations) {
     throw ConfigError("plane: min_iterations " + std::to_string(plane.min_iterations) + " > max_iterations " +
                       std::to_string(plane.max_iterations));
+  }
+  if (objects.max_base_height_m > 0.0 && objects.max_base_height_m <= above.epsilon_m) {
+    throw ConfigError("objects.max_base_height_m = " + std::to_string(objects.max_base_height_m) +
+                      ": expected 0 (off) or more than above.epsilon_m = " + std::to_string(above.epsilon_m));
   }
   if (objects.connectivity != 6 && objects.connectivity != 26) {
     throw ConfigError("objects.connectivity = " + std::to_string(objects.connectivity) + ": expected 6 or 26");

@@ -87,6 +87,7 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
                                  const DensityResult& density, const PlaneFrame& frame,
                                  const ObstacleOptions& options) {
   if (options.min_points < 1) throw std::invalid_argument("obstacle options: min_points must be >= 1");
+  if (!(options.max_base_height_m >= 0.0)) throw std::invalid_argument("obstacle options: max_base_height_m must be >= 0");
   if (grid.point_cell.size() != points.size()) {
     throw std::invalid_argument("extract_obstacles: the grid was not built from these points");
   }
@@ -110,7 +111,10 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     Obstacle& o = objects[k];
     o.voxels = cells_per[k];
     o.point_count = static_cast<int>(o.members.size());
-    if (o.point_count < options.min_points) continue;
+    if (o.point_count < options.min_points) {
+      ++result.rejected_small;
+      continue;
+    }
     o.member_points.reserve(o.members.size());
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     o.min_camera = o.min_plane = Eigen::Vector3d::Constant(inf);
@@ -127,6 +131,10 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
       o.min_plane = o.min_plane.cwiseMin(q);
       o.max_plane = o.max_plane.cwiseMax(q);
       nearest2 = std::min(nearest2, p.squaredNorm());
+    }
+    if (options.max_base_height_m > 0.0 && o.min_plane.z() > options.max_base_height_m) {
+      ++result.rejected_floating;
+      continue;
     }
     o.centre = sum / o.point_count;
     const Eigen::Vector3d c_plane = frame.to_plane(o.centre);

@@ -26,6 +26,11 @@ FloodFillResult flood_fill(const std::vector<std::uint8_t>& mask, const std::arr
 struct ObstacleOptions {
   int connectivity = 26;  ///< flood-fill neighbourhood: 6 or 26
   int min_points = 10;    ///< objects with fewer member points are dropped, [1, 10^7]
+  /// Objects float on the water: an object whose lowest member point is higher than this above the
+  /// water is dropped as a false stereo match (not in the paper; its Fig. 2 failure: a reflection or glint
+  /// matched with k times the water's disparity is reconstructed at Z / k along the ray, i.e. at height
+  /// h (1 - 1/k) -- 0.42 m for k = 2.5, h = 0.7 m -- with nothing below it). Metres; 0 = off, [0, 100].
+  double max_base_height_m = 0.3;
 };
 
 /// The 8 corners of the plane-frame box [lo, hi] in the camera frame; corner i takes hi on axis a when
@@ -65,6 +70,8 @@ struct Obstacle {
 struct ObstacleResult {
   std::vector<Obstacle> obstacles;  ///< sorted by range_m ascending
   int components = 0;               ///< flood-fill components before min_points
+  int rejected_small = 0;           ///< components with fewer than min_points points
+  int rejected_floating = 0;        ///< components above max_base_height_m
 };
 
 /// Groups the above-water points by the flood-fill label of their cell and computes per-object statistics.

@@ -1,0 +1,429 @@
+// `tidewatch detect SEQUENCE [-c FILE] [--set k=v]... [-o OUT] [--save-cloud] [--frames N] [--overwrite]`:
+// the surface-vessel obstacle detector of paper 002 (Algorithm 1) on a MODD2-layout stereo directory, a
+// directory of point clouds (pcd/ply/bin, optional imu/), or `synthetic[:seed]` (rendered in memory).
+// Writes OUT/detections.jsonl, OUT/annotated.mp4 and with --save-cloud OUT/clouds/%08d.ply; without -o
+// the JSONL goes to stdout. See docs/surface.md.
+#include <Eigen/Dense>
+#include <nlohmann/json.hpp>
+#include <opencv2/core/eigen.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "cli.hpp"
+#include "tidewatch/io/imu.hpp"
+#include "tidewatch/io/point_cloud_io.hpp"
+#include "tidewatch/io/point_cloud_sequence.hpp"
+#include "tidewatch/io/stereo_calibration.hpp"
+#include "tidewatch/io/stereo_sequence.hpp"
+#include "tidewatch/sim/maritime_config.hpp"
+#include "tidewatch/sim/maritime_renderer.hpp"
+#include "tidewatch/surface/config.hpp"
+#include "tidewatch/surface/detector.hpp"
+
+namespace tidewatch::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+const bool kConfigRegistered =
+    register_config("surface", [](const std::string& file, const std::vector<std::string>& sets) {
+      surface::SurfaceConfig config;
+      ParamList list = describe(config);
+      ConfigOptions{file, sets}.apply(list);
+      config.validate();
+      return list.dump_yaml();
+    });
+
+surface::StereoGeometry geometry_from(const io::Rectification& r) {
+  surface::StereoGeometry g;
+  g.image_size = r.image_size;
+  cv::Mat q;
+  r.Q.convertTo(q, CV_64F);
+  g.q = cv::Matx44d(q);
+  cv::Mat p1;
+  r.P1.convertTo(p1, CV_64F);
+  cv::cv2eigen(p1, g.p1);
+  return g;  // StereoSequence / the renderer hand over rectified images: no maps here
+}
+
+std::optional<surface::ImuAttitude> attitude(const std::optional<io::ImuSample>& s) {
+  if (!s) return std::nullopt;
+  return surface::ImuAttitude{s->roll_rad, s->pitch_rad, s->has_yaw ? s->yaw_rad : 0.0};
+}
+
+json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+double round3(double v) { return std::round(v * 1000.0) / 1000.0; }
+
+json frame_json(int frame, const std::string& name, const surface::DetectionResult& r, long dropped_nonfinite,
+                bool imu_missing) {
+  json j;
+  j["frame"] = frame;
+  j["name"] = name;
+  const auto& p = r.plane;
+  j["plane"] = {{"normal", vec(p.normal())},
+                {"offset_m", p.offset()},
+                {"inliers", p.inliers},
+                {"inlier_ratio", round3(p.inlier_ratio)},
+                {"angle_to_imu_deg", round3(p.angle_to_imu_deg)},
+                {"iterations", p.iterations},
+                {"fallback", p.used_imu_fallback ? "imu" : (p.used_level_fallback ? "level" : "none")},
+                {"imu_constraint", p.used_imu_constraint},
+                {"reason", p.reason}};
+  j["imu"] = r.imu_available;
+  j["imu_missing"] = imu_missing;
+  j["points"] = {{"input", r.input_points},
+                 {"in_range", r.cloud_points},
+                 {"above_water", static_cast<long>(r.above_water.size())},
+                 {"dropped_nonfinite", dropped_nonfinite},
+                 {"marked_voxels", r.marked_voxels}};
+  json obs = json::array();
+  for (std::size_t i = 0; i < r.obstacles.size(); ++i) {
+    const auto& o = r.obstacles[i];
+    json jo = {{"centre_m", vec(o.centre)},
+               {"min_camera_m", vec(o.min_camera)},
+               {"max_camera_m", vec(o.max_camera)},
+               {"min_plane_m", vec(o.min_plane)},
+               {"max_plane_m", vec(o.max_plane)},
+               {"range_m", o.range_m},
+               {"centre_range_m", o.centre_range_m},
+               {"points", o.point_count}};
+    if (i < r.boxes.boxes.size()) {
+      const auto& b = r.boxes.boxes[i];
+      jo["box_px"] = json::array({b.x, b.y, b.width, b.height});
+      jo["box_kept"] = static_cast<bool>(r.boxes.kept[i]);
+    }
+    obs.push_back(jo);
+  }
+  j["obstacles"] = obs;
+  const auto& t = r.times;
+  j["times_ms"] = {{"rectify", t.rectify_ms}, {"stereo", t.stereo_ms},     {"reproject", t.reproject_ms},
+                   {"range", t.range_ms},     {"plane", t.plane_ms},       {"above", t.above_ms},
+                   {"density", t.density_ms}, {"objects", t.objects_ms},   {"boxes", t.boxes_ms},
+                   {"post_stereo", t.post_stereo_ms()}, {"total", t.total_ms()}};
+  return j;
+}
+
+// ------------------------------------------------------------------------------------- drawing
+void draw_birds_eye(cv::Mat& canvas, const cv::Rect& area, const surface::DetectionResult& r, double max_range_m,
+                    double half_fov_rad) {
+  cv::Mat roi = canvas(area);
+  roi = roi * 0.35;
+  const double s = area.height / max_range_m;
+  auto to_px = [&](double lateral, double forward) {
+    return cv::Point(static_cast<int>(area.width / 2.0 + lateral * s), static_cast<int>(area.height - forward * s));
+  };
+  for (double ring = 5; ring <= max_range_m + 1e-9; ring += 5) {
+    cv::ellipse(roi, to_px(0, 0), cv::Size(static_cast<int>(ring * s), static_cast<int>(ring * s)), 0, 180, 360,
+                cv::Scalar(90, 90, 90), 1, cv::LINE_AA);
+  }
+  if (half_fov_rad > 0) {
+    for (int sign : {-1, 1}) {
+      cv::line(roi, to_px(0, 0),
+               to_px(sign * max_range_m * std::sin(half_fov_rad), max_range_m * std::cos(half_fov_rad)),
+               cv::Scalar(120, 120, 120), 1, cv::LINE_AA);
+    }
+  }
+  for (std::size_t i = 0; i < r.obstacles.size(); ++i) {
+    const auto& o = r.obstacles[i];
+    const bool kept = i >= r.boxes.kept.size() || r.boxes.kept[i];
+    const cv::Scalar colour = kept ? cv::Scalar(0, 0, 255) : cv::Scalar(0, 160, 255);
+    cv::rectangle(roi, to_px(o.min_plane.x(), o.min_plane.y()), to_px(o.max_plane.x(), o.max_plane.y()), colour,
+                  cv::FILLED);
+    const Eigen::Vector3d c = r.frame.to_plane(o.centre);
+    cv::circle(roi, to_px(c.x(), c.y()), 2, cv::Scalar(255, 255, 255), cv::FILLED);
+  }
+  cv::rectangle(canvas, area, cv::Scalar(200, 200, 200), 1);
+}
+
+cv::Mat annotate(const cv::Mat& left, const surface::DetectionResult& r, const surface::StereoGeometry* geometry,
+                 double max_range_m) {
+  cv::Mat img;
+  if (left.empty()) {
+    img = cv::Mat(640, 640, CV_8UC3, cv::Scalar(40, 40, 40));
+    draw_birds_eye(img, cv::Rect(0, 0, 640, 640), r, max_range_m, 0.0);
+    return img;
+  }
+  if (left.channels() == 1) {
+    cv::cvtColor(left, img, cv::COLOR_GRAY2BGR);
+  } else {
+    img = left.clone();
+  }
+  const double scale = img.cols / 1278.0;
+  const int thick = std::max(1, static_cast<int>(std::lround(2 * scale)));
+  double half_fov = 0;
+  if (geometry) {
+    // Horizon: the vanishing line of the water plane, l = K^-T n.
+    const Eigen::Matrix3d k = geometry->p1.leftCols<3>();
+    const Eigen::Vector3d l = k.inverse().transpose() * r.plane.normal();
+    if (std::abs(l.y()) > 1e-12) {
+      const double v0 = -l.z() / l.y(), v1 = -(l.x() * img.cols + l.z()) / l.y();
+      cv::line(img, cv::Point2d(0, v0), cv::Point2d(img.cols, v1),
+               r.plane.used_imu_fallback || r.plane.used_level_fallback ? cv::Scalar(0, 200, 255)
+                                                                        : cv::Scalar(255, 200, 0),
+               thick, cv::LINE_AA);
+    }
+    half_fov = std::atan(img.cols / 2.0 / geometry->focal_px());
+    for (std::size_t i = 0; i < r.obstacles.size() && i < r.boxes.boxes.size(); ++i) {
+      if (!r.boxes.kept[i]) continue;
+      const auto& b = r.boxes.boxes[i];
+      cv::rectangle(img, cv::Rect2d(b.x, b.y, b.width, b.height), cv::Scalar(0, 0, 255), thick, cv::LINE_AA);
+      char text[32];
+      std::snprintf(text, sizeof text, "%.1f m", r.obstacles[i].range_m);
+      cv::putText(img, text, cv::Point2d(b.x, std::max(12.0, b.y - 4)), cv::FONT_HERSHEY_SIMPLEX, 0.5 * scale + 0.2,
+                  cv::Scalar(0, 0, 255), thick, cv::LINE_AA);
+    }
+  }
+  const int inset = static_cast<int>(std::min(img.cols, img.rows) * 0.35);
+  draw_birds_eye(img, cv::Rect(img.cols - inset - 8, 8, inset, inset), r, max_range_m, half_fov);
+  return img;
+}
+
+// ------------------------------------------------------------------------------------- the command
+struct Options {
+  std::string sequence;
+  std::string out;
+  bool save_cloud = false;
+  bool overwrite = false;
+  bool quiet = false;
+  bool no_video = false;
+  int frames = -1;
+  std::string scenario = "open";
+  std::string cloud_axes = "camera";
+  std::string imu_columns;
+  std::string imu_units;
+  ConfigOptions config;
+};
+
+struct Summary {
+  long frames = 0, skipped = 0, imu_missing = 0, imu_fallbacks = 0, level_fallbacks = 0, obstacles = 0, boxes = 0;
+  long dropped_nonfinite = 0, empty_clouds = 0;
+  std::vector<double> post_stereo_ms, stereo_ms, total_ms;
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+int run(const Options& opts) {
+  surface::SurfaceConfig config = load_config<surface::SurfaceConfig>(opts.config);
+  try {
+    config.validate();
+  } catch (const ConfigError& e) {
+    throw UserError(kExitConfig, e.what());
+  }
+  io::ImuFormat imu_format;
+  if (!opts.imu_columns.empty()) imu_format.columns = opts.imu_columns;
+  if (!opts.imu_units.empty()) imu_format.units = opts.imu_units;
+  try {
+    imu_format.validate();
+  } catch (const ConfigError& e) {
+    throw UserError(kExitUsage, std::string("--imu-columns/--imu-units: ") + e.what());
+  }
+
+  // The three kinds of input.
+  enum class Kind { kSynthetic, kStereo, kClouds } kind;
+  std::unique_ptr<sim::MaritimeRenderer> renderer;
+  std::optional<io::StereoSequence> stereo;
+  std::optional<io::PointCloudSequence> clouds;
+  std::optional<surface::StereoGeometry> geometry;
+  int available = 0;
+  const std::string& seq = opts.sequence;
+  try {
+    if (seq == "synthetic" || seq.rfind("synthetic:", 0) == 0) {
+      kind = Kind::kSynthetic;
+      sim::MaritimeSimConfig sim_config = sim::MaritimeSimConfig::scenario(opts.scenario);
+      if (seq.size() > 10) {
+        try {
+          sim_config.seed = std::stoi(seq.substr(10));
+        } catch (const std::exception&) {
+          throw UserError(kExitUsage, "synthetic:SEED: '" + seq.substr(10) + "' is not an integer");
+        }
+      }
+      sim_config.validate();
+      const int n = opts.frames > 0 ? opts.frames : 100;
+      renderer = std::make_unique<sim::MaritimeRenderer>(sim_config, n);
+      geometry = geometry_from(io::rectification_for_rectified_input(renderer->calibration()));
+      available = n;
+    } else if (fs::exists(fs::path(seq) / "calibration.yaml")) {
+      kind = Kind::kStereo;
+      io::StereoSequenceOptions so;
+      so.imu = imu_format;
+      stereo = io::StereoSequence::open(seq, so);
+      geometry = geometry_from(stereo->rectification());
+      available = stereo->size();
+    } else if (io::PointCloudSequence::looks_like(seq)) {
+      kind = Kind::kClouds;
+      io::PointCloudSequenceOptions po;
+      po.axes = io::parse_cloud_axes(opts.cloud_axes);
+      po.imu = imu_format;
+      clouds = io::PointCloudSequence::open(seq, po);
+      available = clouds->size();
+    } else {
+      throw UserError(kExitInput, seq + ": not a stereo sequence (no calibration.yaml), not a directory of point "
+                                        "clouds (.pcd/.ply/.bin) and not synthetic[:seed]");
+    }
+  } catch (const io::CalibrationError& e) {
+    throw UserError(kExitInput, e.what());
+  } catch (const io::SequenceError& e) {
+    throw UserError(kExitInput, e.what());
+  } catch (const io::PointCloudError& e) {
+    throw UserError(kExitInput, e.what());
+  } catch (const ConfigError& e) {
+    throw UserError(kExitConfig, e.what());
+  }
+  const int frames = opts.frames > 0 ? std::min(opts.frames, available) : available;
+
+  std::unique_ptr<surface::SurfaceDetector> detector;
+  try {
+    detector = std::make_unique<surface::SurfaceDetector>(config, geometry);
+  } catch (const ConfigError& e) {
+    throw UserError(kExitConfig, e.what());
+  } catch (const std::invalid_argument& e) {
+    throw UserError(kExitInput, std::string("stereo geometry: ") + e.what());
+  }
+
+  // Outputs.
+  std::ofstream jsonl;
+  std::ostream* out = &std::cout;
+  cv::VideoWriter video;
+  const bool to_dir = !opts.out.empty();
+  if (to_dir) {
+    prepare_output_dir(opts.out, opts.overwrite);
+    jsonl.open((fs::path(opts.out) / "detections.jsonl").string());
+    if (!jsonl) throw UserError(kExitOutput, opts.out + "/detections.jsonl: cannot open for writing");
+    out = &jsonl;
+    if (opts.save_cloud) fs::create_directories(fs::path(opts.out) / "clouds");
+  } else if (opts.save_cloud) {
+    throw UserError(kExitUsage, "--save-cloud needs -o OUT");
+  }
+
+  Summary sum;
+  Progress progress("detect: frame", frames, !opts.quiet);
+  for (int i = 0; i < frames; ++i) {
+    cv::Mat left, right;
+    std::optional<surface::ImuAttitude> imu;
+    std::string name;
+    long dropped = 0;
+    bool imu_missing = false;
+    surface::DetectionResult r;
+    try {
+      if (kind == Kind::kSynthetic) {
+        const sim::MaritimeStereoFrame f = renderer->render(i);
+        left = f.left;
+        right = f.right;
+        imu = attitude(f.imu);
+        name = io::frame_number(i);
+        r = detector->detect_stereo(left, right, imu);
+      } else if (kind == Kind::kStereo) {
+        const io::StereoFrame f = stereo->read(i);
+        left = f.left;
+        right = f.right;
+        imu = attitude(f.imu);
+        imu_missing = !f.imu;
+        name = io::frame_number(f.index);
+        r = detector->detect_stereo(left, right, imu);
+      } else {
+        const io::PointCloudFrame f = clouds->read(i);
+        imu = attitude(f.imu);
+        imu_missing = !f.imu;
+        name = f.name;
+        dropped = f.stats.dropped_nonfinite;
+        if (f.cloud.empty()) ++sum.empty_clouds;
+        r = detector->detect_cloud(f.cloud, imu);
+      }
+    } catch (const std::exception& e) {
+      // Unreadable or inconsistent frame (truncated file, L/R size mismatch): skipped and counted.
+      if (sum.skipped < 10) std::cerr << "\ntidewatch detect: frame " << i << " skipped: " << e.what() << "\n";
+      ++sum.skipped;
+      progress.update(i + 1);
+      continue;
+    }
+    ++sum.frames;
+    sum.imu_missing += imu_missing ? 1 : 0;
+    sum.imu_fallbacks += r.plane.used_imu_fallback ? 1 : 0;
+    sum.level_fallbacks += r.plane.used_level_fallback ? 1 : 0;
+    sum.obstacles += static_cast<long>(r.obstacles.size());
+    for (bool k : r.boxes.kept) sum.boxes += k ? 1 : 0;
+    sum.dropped_nonfinite += dropped;
+    sum.post_stereo_ms.push_back(r.times.post_stereo_ms());
+    sum.stereo_ms.push_back(r.times.rectify_ms + r.times.stereo_ms + r.times.reproject_ms);
+    sum.total_ms.push_back(r.times.total_ms());
+    *out << frame_json(i, name, r, dropped, imu_missing).dump() << "\n";
+    if (to_dir) {
+      if (opts.save_cloud) {
+        try {
+          io::write_ply((fs::path(opts.out) / "clouds" / (name + ".ply")).string(), r.above_water, true);
+        } catch (const io::PointCloudError& e) {
+          throw UserError(kExitOutput, e.what());
+        }
+      }
+      if (!opts.no_video) {
+        const cv::Mat frame = annotate(left, r, geometry ? &*geometry : nullptr, config.range.max_range_m);
+        if (!video.isOpened()) {
+          const std::string path = (fs::path(opts.out) / "annotated.mp4").string();
+          video.open(path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 10.0, frame.size());
+          if (!video.isOpened()) throw UserError(kExitOutput, path + ": cannot open the video writer");
+        }
+        video.write(frame);
+      }
+    }
+    progress.update(i + 1);
+  }
+  progress.finish();
+  if (jsonl.is_open()) {
+    jsonl.flush();
+    if (!jsonl) throw UserError(kExitOutput, opts.out + "/detections.jsonl: write failed");
+  }
+  std::fprintf(stderr,
+               "detect: %ld frames (%ld skipped), %.2f obstacles/frame, %.2f boxes/frame; plane fallbacks: %ld IMU, "
+               "%ld level; IMU missing on %ld frames; %ld NaN/inf points dropped; %ld empty clouds\n"
+               "detect: median ms/frame: stereo %.1f, after stereo %.2f, total %.1f (%.1f frames/s)\n",
+               sum.frames, sum.skipped, sum.frames ? double(sum.obstacles) / sum.frames : 0.0,
+               sum.frames ? double(sum.boxes) / sum.frames : 0.0, sum.imu_fallbacks, sum.level_fallbacks,
+               sum.imu_missing, sum.dropped_nonfinite, sum.empty_clouds, median(sum.stereo_ms),
+               median(sum.post_stereo_ms), median(sum.total_ms),
+               median(sum.total_ms) > 0 ? 1000.0 / median(sum.total_ms) : 0.0);
+  if (sum.frames == 0) throw UserError(kExitInput, "detect: no frame could be processed");
+  return sum.skipped > 0 ? kExitPartial : kExitOk;
+}
+
+const bool kRegistered = register_command([](CLI::App& app) {
+  auto* sub = app.add_subcommand("detect", "surface obstacle detection from stereo or point clouds (paper 002)");
+  auto opts = std::make_shared<Options>();
+  sub->add_option("sequence", opts->sequence,
+                  "MODD2-layout stereo directory, directory of point clouds (pcd/ply/bin, optional imu/), or "
+                  "synthetic[:seed]")
+      ->required();
+  sub->add_option("-o,--output", opts->out, "output directory (default: JSONL on stdout, no video)");
+  sub->add_flag("--save-cloud", opts->save_cloud, "write the above-water cloud per frame to OUT/clouds/NAME.ply");
+  sub->add_option("--frames", opts->frames, "process at most N frames (synthetic: default 100)")
+      ->check(CLI::Range(1, 100000000));
+  sub->add_flag("--overwrite", opts->overwrite, "allow a non-empty output directory");
+  sub->add_flag("--no-video", opts->no_video, "do not write OUT/annotated.mp4");
+  sub->add_flag("-q,--quiet", opts->quiet, "no progress line");
+  sub->add_option("--scenario", opts->scenario, "synthetic: scenario preset")
+      ->check(CLI::IsMember(sim::MaritimeSimConfig::scenario_names()));
+  sub->add_option("--cloud-axes", opts->cloud_axes,
+                  "point-cloud axes: camera (x right, y down, z forward) or flu (x forward, y left, z up; KITTI)")
+      ->check(CLI::IsMember({"camera", "flu"}));
+  sub->add_option("--imu-columns", opts->imu_columns, "IMU file columns, e.g. roll,pitch,yaw or time,roll,pitch");
+  sub->add_option("--imu-units", opts->imu_units, "IMU angle units: deg or rad")->check(CLI::IsMember({"deg", "rad"}));
+  opts->config.add_to(*sub);
+  return [opts]() { return run(*opts); };
+});
+
+}  // namespace
+}  // namespace tidewatch::cli
