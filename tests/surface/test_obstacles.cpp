@@ -77,7 +77,7 @@ TEST_P(FloodFillGrid, MatchesBfsOverSets) {
   for (int z = 0; z < dims[2]; ++z)
     for (int y = 0; y < dims[1]; ++y)
       for (int x = 0; x < dims[0]; ++x) {
-        const auto l = got.labels[static_cast<std::size_t>((z * dims[1] + y) * dims[0] + x)];
+        const auto l = got.label_of((z * dims[1] + y) * dims[0] + x);
         const auto it = ref.find({x, y, z});
         EXPECT_EQ(static_cast<int>(l), it == ref.end() ? 0 : it->second) << x << "," << y << "," << z;
       }

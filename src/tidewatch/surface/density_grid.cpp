@@ -113,8 +113,10 @@ void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
   Eigen::Vector3f hi = Eigen::Vector3f::Constant(std::numeric_limits<float>::lowest());
   std::size_t inside = 0;
-  for (const auto& p : points) {
-    const Eigen::Vector3f q = rot * (p - org);
+  grid.plane_points.resize(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3f q = rot * (points[i] - org);
+    grid.plane_points[i] = q;
     if (std::abs(q.x()) > rmax || std::abs(q.y()) > rmax || q.z() > hmax || q.z() < -hmax) continue;
     lo = lo.cwiseMin(q);
     hi = hi.cwiseMax(q);
@@ -139,14 +141,16 @@ void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const
   }
   grid.dims = dims;
   grid.counts.assign(static_cast<std::size_t>(cells), 0);
+  grid.row_occupied.assign(static_cast<std::size_t>(dims[1]) * static_cast<std::size_t>(dims[2]), 0);
   const float inv = static_cast<float>(1.0 / v);
   for (std::size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector3f q = rot * (points[i] - org);
+    const Eigen::Vector3f& q = grid.plane_points[i];
     if (std::abs(q.x()) > rmax || std::abs(q.y()) > rmax || q.z() > hmax || q.z() < -hmax) continue;
     const int ix = std::min(dims[0] - 1, static_cast<int>((q.x() - lo.x()) * inv));
     const int iy = std::min(dims[1] - 1, static_cast<int>((q.y() - lo.y()) * inv));
     const int iz = std::min(dims[2] - 1, static_cast<int>((q.z() - lo.z()) * inv));
     const long idx = grid.index(ix, iy, iz);
+    grid.row_occupied[static_cast<std::size_t>(iz) * static_cast<std::size_t>(dims[1]) + static_cast<std::size_t>(iy)] = 1;
     grid.point_cell[i] = static_cast<std::int32_t>(idx);
     std::uint16_t& c = grid.counts[static_cast<std::size_t>(idx)];
     if (c < 65535) ++c;
@@ -155,6 +159,12 @@ void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const
 
 void box_filter(const std::vector<std::uint16_t>& counts, const std::array<int, 3>& dims, int k,
                 std::vector<std::uint16_t>& out, std::vector<std::uint16_t>& tmp) {
+  box_filter(counts, dims, k, out, tmp, nullptr);
+}
+
+void box_filter(const std::vector<std::uint16_t>& counts, const std::array<int, 3>& dims, int k,
+                std::vector<std::uint16_t>& out, std::vector<std::uint16_t>& tmp,
+                const std::vector<std::uint8_t>* row_occupied) {
   if (k < 1 || k % 2 == 0) throw std::invalid_argument("box_filter: k must be odd and >= 1, got " + std::to_string(k));
   const long nx = dims[0], ny = dims[1], nz = dims[2];
   const long cells = nx * ny * nz;
@@ -164,8 +174,18 @@ void box_filter(const std::vector<std::uint16_t>& counts, const std::array<int, 
   if (cells == 0) return;
   const int r = k / 2;
   std::vector<int> acc;
-  // x: along contiguous rows.
-  running_sum_pass(counts.data(), tmp.data(), static_cast<int>(nx), 1, ny * nz, [nx](long l) { return l * nx; }, r);
+  // x: along contiguous rows; rows known to be empty give zeros.
+  if (row_occupied && static_cast<long>(row_occupied->size()) == ny * nz) {
+    for (long l = 0; l < ny * nz; ++l) {
+      if ((*row_occupied)[static_cast<std::size_t>(l)]) {
+        running_sum_pass(counts.data(), tmp.data(), static_cast<int>(nx), 1, 1, [l, nx](long) { return l * nx; }, r);
+      } else {
+        std::fill_n(tmp.data() + l * nx, nx, std::uint16_t{0});
+      }
+    }
+  } else {
+    running_sum_pass(counts.data(), tmp.data(), static_cast<int>(nx), 1, ny * nz, [nx](long l) { return l * nx; }, r);
+  }
   // y: rows of nx cells, ny steps, nz blocks.
   running_sum_rows(tmp.data(), out.data(), nx, static_cast<int>(ny), nz, r, acc);
   // z: planes of nx*ny cells, nz steps, one block.
@@ -177,7 +197,7 @@ void threshold_density(const VoxelGrid& grid, const PlaneFrame& frame, const Den
                        double point_fraction, DensityResult& result, std::vector<std::uint16_t>& tmp) {
   validate(options);
   result.box_voxels = box_size_voxels(options);
-  box_filter(grid.counts, grid.dims, result.box_voxels, result.density, tmp);
+  box_filter(grid.counts, grid.dims, result.box_voxels, result.density, tmp, &grid.row_occupied);
   const long cells = grid.cells();
   result.mask.assign(static_cast<std::size_t>(cells), 0);
   result.marked_cells = 0;

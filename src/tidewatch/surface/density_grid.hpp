@@ -53,6 +53,8 @@ struct VoxelGrid {
   double voxel_size_m = 0.1;
   std::vector<std::uint16_t> counts;          ///< points per cell (saturating at 65535), x fastest
   std::vector<std::int32_t> point_cell;       ///< per input point: linear cell index, or -1 if outside
+  std::vector<Eigen::Vector3f> plane_points;  ///< per input point: plane-frame coordinates (float)
+  std::vector<std::uint8_t> row_occupied;     ///< per (y, z) row: any count in it (x-pass skips empty rows)
 
   long cells() const { return static_cast<long>(dims[0]) * dims[1] * dims[2]; }
   long index(int x, int y, int z) const { return (static_cast<long>(z) * dims[1] + y) * dims[0] + x; }
@@ -70,6 +72,10 @@ void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const
 /// cell i, clipped at the grid border and saturated at 65535. `tmp` and `out` are reused buffers.
 void box_filter(const std::vector<std::uint16_t>& counts, const std::array<int, 3>& dims, int k,
                 std::vector<std::uint16_t>& out, std::vector<std::uint16_t>& tmp);
+/// Same; `row_occupied` (one flag per (y, z) row, VoxelGrid::row_occupied) lets the x pass skip empty rows.
+void box_filter(const std::vector<std::uint16_t>& counts, const std::array<int, 3>& dims, int k,
+                std::vector<std::uint16_t>& out, std::vector<std::uint16_t>& tmp,
+                const std::vector<std::uint8_t>* row_occupied);
 
 struct DensityResult {
   std::vector<std::uint16_t> density;  ///< box sums per cell

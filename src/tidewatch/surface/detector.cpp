@@ -1,6 +1,7 @@
 #include "tidewatch/surface/detector.hpp"
 
 #include <chrono>
+#include <random>
 #include <stdexcept>
 
 namespace tidewatch::surface {
@@ -40,52 +41,71 @@ DetectionResult SurfaceDetector::detect_stereo(const cv::Mat& left, const cv::Ma
   result.times.stereo_ms = stereo.match_ms;
   result.times.reproject_ms = stereo.reproject_ms;
   result.input_points = stereo.valid_disparities;
-  result.cloud_points = static_cast<long>(stereo.cloud.size());
-  detect_from_cloud(stereo.cloud.points, imu, result);
+  // The reprojection applied the range limits already.
+  detect_from_cloud(stereo.cloud.points, false, imu, result);
   return result;
 }
 
 DetectionResult SurfaceDetector::detect_cloud(const PointCloud& cloud, const std::optional<ImuAttitude>& imu) {
   DetectionResult result;
-  // 2: Cloud (given), restricted to the range limits.
-  auto t0 = Clock::now();
-  const double rmin2 = config_.range.min_range_m * config_.range.min_range_m;
-  const double rmax2 = config_.range.max_range_m * config_.range.max_range_m;
-  std::vector<Point3f> in_range;
-  in_range.reserve(cloud.size());
-  for (const auto& p : cloud.points) {
-    const double r2 = p.squaredNorm();
-    if (r2 >= rmin2 && r2 <= rmax2) in_range.push_back(p);
-  }
+  // 2: Cloud (given); the range limits are applied inside the plane sampling and the above-surface pass.
   result.input_points = static_cast<long>(cloud.size());
-  result.cloud_points = static_cast<long>(in_range.size());
-  result.times.range_ms = ms_since(t0);
-  detect_from_cloud(in_range, imu, result);
+  detect_from_cloud(cloud.points, true, imu, result);
   return result;
 }
 
-void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, const std::optional<ImuAttitude>& imu,
-                                        DetectionResult& result) {
-  // 3-6: SeaSurface <- PlaneFit(Cloud) (RANSAC, IMU-constrained); if not OK, SeaSurface <- IMUFit(IMU).
+void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool apply_range,
+                                        const std::optional<ImuAttitude>& imu, DetectionResult& result) {
+  const auto rmin2 = static_cast<float>(config_.range.min_range_m * config_.range.min_range_m);
+  const auto rmax2 = static_cast<float>(config_.range.max_range_m * config_.range.max_range_m);
+  auto in_range = [&](const Point3f& p) {
+    if (!apply_range) return true;
+    const float r2 = p.squaredNorm();
+    return r2 >= rmin2 && r2 <= rmax2;
+  };
+  // The points RANSAC scores: up to plane.sample_points in-range points drawn with the plane seed (the
+  // whole cloud is never copied).
   auto t0 = Clock::now();
+  plane_sample_.clear();
+  const auto n_sample = static_cast<std::size_t>(config_.plane.sample_points);
+  if (cloud.size() <= n_sample) {
+    for (const auto& p : cloud)
+      if (in_range(p)) plane_sample_.push_back(p);
+  } else {
+    std::mt19937 rng(static_cast<std::uint32_t>(config_.plane.seed) ^ 0x9e3779b9u);
+    std::uniform_int_distribution<std::size_t> pick(0, cloud.size() - 1);
+    for (std::size_t tries = 0; tries < 20 * n_sample && plane_sample_.size() < n_sample; ++tries) {
+      const Point3f& p = cloud[pick(rng)];
+      if (in_range(p)) plane_sample_.push_back(p);
+    }
+  }
+  result.times.range_ms = ms_since(t0);
+
+  // 3-6: SeaSurface <- PlaneFit(Cloud) (RANSAC, IMU-constrained); if not OK, SeaSurface <- IMUFit(IMU).
+  t0 = Clock::now();
   std::optional<Eigen::Vector3d> normal;
   result.imu_available = imu.has_value() && config_.imu.use_imu;
   if (result.imu_available) normal = imu_normal(*imu);
-  result.plane = fit_water_plane(cloud, normal, config_.plane, imu_water_normal(ImuAttitude{}, config_.imu.mount));
+  result.plane =
+      fit_water_plane(plane_sample_, normal, config_.plane, imu_water_normal(ImuAttitude{}, config_.imu.mount));
   result.frame = make_plane_frame(result.plane.plane);
   result.times.plane_ms = ms_since(t0);
 
-  // 7: AboveSurface <- Cloud(height > epsilon).
+  // 7: AboveSurface <- Cloud(height > epsilon), within the range limits.
   t0 = Clock::now();
   {
     const Eigen::Vector3f n = result.plane.normal().cast<float>();
     const float d = static_cast<float>(result.plane.offset());
     const float eps = static_cast<float>(config_.above.epsilon_m);
-    auto& above = result.above_water.points;
-    above.clear();
+    above_buffer_.clear();
+    long kept = 0;
     for (const auto& p : cloud) {
-      if (n.dot(p) + d > eps) above.push_back(p);
+      if (!in_range(p)) continue;
+      ++kept;
+      if (n.dot(p) + d > eps) above_buffer_.push_back(p);
     }
+    result.cloud_points = kept;
+    result.above_water.points.assign(above_buffer_.begin(), above_buffer_.end());
   }
   result.times.above_ms = ms_since(t0);
 
@@ -99,7 +119,7 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, const
 
   // 10-11: Objects <- FloodFill(3Dblobs); Obstacles <- MeanMinMax(Objects).
   t0 = Clock::now();
-  result.obstacles = extract_obstacles(result.above_water.points, grid_, density_, result.frame, config_.objects).obstacles;
+  result.obstacles = extract_obstacles(result.above_water.points, grid_, density_, result.frame, config_.objects, &labels_).obstacles;
   result.times.objects_ms = ms_since(t0);
 
   // Section 4: cuboids -> image boxes, too-small and overlapping boxes filtered.

@@ -20,7 +20,7 @@ namespace tidewatch::surface {
 /// Wall-clock time per stage, milliseconds.
 struct StageTimes {
   double rectify_ms = 0, stereo_ms = 0, reproject_ms = 0;  ///< step 2 (stereo input only)
-  double range_ms = 0;      ///< range limits (cloud input only)
+  double range_ms = 0;      ///< drawing the in-range subset the plane fit scores
   double plane_ms = 0;      ///< steps 3-6
   double above_ms = 0;      ///< step 7
   double density_ms = 0;    ///< steps 8-9 (voxelise, box filter, threshold)
@@ -61,8 +61,8 @@ class SurfaceDetector {
   Eigen::Vector3d imu_normal(const ImuAttitude& imu) const;
 
  private:
-  /// Steps 3-11 and the boxes; `cloud` is already range-limited.
-  void detect_from_cloud(const std::vector<Point3f>& cloud, const std::optional<ImuAttitude>& imu,
+  /// Steps 3-11 and the boxes; with apply_range the range limits are applied on the way.
+  void detect_from_cloud(const std::vector<Point3f>& cloud, bool apply_range, const std::optional<ImuAttitude>& imu,
                          DetectionResult& result);
 
   SurfaceConfig config_;
@@ -73,6 +73,9 @@ class SurfaceDetector {
   VoxelGrid grid_;
   DensityResult density_;
   std::vector<std::uint16_t> tmp_;
+  std::vector<Point3f> plane_sample_;
+  std::vector<Point3f> above_buffer_;
+  FloodFillResult labels_;
 };
 
 }  // namespace tidewatch::surface

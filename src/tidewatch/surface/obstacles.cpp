@@ -9,58 +9,71 @@
 namespace tidewatch::surface {
 
 FloodFillResult flood_fill(const std::vector<std::uint8_t>& mask, const std::array<int, 3>& dims, int connectivity) {
+  FloodFillResult out;
+  flood_fill(mask, dims, connectivity, out);
+  return out;
+}
+
+void flood_fill(const std::vector<std::uint8_t>& mask, const std::array<int, 3>& dims, int connectivity,
+                FloodFillResult& result) {
   if (connectivity != 6 && connectivity != 26) {
     throw std::invalid_argument("flood_fill: connectivity must be 6 or 26, got " + std::to_string(connectivity));
   }
   const long nx = dims[0], ny = dims[1], nz = dims[2];
   const long cells = nx * ny * nz;
   if (static_cast<long>(mask.size()) != cells) throw std::invalid_argument("flood_fill: mask size != dims");
-  FloodFillResult result;
-  result.labels.assign(static_cast<std::size_t>(cells), 0);
+  // Clear what the previous fill wrote, then grow the dense array if this grid is larger.
+  for (long c : result.cells) {
+    if (static_cast<std::size_t>(c) < result.dense.size()) result.dense[static_cast<std::size_t>(c)] = 0;
+  }
+  if (result.dense.size() < static_cast<std::size_t>(cells)) result.dense.resize(static_cast<std::size_t>(cells), 0);
+  result.cells.clear();
+  const std::uint8_t* m = mask.data();
+  for (long c = 0; c < cells; ++c)
+    if (m[c]) result.cells.push_back(c);
+  result.cell_labels.assign(result.cells.size(), 0);
+  result.count = 0;
+  // Neighbour offsets (dx, dy, dz) and their linear form.
+  struct Offset {
+    int dx, dy, dz;
+    long linear;
+  };
+  std::vector<Offset> offsets;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int manhattan = std::abs(dx) + std::abs(dy) + std::abs(dz);
+        if (manhattan == 0 || (connectivity == 6 && manhattan != 1)) continue;
+        offsets.push_back({dx, dy, dz, (dz * ny + dy) * nx + dx});
+      }
+  std::uint32_t* labels = result.dense.data();
   std::vector<long> stack;
-  for (long seed = 0; seed < cells; ++seed) {
-    if (!mask[static_cast<std::size_t>(seed)] || result.labels[static_cast<std::size_t>(seed)]) continue;
+  for (long seed : result.cells) {
+    if (labels[seed]) continue;
     const auto label = static_cast<std::uint32_t>(++result.count);
-    result.labels[static_cast<std::size_t>(seed)] = label;
+    labels[seed] = label;
     stack.clear();
     stack.push_back(seed);
     while (!stack.empty()) {
       const long c = stack.back();
       stack.pop_back();
       const long x = c % nx, y = (c / nx) % ny, z = c / (nx * ny);
-      for (int dz = -1; dz <= 1; ++dz) {
-        const long zz = z + dz;
-        if (zz < 0 || zz >= nz) continue;
-        for (int dy = -1; dy <= 1; ++dy) {
-          const long yy = y + dy;
-          if (yy < 0 || yy >= ny) continue;
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int manhattan = std::abs(dx) + std::abs(dy) + std::abs(dz);
-            if (manhattan == 0 || (connectivity == 6 && manhattan != 1)) continue;
-            const long xx = x + dx;
-            if (xx < 0 || xx >= nx) continue;
-            const long n = (zz * ny + yy) * nx + xx;
-            const auto un = static_cast<std::size_t>(n);
-            if (mask[un] && !result.labels[un]) {
-              result.labels[un] = label;
-              stack.push_back(n);
-            }
-          }
+      const bool interior = x > 0 && x < nx - 1 && y > 0 && y < ny - 1 && z > 0 && z < nz - 1;
+      for (const Offset& o : offsets) {
+        if (!interior) {
+          const long xx = x + o.dx, yy = y + o.dy, zz = z + o.dz;
+          if (xx < 0 || xx >= nx || yy < 0 || yy >= ny || zz < 0 || zz >= nz) continue;
+        }
+        const long n = c + o.linear;
+        if (m[n] && !labels[n]) {
+          labels[n] = label;
+          stack.push_back(n);
         }
       }
     }
   }
-  return result;
-}
-
-std::array<Eigen::Vector3d, 8> cuboid_corners(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
-                                              const PlaneFrame& frame) {
-  std::array<Eigen::Vector3d, 8> corners;
-  for (int i = 0; i < 8; ++i) {
-    const Eigen::Vector3d q((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(), (i & 4) ? hi.z() : lo.z());
-    corners[static_cast<std::size_t>(i)] = frame.to_camera(q);
-  }
-  return corners;
+  result.cell_labels.resize(result.cells.size());
+  for (std::size_t i = 0; i < result.cells.size(); ++i) result.cell_labels[i] = labels[result.cells[i]];
 }
 
 namespace {
@@ -85,25 +98,26 @@ std::array<Eigen::Vector3d, 8> Obstacle::view_cuboid_corners(const PlaneFrame& f
 
 ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const VoxelGrid& grid,
                                  const DensityResult& density, const PlaneFrame& frame,
-                                 const ObstacleOptions& options) {
+                                 const ObstacleOptions& options, FloodFillResult* workspace) {
   if (options.min_points < 1) throw std::invalid_argument("obstacle options: min_points must be >= 1");
   if (!(options.max_base_height_m >= 0.0)) throw std::invalid_argument("obstacle options: max_base_height_m must be >= 0");
   if (grid.point_cell.size() != points.size()) {
     throw std::invalid_argument("extract_obstacles: the grid was not built from these points");
   }
   ObstacleResult result;
-  const FloodFillResult ff = flood_fill(density.mask, grid.dims, options.connectivity);
+  FloodFillResult local;
+  FloodFillResult& ff = workspace ? *workspace : local;
+  flood_fill(density.mask, grid.dims, options.connectivity, ff);
+  const bool have_plane_points = grid.plane_points.size() == points.size();
   result.components = ff.count;
   if (ff.count == 0) return result;
   std::vector<Obstacle> objects(static_cast<std::size_t>(ff.count));
   std::vector<int> cells_per(static_cast<std::size_t>(ff.count), 0);
-  for (std::uint32_t l : ff.labels) {
-    if (l) ++cells_per[l - 1];
-  }
+  for (std::uint32_t l : ff.cell_labels) ++cells_per[l - 1];
   for (std::size_t i = 0; i < points.size(); ++i) {
     const std::int32_t c = grid.point_cell[i];
     if (c < 0) continue;
-    const std::uint32_t l = ff.labels[static_cast<std::size_t>(c)];
+    const std::uint32_t l = ff.dense[static_cast<std::size_t>(c)];
     if (l) objects[l - 1].members.push_back(static_cast<int>(i));
   }
   const double inf = std::numeric_limits<double>::infinity();
@@ -124,7 +138,8 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
       const Point3f& pf = points[static_cast<std::size_t>(idx)];
       o.member_points.push_back(pf);
       const Eigen::Vector3d p = pf.cast<double>();
-      const Eigen::Vector3d q = frame.to_plane(p);
+      const Eigen::Vector3d q = have_plane_points ? grid.plane_points[static_cast<std::size_t>(idx)].cast<double>()
+                                                  : frame.to_plane(p);
       sum += p;
       o.min_camera = o.min_camera.cwiseMin(p);
       o.max_camera = o.max_camera.cwiseMax(p);
@@ -143,7 +158,9 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     o.min_view = Eigen::Vector3d::Constant(inf);
     o.max_view = Eigen::Vector3d::Constant(-inf);
     for (int idx : o.members) {
-      const Eigen::Vector3d v = to_view * frame.to_plane(points[static_cast<std::size_t>(idx)].cast<double>());
+      const Eigen::Vector3d q = have_plane_points ? grid.plane_points[static_cast<std::size_t>(idx)].cast<double>()
+                                                  : frame.to_plane(points[static_cast<std::size_t>(idx)].cast<double>());
+      const Eigen::Vector3d v = to_view * q;
       o.min_view = o.min_view.cwiseMin(v);
       o.max_view = o.max_view.cwiseMax(v);
     }

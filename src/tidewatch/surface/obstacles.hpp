@@ -2,6 +2,7 @@
 // Objects from the thresholded density grid (Algorithm 1 steps 10-11: FloodFill, MeanMinMax).
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -12,16 +13,28 @@
 
 namespace tidewatch::surface {
 
-/// Labels of the 3D flood fill: labels[i] = 0 for unmarked cells, 1..count for the connected components
-/// of mask, numbered in the order of their first cell in memory order (x fastest, then y, then z).
+/// Labels of the 3D flood fill: `cells` lists the marked cells in ascending linear order and
+/// `cell_labels` their component, 1..count, numbered in the order of each component's first cell in
+/// memory order (x fastest, then y, then z). label_of() gives 0 for unmarked cells. `dense` is a per-cell
+/// label array kept between calls and cleared only where the previous fill wrote (clearing a whole grid
+/// every frame would cost more than the fill itself); reuse one FloodFillResult from frame to frame.
 struct FloodFillResult {
-  std::vector<std::uint32_t> labels;
+  std::vector<long> cells;
+  std::vector<std::uint32_t> cell_labels;
+  std::vector<std::uint32_t> dense;
   int count = 0;
+
+  std::uint32_t label_of(long cell) const {
+    return cell >= 0 && static_cast<std::size_t>(cell) < dense.size() ? dense[static_cast<std::size_t>(cell)] : 0u;
+  }
 };
 
 /// Connected components of `mask` (1 = marked) with 6 (faces) or 26 (faces, edges, corners) connectivity.
 /// Throws std::invalid_argument for another connectivity or a size mismatch.
 FloodFillResult flood_fill(const std::vector<std::uint8_t>& mask, const std::array<int, 3>& dims, int connectivity);
+/// Same, reusing `out`'s buffers.
+void flood_fill(const std::vector<std::uint8_t>& mask, const std::array<int, 3>& dims, int connectivity,
+                FloodFillResult& out);
 
 struct ObstacleOptions {
   int connectivity = 26;  ///< flood-fill neighbourhood: 6 or 26
@@ -32,11 +45,6 @@ struct ObstacleOptions {
   /// h (1 - 1/k) -- 0.42 m for k = 2.5, h = 0.7 m -- with nothing below it). Metres; 0 = off, [0, 100].
   double max_base_height_m = 0.3;
 };
-
-/// The 8 corners of the plane-frame box [lo, hi] in the camera frame; corner i takes hi on axis a when
-/// bit a of i is set.
-std::array<Eigen::Vector3d, 8> cuboid_corners(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
-                                              const PlaneFrame& frame);
 
 /// One obstacle (the paper's MeanMinMax output).
 struct Obstacle {
@@ -78,6 +86,6 @@ struct ObstacleResult {
 /// `points` and `grid.point_cell` must correspond (the points voxelised into `grid`).
 ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const VoxelGrid& grid,
                                  const DensityResult& density, const PlaneFrame& frame,
-                                 const ObstacleOptions& options);
+                                 const ObstacleOptions& options, FloodFillResult* workspace = nullptr);
 
 }  // namespace tidewatch::surface

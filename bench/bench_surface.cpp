@@ -1,0 +1,193 @@
+// Surface detector speed at MODD2 resolution (1278x958): StereoBM, reprojection, the stages after stereo
+// (target <= 5 ms/frame on one core) and the whole pipeline (target >= 15 frames/s on both cores).
+// Inputs: a rendered synthetic maritime stereo pair (sim/maritime_renderer) and a ray-cast cloud with one
+// point per pixel (tests/surface/ray_scene.hpp). Per-stage medians are reported as counters (ms).
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Dense>
+#include <opencv2/core.hpp>
+#include <opencv2/core/eigen.hpp>
+
+#include <algorithm>
+#include <map>
+#include <memory>
+
+#include "../tests/surface/ray_scene.hpp"
+#include "tidewatch/io/stereo_calibration.hpp"
+#include "tidewatch/sim/maritime_config.hpp"
+#include "tidewatch/sim/maritime_renderer.hpp"
+#include "tidewatch/surface/detector.hpp"
+
+namespace ts = tidewatch::surface;
+
+namespace {
+
+struct Frames {
+  std::vector<cv::Mat> left, right;
+  std::vector<ts::ImuAttitude> imu;
+  ts::StereoGeometry geometry;
+};
+
+const Frames& rendered_frames() {
+  static const Frames frames = [] {
+    Frames f;
+    tidewatch::sim::MaritimeSimConfig config = tidewatch::sim::MaritimeSimConfig::scenario("open");
+    config.seed = 5;
+    const tidewatch::sim::MaritimeRenderer renderer(config, 8);
+    const auto rect = tidewatch::io::rectification_for_rectified_input(renderer.calibration());
+    f.geometry.image_size = rect.image_size;
+    cv::Mat q;
+    rect.Q.convertTo(q, CV_64F);
+    f.geometry.q = cv::Matx44d(q);
+    cv::Mat p1;
+    rect.P1.convertTo(p1, CV_64F);
+    cv::cv2eigen(p1, f.geometry.p1);
+    for (int i = 0; i < 4; ++i) {
+      const auto fr = renderer.render(i);
+      f.left.push_back(fr.left);
+      f.right.push_back(fr.right);
+      f.imu.push_back({fr.imu.roll_rad, fr.imu.pitch_rad, 0.0});
+    }
+    return f;
+  }();
+  return frames;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+void report_stages(benchmark::State& state, const std::map<std::string, std::vector<double>>& t) {
+  for (const auto& [name, v] : t) state.counters[name] = median(v);
+}
+
+void record(std::map<std::string, std::vector<double>>& t, const ts::DetectionResult& r) {
+  t["stereo_ms"].push_back(r.times.stereo_ms);
+  t["reproject_ms"].push_back(r.times.reproject_ms);
+  t["range_ms"].push_back(r.times.range_ms);
+  t["plane_ms"].push_back(r.times.plane_ms);
+  t["above_ms"].push_back(r.times.above_ms);
+  t["density_ms"].push_back(r.times.density_ms);
+  t["objects_ms"].push_back(r.times.objects_ms);
+  t["boxes_ms"].push_back(r.times.boxes_ms);
+  t["post_stereo_ms"].push_back(r.times.post_stereo_ms());
+  t["total_ms"].push_back(r.times.total_ms());
+}
+
+// The stereo cloud of the rendered frames (BM, 128 disparities, block 15), computed once.
+const std::vector<ts::PointCloud>& stereo_clouds() {
+  static const std::vector<ts::PointCloud> clouds = [] {
+    const Frames& f = rendered_frames();
+    ts::SurfaceConfig config;
+    ts::StereoCloud stereo(config.stereo_options(), f.geometry);
+    std::vector<ts::PointCloud> out;
+    for (std::size_t i = 0; i < f.left.size(); ++i) out.push_back(stereo.compute(f.left[i], f.right[i]).cloud);
+    return out;
+  }();
+  return clouds;
+}
+
+void BM_StereoBM(benchmark::State& state) {
+  const Frames& f = rendered_frames();
+  cv::setNumThreads(static_cast<int>(state.range(0)));
+  ts::SurfaceConfig config;
+  ts::StereoCloud stereo(config.stereo_options(), f.geometry);
+  std::size_t i = 0;
+  std::vector<double> match;
+  for (auto _ : state) {
+    auto r = stereo.compute(f.left[i % f.left.size()], f.right[i % f.left.size()]);
+    match.push_back(r.match_ms);
+    benchmark::DoNotOptimize(r.cloud.points.data());
+    ++i;
+  }
+  state.counters["match_ms"] = median(match);
+  cv::setNumThreads(-1);
+}
+BENCHMARK(BM_StereoBM)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Stages after stereo on the real stereo clouds of rendered frames (one core).
+void BM_PostStereo_RenderedCloud(benchmark::State& state) {
+  const Frames& f = rendered_frames();
+  const auto& clouds = stereo_clouds();
+  ts::SurfaceDetector detector(ts::SurfaceConfig{}, f.geometry);
+  std::map<std::string, std::vector<double>> t;
+  std::size_t i = 0;
+  long points = 0;
+  for (auto _ : state) {
+    const auto r = detector.detect_cloud(clouds[i % clouds.size()], f.imu[i % clouds.size()]);
+    record(t, r);
+    points = r.input_points;
+    benchmark::DoNotOptimize(r.obstacles.data());
+    ++i;
+  }
+  report_stages(state, t);
+  state.counters["points"] = static_cast<double>(points);
+}
+BENCHMARK(BM_PostStereo_RenderedCloud)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Stages after stereo on a ray-cast cloud with one point per pixel of 1278x958 and obstacles, plus a
+// pier wall that puts a large share of the points above the water (worst case for the density grid).
+void BM_PostStereo_RayCloud(benchmark::State& state) {
+  namespace tt = ts::testing;
+  tt::RayCamera cam;
+  cam.width = 1278;
+  cam.height = 958;
+  cam.f = 933;
+  cam.cx = 638.5;
+  cam.cy = 478.5;
+  tt::RayScene scene;
+  scene.pitch_rad = 0.03;
+  for (int k = 0; k < 6; ++k) {
+    const double x = -6 + 2.4 * k, y = 5 + 2.5 * k;
+    scene.boxes.push_back({{x, y, -0.2}, {x + 0.6, y + 0.6, 1.0}});
+  }
+  if (state.range(0)) scene.boxes.push_back({{-30, 14, -1}, {30, 16, 4}});  // a pier across the view
+  tt::RayCloudOptions o;
+  o.max_range_m = 60;  // everything the rays hit, the detector applies its own 20 m limit
+  // Sky pixels give no points; add the remaining pixels as far background so the input has ~1.2 M points.
+  const auto rc = tt::ray_cast(scene, cam, o);
+  ts::PointCloud cloud;
+  cloud.points = rc.points;
+  while (cloud.points.size() < static_cast<std::size_t>(cam.width) * cam.height) {
+    cloud.points.emplace_back(0.0f, -5.0f, 80.0f);
+  }
+  ts::SurfaceDetector detector(ts::SurfaceConfig{},
+                               ts::ideal_stereo_geometry({cam.width, cam.height}, cam.f, cam.cx, cam.cy, 0.2));
+  std::map<std::string, std::vector<double>> t;
+  long above = 0;
+  for (auto _ : state) {
+    const auto r = detector.detect_cloud(cloud, ts::ImuAttitude{0.0, 0.03, 0.0});
+    record(t, r);
+    above = static_cast<long>(r.above_water.size());
+    benchmark::DoNotOptimize(r.obstacles.data());
+  }
+  report_stages(state, t);
+  state.counters["points"] = static_cast<double>(cloud.size());
+  state.counters["above_water"] = static_cast<double>(above);
+}
+BENCHMARK(BM_PostStereo_RayCloud)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The whole pipeline, StereoBM on both cores.
+void BM_FullPipeline(benchmark::State& state) {
+  const Frames& f = rendered_frames();
+  cv::setNumThreads(static_cast<int>(state.range(0)));
+  ts::SurfaceDetector detector(ts::SurfaceConfig{}, f.geometry);
+  std::map<std::string, std::vector<double>> t;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto r = detector.detect_stereo(f.left[i % f.left.size()], f.right[i % f.left.size()], f.imu[i % f.left.size()]);
+    record(t, r);
+    benchmark::DoNotOptimize(r.obstacles.data());
+    ++i;
+  }
+  report_stages(state, t);
+  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(i), benchmark::Counter::kIsRate);
+  cv::setNumThreads(-1);
+}
+BENCHMARK(BM_FullPipeline)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
