@@ -79,6 +79,8 @@ void SurfaceConfig::describe(ParamList& list) {
     list.add("min_points", &objects.min_points, 1, 10000000, "points", "smaller objects are dropped");
     list.add("max_base_height_m", &objects.max_base_height_m, 0.0, 100.0, "m",
              "objects whose lowest point is higher above the water are false stereo matches; 0 = off");
+    list.add("merge_gap_m", &objects.merge_gap_m, 0.0, 10.0, "m",
+             "flood-fill components closer than this on every axis are merged into one object; 0 = off");
   }
   {
     ScopedPrefix s(list, "boxes");

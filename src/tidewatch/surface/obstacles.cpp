@@ -114,17 +114,58 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
   std::vector<Obstacle> objects(static_cast<std::size_t>(ff.count));
   std::vector<int> cells_per(static_cast<std::size_t>(ff.count), 0);
   for (std::uint32_t l : ff.cell_labels) ++cells_per[l - 1];
+  // Plane-frame boxes of the components, to merge fragments of one object (see ObstacleOptions).
+  const float finf = std::numeric_limits<float>::infinity();
+  std::vector<Eigen::Vector3f> lo(objects.size(), Eigen::Vector3f::Constant(finf));
+  std::vector<Eigen::Vector3f> hi(objects.size(), Eigen::Vector3f::Constant(-finf));
   for (std::size_t i = 0; i < points.size(); ++i) {
     const std::int32_t c = grid.point_cell[i];
     if (c < 0) continue;
     const std::uint32_t l = ff.dense[static_cast<std::size_t>(c)];
-    if (l) objects[l - 1].members.push_back(static_cast<int>(i));
+    if (!l) continue;
+    objects[l - 1].members.push_back(static_cast<int>(i));
+    const Eigen::Vector3f q = have_plane_points ? grid.plane_points[i] : frame.to_plane(points[i].cast<double>()).cast<float>();
+    lo[l - 1] = lo[l - 1].cwiseMin(q);
+    hi[l - 1] = hi[l - 1].cwiseMax(q);
+  }
+  if (options.merge_gap_m > 0.0 && objects.size() > 1) {
+    // Union-find over components whose boxes are closer than merge_gap_m on every axis; repeated until
+    // no merge happens (a merged box can reach a third component).
+    std::vector<std::size_t> parent(objects.size());
+    for (std::size_t k = 0; k < parent.size(); ++k) parent[k] = k;
+    auto find = [&](std::size_t k) {
+      while (parent[k] != k) k = parent[k] = parent[parent[k]];
+      return k;
+    };
+    const float gap = static_cast<float>(options.merge_gap_m);
+    bool merged = true;
+    while (merged) {
+      merged = false;
+      for (std::size_t a = 0; a < objects.size(); ++a) {
+        if (find(a) != a || objects[a].members.empty()) continue;
+        for (std::size_t b = a + 1; b < objects.size(); ++b) {
+          if (find(b) != b || objects[b].members.empty()) continue;
+          const bool near = ((lo[b] - hi[a]).array() <= gap).all() && ((lo[a] - hi[b]).array() <= gap).all();
+          if (!near) continue;
+          parent[b] = a;
+          objects[a].members.insert(objects[a].members.end(), objects[b].members.begin(), objects[b].members.end());
+          objects[b].members.clear();
+          cells_per[a] += cells_per[b];
+          lo[a] = lo[a].cwiseMin(lo[b]);
+          hi[a] = hi[a].cwiseMax(hi[b]);
+          ++result.merged;
+          merged = true;
+        }
+      }
+    }
+    for (auto& o : objects) std::sort(o.members.begin(), o.members.end());
   }
   const double inf = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < objects.size(); ++k) {
     Obstacle& o = objects[k];
     o.voxels = cells_per[k];
     o.point_count = static_cast<int>(o.members.size());
+    if (o.members.empty()) continue;  // merged into another component
     if (o.point_count < options.min_points) {
       ++result.rejected_small;
       continue;

@@ -43,7 +43,12 @@ struct ObstacleOptions {
   /// water is dropped as a false stereo match (not in the paper; its Fig. 2 failure: a reflection or glint
   /// matched with k times the water's disparity is reconstructed at Z / k along the ray, i.e. at height
   /// h (1 - 1/k) -- 0.42 m for k = 2.5, h = 0.7 m -- with nothing below it). Metres; 0 = off, [0, 100].
-  double max_base_height_m = 0.3;
+  double max_base_height_m = 0.25;
+  /// Components whose plane-frame boxes are closer than this on every axis are one object (not in the
+  /// paper): where an object's parts differ in depth (a boat's hull and its set-back cabin) the seam
+  /// between them can miss the required density and split the object; without merging, the upper part
+  /// would then also be dropped as floating. Metres; 0 = off, [0, 10].
+  double merge_gap_m = 0.3;
 };
 
 /// One obstacle (the paper's MeanMinMax output).
@@ -80,6 +85,7 @@ struct ObstacleResult {
   int components = 0;               ///< flood-fill components before min_points
   int rejected_small = 0;           ///< components with fewer than min_points points
   int rejected_floating = 0;        ///< components above max_base_height_m
+  int merged = 0;                   ///< components merged into another (merge_gap_m)
 };
 
 /// Groups the above-water points by the flood-fill label of their cell and computes per-object statistics.
