@@ -1,0 +1,217 @@
+#include "tidewatch/surface/obstacles.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace tidewatch::surface {
+
+FloodFillResult flood_fill(const std::vector<std::uint8_t>& mask, const std::array<int, 3>& dims, int connectivity) {
+  FloodFillResult out;
+  flood_fill(mask, dims, connectivity, out);
+  return out;
+}
+
+void flood_fill(const std::vector<std::uint8_t>& mask, const std::array<int, 3>& dims, int connectivity,
+                FloodFillResult& result) {
+  if (connectivity != 6 && connectivity != 26) {
+    throw std::invalid_argument("flood_fill: connectivity must be 6 or 26, got " + std::to_string(connectivity));
+  }
+  const long nx = dims[0], ny = dims[1], nz = dims[2];
+  const long cells = nx * ny * nz;
+  if (static_cast<long>(mask.size()) != cells) throw std::invalid_argument("flood_fill: mask size != dims");
+  // Clear what the previous fill wrote, then grow the dense array if this grid is larger.
+  for (long c : result.cells) {
+    if (static_cast<std::size_t>(c) < result.dense.size()) result.dense[static_cast<std::size_t>(c)] = 0;
+  }
+  if (result.dense.size() < static_cast<std::size_t>(cells)) result.dense.resize(static_cast<std::size_t>(cells), 0);
+  result.cells.clear();
+  const std::uint8_t* m = mask.data();
+  for (long c = 0; c < cells; ++c)
+    if (m[c]) result.cells.push_back(c);
+  result.cell_labels.assign(result.cells.size(), 0);
+  result.count = 0;
+  // Neighbour offsets (dx, dy, dz) and their linear form.
+  struct Offset {
+    int dx, dy, dz;
+    long linear;
+  };
+  std::vector<Offset> offsets;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int manhattan = std::abs(dx) + std::abs(dy) + std::abs(dz);
+        if (manhattan == 0 || (connectivity == 6 && manhattan != 1)) continue;
+        offsets.push_back({dx, dy, dz, (dz * ny + dy) * nx + dx});
+      }
+  std::uint32_t* labels = result.dense.data();
+  std::vector<long> stack;
+  for (long seed : result.cells) {
+    if (labels[seed]) continue;
+    const auto label = static_cast<std::uint32_t>(++result.count);
+    labels[seed] = label;
+    stack.clear();
+    stack.push_back(seed);
+    while (!stack.empty()) {
+      const long c = stack.back();
+      stack.pop_back();
+      const long x = c % nx, y = (c / nx) % ny, z = c / (nx * ny);
+      const bool interior = x > 0 && x < nx - 1 && y > 0 && y < ny - 1 && z > 0 && z < nz - 1;
+      for (const Offset& o : offsets) {
+        if (!interior) {
+          const long xx = x + o.dx, yy = y + o.dy, zz = z + o.dz;
+          if (xx < 0 || xx >= nx || yy < 0 || yy >= ny || zz < 0 || zz >= nz) continue;
+        }
+        const long n = c + o.linear;
+        if (m[n] && !labels[n]) {
+          labels[n] = label;
+          stack.push_back(n);
+        }
+      }
+    }
+  }
+  result.cell_labels.resize(result.cells.size());
+  for (std::size_t i = 0; i < result.cells.size(); ++i) result.cell_labels[i] = labels[result.cells[i]];
+}
+
+namespace {
+// Plane frame -> view frame of bearing b (forward axis along the bearing).
+Eigen::Matrix3d view_from_plane(double b) {
+  Eigen::Matrix3d r;
+  r << std::cos(b), -std::sin(b), 0, std::sin(b), std::cos(b), 0, 0, 0, 1;
+  return r;
+}
+}  // namespace
+
+std::array<Eigen::Vector3d, 8> Obstacle::view_cuboid_corners(const PlaneFrame& frame, const Eigen::Vector3d& lo,
+                                                             const Eigen::Vector3d& hi) const {
+  const Eigen::Matrix3d plane_from_view = view_from_plane(view_bearing_rad).transpose();
+  std::array<Eigen::Vector3d, 8> corners;
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Vector3d v((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(), (i & 4) ? hi.z() : lo.z());
+    corners[static_cast<std::size_t>(i)] = frame.to_camera(plane_from_view * v);
+  }
+  return corners;
+}
+
+ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const VoxelGrid& grid,
+                                 const DensityResult& density, const PlaneFrame& frame,
+                                 const ObstacleOptions& options, FloodFillResult* workspace) {
+  if (options.min_points < 1) throw std::invalid_argument("obstacle options: min_points must be >= 1");
+  if (!(options.max_base_height_m >= 0.0)) throw std::invalid_argument("obstacle options: max_base_height_m must be >= 0");
+  if (grid.point_cell.size() != points.size()) {
+    throw std::invalid_argument("extract_obstacles: the grid was not built from these points");
+  }
+  ObstacleResult result;
+  FloodFillResult local;
+  FloodFillResult& ff = workspace ? *workspace : local;
+  flood_fill(density.mask, grid.dims, options.connectivity, ff);
+  const bool have_plane_points = grid.plane_points.size() == points.size();
+  result.components = ff.count;
+  if (ff.count == 0) return result;
+  std::vector<Obstacle> objects(static_cast<std::size_t>(ff.count));
+  std::vector<int> cells_per(static_cast<std::size_t>(ff.count), 0);
+  for (std::uint32_t l : ff.cell_labels) ++cells_per[l - 1];
+  // Plane-frame boxes of the components, to merge fragments of one object (see ObstacleOptions).
+  const float finf = std::numeric_limits<float>::infinity();
+  std::vector<Eigen::Vector3f> lo(objects.size(), Eigen::Vector3f::Constant(finf));
+  std::vector<Eigen::Vector3f> hi(objects.size(), Eigen::Vector3f::Constant(-finf));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const std::int32_t c = grid.point_cell[i];
+    if (c < 0) continue;
+    const std::uint32_t l = ff.dense[static_cast<std::size_t>(c)];
+    if (!l) continue;
+    objects[l - 1].members.push_back(static_cast<int>(i));
+    const Eigen::Vector3f q = have_plane_points ? grid.plane_points[i] : frame.to_plane(points[i].cast<double>()).cast<float>();
+    lo[l - 1] = lo[l - 1].cwiseMin(q);
+    hi[l - 1] = hi[l - 1].cwiseMax(q);
+  }
+  if (options.merge_gap_m > 0.0 && objects.size() > 1) {
+    // Union-find over components whose boxes are closer than merge_gap_m on every axis; repeated until
+    // no merge happens (a merged box can reach a third component).
+    std::vector<std::size_t> parent(objects.size());
+    for (std::size_t k = 0; k < parent.size(); ++k) parent[k] = k;
+    auto find = [&](std::size_t k) {
+      while (parent[k] != k) k = parent[k] = parent[parent[k]];
+      return k;
+    };
+    const float gap = static_cast<float>(options.merge_gap_m);
+    bool merged = true;
+    while (merged) {
+      merged = false;
+      for (std::size_t a = 0; a < objects.size(); ++a) {
+        if (find(a) != a || objects[a].members.empty()) continue;
+        for (std::size_t b = a + 1; b < objects.size(); ++b) {
+          if (find(b) != b || objects[b].members.empty()) continue;
+          const bool near = ((lo[b] - hi[a]).array() <= gap).all() && ((lo[a] - hi[b]).array() <= gap).all();
+          if (!near) continue;
+          parent[b] = a;
+          objects[a].members.insert(objects[a].members.end(), objects[b].members.begin(), objects[b].members.end());
+          objects[b].members.clear();
+          cells_per[a] += cells_per[b];
+          lo[a] = lo[a].cwiseMin(lo[b]);
+          hi[a] = hi[a].cwiseMax(hi[b]);
+          ++result.merged;
+          merged = true;
+        }
+      }
+    }
+    for (auto& o : objects) std::sort(o.members.begin(), o.members.end());
+  }
+  const double inf = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < objects.size(); ++k) {
+    Obstacle& o = objects[k];
+    o.voxels = cells_per[k];
+    o.point_count = static_cast<int>(o.members.size());
+    if (o.members.empty()) continue;  // merged into another component
+    if (o.point_count < options.min_points) {
+      ++result.rejected_small;
+      continue;
+    }
+    o.member_points.reserve(o.members.size());
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    o.min_camera = o.min_plane = Eigen::Vector3d::Constant(inf);
+    o.max_camera = o.max_plane = Eigen::Vector3d::Constant(-inf);
+    double nearest2 = inf;
+    for (int idx : o.members) {
+      const Point3f& pf = points[static_cast<std::size_t>(idx)];
+      o.member_points.push_back(pf);
+      const Eigen::Vector3d p = pf.cast<double>();
+      const Eigen::Vector3d q = have_plane_points ? grid.plane_points[static_cast<std::size_t>(idx)].cast<double>()
+                                                  : frame.to_plane(p);
+      sum += p;
+      o.min_camera = o.min_camera.cwiseMin(p);
+      o.max_camera = o.max_camera.cwiseMax(p);
+      o.min_plane = o.min_plane.cwiseMin(q);
+      o.max_plane = o.max_plane.cwiseMax(q);
+      nearest2 = std::min(nearest2, p.squaredNorm());
+    }
+    if (options.max_base_height_m > 0.0 && o.min_plane.z() > options.max_base_height_m) {
+      ++result.rejected_floating;
+      continue;
+    }
+    o.centre = sum / o.point_count;
+    const Eigen::Vector3d c_plane = frame.to_plane(o.centre);
+    o.view_bearing_rad = std::atan2(c_plane.x(), c_plane.y());
+    const Eigen::Matrix3d to_view = view_from_plane(o.view_bearing_rad);
+    o.min_view = Eigen::Vector3d::Constant(inf);
+    o.max_view = Eigen::Vector3d::Constant(-inf);
+    for (int idx : o.members) {
+      const Eigen::Vector3d q = have_plane_points ? grid.plane_points[static_cast<std::size_t>(idx)].cast<double>()
+                                                  : frame.to_plane(points[static_cast<std::size_t>(idx)].cast<double>());
+      const Eigen::Vector3d v = to_view * q;
+      o.min_view = o.min_view.cwiseMin(v);
+      o.max_view = o.max_view.cwiseMax(v);
+    }
+    o.range_m = std::sqrt(nearest2);
+    o.centre_range_m = o.centre.norm();
+    result.obstacles.push_back(std::move(o));
+  }
+  std::stable_sort(result.obstacles.begin(), result.obstacles.end(),
+                   [](const Obstacle& a, const Obstacle& b) { return a.range_m < b.range_m; });
+  return result;
+}
+
+}  // namespace tidewatch::surface
