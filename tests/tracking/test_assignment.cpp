@@ -58,7 +58,9 @@ void expect_consistent(const CostMatrix& c, const AssignmentResult& r) {
   }
   for (int j = 0; j < c.cols(); ++j) {
     const int i = r.row_for_col[static_cast<std::size_t>(j)];
-    if (i >= 0) EXPECT_EQ(r.col_for_row[static_cast<std::size_t>(i)], j);
+    if (i >= 0) {
+      EXPECT_EQ(r.col_for_row[static_cast<std::size_t>(i)], j);
+    }
   }
   EXPECT_EQ(count, r.assigned);
   EXPECT_NEAR(cost, r.total_cost, 1e-9 * (1.0 + std::abs(cost)));

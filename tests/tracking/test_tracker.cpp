@@ -29,13 +29,6 @@ Detection det(double x, double z, Shape shape = Shape::Flat) {
 
 TrackerConfig paper_config() { return TrackerConfig{}; }
 
-const Track* find(const TrackerStepResult& r, int id) {
-  for (const Track& t : r.tracks) {
-    if (t.id == id) return &t;
-  }
-  return nullptr;
-}
-
 TEST(Tracker, Stage3CreatesPotentialsWithFreshIds) {
   Tracker tr(paper_config());
   const TrackerStepResult r = tr.step({det(0, 10), det(5, 10)});
@@ -71,8 +64,12 @@ TEST(Tracker, Stage2IncrementsPotentialCounterAndPromotesExactlyAtN) {
         EXPECT_EQ(t.state, TrackState::Tracked) << "N=" << n << " frame " << frame;
         EXPECT_EQ(r.promoted, frame == n ? 1 : 0) << "N=" << n << " frame " << frame;
       }
-      if (frame >= 2 && frame <= n) EXPECT_EQ(r.assigned_to_potential, 1);
-      if (frame > n) EXPECT_EQ(r.assigned_to_tracked, 1);
+      if (frame >= 2 && frame <= n) {
+        EXPECT_EQ(r.assigned_to_potential, 1);
+      }
+      if (frame > n) {
+        EXPECT_EQ(r.assigned_to_tracked, 1);
+      }
     }
   }
 }
@@ -276,18 +273,23 @@ TEST(Tracker, ConfigIsValidated) {
 }
 
 TEST(Tracker, GreedySolverIsSelectable) {
-  TrackerConfig c;
-  c.solver = "greedy";
-  c.promote_after = 1;
-  c.association.alpha = 1.0;
-  Tracker tr(c);
-  tr.step({det(0, 10), det(0.9, 10)});
-  // Greedy takes the 0.1 m pair first (track 1 -> 0.9... no: track 2 at 0.9 -> det at 0.8).
-  const TrackerStepResult r = tr.step({det(0.8, 10), det(1.7, 10)});
-  // Hungarian would pair (1 -> 0.8, 0.8 m) + (2 -> 1.7, 0.8 m); greedy picks (2 -> 0.8, 0.1 m) first
-  // and then track 1 cannot reach 1.7 (1.7 m > gate).
-  EXPECT_EQ(r.detection_track_ids[0], 2);
-  EXPECT_EQ(r.detection_track_ids[1], 3);
+  // Tracks at x = 0 and 0.9; detections at 0.8 and 1.7. Hungarian keeps both tracks
+  // (1 -> 0.8 and 2 -> 1.7, 0.8 m each); greedy takes the 0.1 m pair (2 -> 0.8) first, and track 1
+  // cannot reach 1.7 (beyond the gate), so that detection starts a new object.
+  for (const std::string solver : {"hungarian", "greedy"}) {
+    TrackerConfig c;
+    c.solver = solver;
+    c.promote_after = 1;
+    c.association.alpha = 1.0;
+    Tracker tr(c);
+    tr.step({det(0, 10), det(0.9, 10)});
+    const TrackerStepResult r = tr.step({det(0.8, 10), det(1.7, 10)});
+    if (solver == "hungarian") {
+      EXPECT_EQ(r.detection_track_ids, (std::vector<int>{1, 2}));
+    } else {
+      EXPECT_EQ(r.detection_track_ids, (std::vector<int>{2, 3}));
+    }
+  }
 }
 
 // ---- additions beyond the paper ----
@@ -354,7 +356,7 @@ TEST(Tracker, KalmanReportsVelocity) {
   EXPECT_TRUE(r.tracks[0].has_velocity);
   EXPECT_NEAR(r.tracks[0].velocity_mps.z(), 1.0, 0.05);
   EXPECT_NEAR(r.tracks[0].velocity_mps.x(), 0.0, 0.05);
-  EXPECT_DOUBLE_EQ(r.dt_s, 0.2);
+  EXPECT_NEAR(r.dt_s, 0.2, 1e-12);
 }
 
 TEST(Tracker, EgoMotionKeepsAssociationThroughATurn) {
