@@ -214,5 +214,28 @@ TEST(Assignment, LargeRandomMatchesGreedyLowerBoundAndIsConsistent) {
   }
 }
 
+
+TEST(Assignment, SquareStartAgreesWithRectangularPathOnLargeMatrices) {
+  // Square matrices take the Jonker-Volgenant start; adding one column of very expensive costs makes
+  // the same problem rectangular (row-minimum start). Both optima must cost the same.
+  std::mt19937 rng(2024);
+  for (CostKind kind : {CostKind::Uniform, CostKind::SmallIntegers, CostKind::Negative}) {
+    for (int n : {30, 150}) {
+      const CostMatrix sq = random_matrix(n, n, 0.0, kind, rng);
+      CostMatrix wide(n, n + 1);
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) wide(i, j) = sq(i, j);
+        wide(i, n) = 1e7;
+      }
+      const AssignmentResult a = HungarianSolver().solve(sq);
+      const AssignmentResult b = HungarianSolver().solve(wide);
+      expect_consistent(sq, a);
+      EXPECT_EQ(a.assigned, n);
+      EXPECT_EQ(b.row_for_col[static_cast<std::size_t>(n)], -1);
+      EXPECT_NEAR(a.total_cost, b.total_cost, 1e-9 * (1.0 + std::abs(a.total_cost)));
+    }
+  }
+}
+
 }  // namespace
 }  // namespace tidewatch::tracking

@@ -37,6 +37,110 @@ AssignmentResult empty_result(int rows, int cols) {
   return r;
 }
 
+/// Square start of Jonker & Volgenant (1987): column reduction, reduction transfer and two rounds of
+/// augmenting row reduction. Leaves every assigned row on a column of minimal c_ij - v_j, and sets
+/// u_i to that minimum for every row, so all reduced costs are >= 0 and 0 on the partial matching.
+void jonker_volgenant_start(const std::vector<double>& c, int n, std::vector<double>& u, std::vector<double>& v,
+                            std::vector<int>& col4row, std::vector<int>& row4col) {
+  const auto at = [&](int i, int j) { return c[static_cast<std::size_t>(i) * n + j]; };
+  const auto sz = [](int k) { return static_cast<std::size_t>(k); };
+  std::vector<int> matches(sz(n), 0);
+  // Column reduction: v_j = column minimum; its row takes the column (keeping the smallest v on collisions).
+  for (int j = n - 1; j >= 0; --j) {
+    int imin = 0;
+    double vmin = at(0, j);
+    for (int i = 1; i < n; ++i) {
+      if (at(i, j) < vmin) {
+        vmin = at(i, j);
+        imin = i;
+      }
+    }
+    v[sz(j)] = vmin;
+    if (++matches[sz(imin)] == 1) {
+      col4row[sz(imin)] = j;
+      row4col[sz(j)] = imin;
+    } else if (v[sz(j)] < v[sz(col4row[sz(imin)])]) {
+      const int j1 = col4row[sz(imin)];
+      col4row[sz(imin)] = j;
+      row4col[sz(j)] = imin;
+      row4col[sz(j1)] = -1;
+    } else {
+      row4col[sz(j)] = -1;
+    }
+  }
+  // Reduction transfer for rows that got exactly one column; collect the free rows.
+  std::vector<int> free_rows;
+  for (int i = 0; i < n; ++i) {
+    if (matches[sz(i)] == 0) {
+      free_rows.push_back(i);
+    } else if (matches[sz(i)] == 1) {
+      const int j1 = col4row[sz(i)];
+      double mn = std::numeric_limits<double>::infinity();
+      for (int j = 0; j < n; ++j) {
+        if (j != j1) mn = std::min(mn, at(i, j) - v[sz(j)]);
+      }
+      if (std::isfinite(mn)) v[sz(j1)] -= mn;
+    }
+  }
+  // Augmenting row reduction, twice.
+  for (int round = 0; round < 2 && n > 1; ++round) {
+    std::size_t k = 0;
+    const std::size_t previous = free_rows.size();
+    std::vector<int> next_free;
+    while (k < previous) {
+      const int i = free_rows[k++];
+      double umin = at(i, 0) - v[0];
+      double usubmin = std::numeric_limits<double>::infinity();
+      int j1 = 0;
+      int j2 = -1;
+      for (int j = 1; j < n; ++j) {
+        const double h = at(i, j) - v[sz(j)];
+        if (h < usubmin) {
+          if (h >= umin) {
+            usubmin = h;
+            j2 = j;
+          } else {
+            usubmin = umin;
+            umin = h;
+            j2 = j1;
+            j1 = j;
+          }
+        }
+      }
+      int i0 = row4col[sz(j1)];
+      const bool strictly = umin < usubmin;
+      if (strictly) {
+        v[sz(j1)] -= usubmin - umin;
+      } else if (i0 >= 0) {
+        j1 = j2;
+        i0 = row4col[sz(j2)];
+      }
+      if (col4row[sz(i)] >= 0) row4col[sz(col4row[sz(i)])] = -1;  // (free rows own no column)
+      col4row[sz(i)] = j1;
+      row4col[sz(j1)] = i;
+      if (i0 >= 0) {
+        col4row[sz(i0)] = -1;
+        if (strictly) {
+          free_rows[--k] = i0;  // continue the augmenting path with the displaced row
+        } else {
+          next_free.push_back(i0);
+        }
+      }
+    }
+    free_rows = std::move(next_free);
+  }
+  // Row potentials: the minimum reduced cost of each row (that of its column when assigned).
+  for (int i = 0; i < n; ++i) {
+    if (col4row[sz(i)] >= 0) {
+      u[sz(i)] = at(i, col4row[sz(i)]) - v[sz(col4row[sz(i)])];
+    } else {
+      double mn = std::numeric_limits<double>::infinity();
+      for (int j = 0; j < n; ++j) mn = std::min(mn, at(i, j) - v[sz(j)]);
+      u[sz(i)] = mn;
+    }
+  }
+}
+
 /// Dense rectangular problem with n <= m, all entries finite, row-major `c`. Returns the column of
 /// each row (every row is assigned). Shortest augmenting paths with Dijkstra over the reduced costs.
 std::vector<int> solve_dense(const std::vector<double>& c, int n, int m) {
@@ -44,18 +148,23 @@ std::vector<int> solve_dense(const std::vector<double>& c, int n, int m) {
   std::vector<double> u(static_cast<std::size_t>(n), 0.0), v(static_cast<std::size_t>(m), 0.0);
   std::vector<int> col4row(static_cast<std::size_t>(n), -1), row4col(static_cast<std::size_t>(m), -1);
 
-  // Start: u_i = row minimum, v = 0 keeps every reduced cost >= 0; rows whose minimum column is
-  // still free take it (reduced cost 0), which is consistent with complementary slackness.
-  for (int i = 0; i < n; ++i) {
-    const double* row = &c[static_cast<std::size_t>(i) * m];
-    int best = 0;
-    for (int j = 1; j < m; ++j) {
-      if (row[j] < row[best]) best = j;
-    }
-    u[static_cast<std::size_t>(i)] = row[best];
-    if (row4col[static_cast<std::size_t>(best)] < 0) {
-      row4col[static_cast<std::size_t>(best)] = i;
-      col4row[static_cast<std::size_t>(i)] = best;
+  if (n == m) {
+    jonker_volgenant_start(c, n, u, v, col4row, row4col);
+  } else {
+    // Rectangular: u_i = row minimum, v = 0 keeps every reduced cost >= 0 (and v <= 0, which the
+    // rectangular dual needs for the columns left unassigned); rows whose minimum column is still
+    // free take it (reduced cost 0, consistent with complementary slackness).
+    for (int i = 0; i < n; ++i) {
+      const double* row = &c[static_cast<std::size_t>(i) * m];
+      int best = 0;
+      for (int j = 1; j < m; ++j) {
+        if (row[j] < row[best]) best = j;
+      }
+      u[static_cast<std::size_t>(i)] = row[best];
+      if (row4col[static_cast<std::size_t>(best)] < 0) {
+        row4col[static_cast<std::size_t>(best)] = i;
+        col4row[static_cast<std::size_t>(i)] = best;
+      }
     }
   }
 
