@@ -13,3 +13,22 @@ const bool kRegistered = register_config("tracking", [](const std::string& file,
 });
 }  // namespace
 }  // namespace tidewatch::cli
+
+// The evaluation protocol's options (paper 002, section 4; MODD2 variant) for `tidewatch config --dump eval`.
+#include "tidewatch/eval/protocol.hpp"
+
+namespace tidewatch::cli {
+namespace {
+const bool kEvalRegistered = register_config("eval", [](const std::string& file, const std::vector<std::string>& sets) {
+  eval::EvalOptions options = eval::paper_protocol();
+  ParamList list = describe(options);
+  ConfigOptions{file, sets}.apply(list);
+  try {
+    options.validate();
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(e.what());
+  }
+  return list.dump_yaml();
+});
+}  // namespace
+}  // namespace tidewatch::cli

@@ -1,0 +1,204 @@
+#include "tidewatch/io/modd2_annotations.hpp"
+
+#include <matio.h>
+
+#include <cmath>
+#include <cstdio>
+#include <algorithm>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <memory>
+
+namespace tidewatch::io {
+
+namespace {
+
+struct MatCloser {
+  void operator()(mat_t* m) const { Mat_Close(m); }
+};
+struct VarFreer {
+  void operator()(matvar_t* v) const { Mat_VarFree(v); }
+};
+
+std::string dims_text(const matvar_t* v) {
+  std::string s;
+  for (int i = 0; i < v->rank; ++i) {
+    if (i) s += " x ";
+    s += std::to_string(v->dims[i]);
+  }
+  return s.empty() ? "scalar" : s;
+}
+
+std::size_t element_count(const matvar_t* v) {
+  std::size_t n = 1;
+  for (int i = 0; i < v->rank; ++i) n *= v->dims[i];
+  return n;
+}
+
+template <class T>
+double element(const void* data, std::size_t i) {
+  return static_cast<double>(static_cast<const T*>(data)[i]);
+}
+
+/// Reads a real numeric 2-D field into rows x cols (column-major as MATLAB stores it).
+std::vector<double> numeric_matrix(const matvar_t* v, const std::string& where, std::size_t cols, std::size_t& rows) {
+  const std::size_t n = element_count(v);
+  const bool empty = n == 0;
+  if (v->rank != 2) {
+    throw AnnotationError(where + ": has " + std::to_string(v->rank) + " dimensions (" + dims_text(v) +
+                          "); expected a 2-D N x " + std::to_string(cols) + " matrix");
+  }
+  if (empty) {
+    rows = 0;
+    return {};
+  }
+  if (v->dims[1] != cols) {
+    throw AnnotationError(where + ": is " + dims_text(v) + "; expected N x " + std::to_string(cols));
+  }
+  if (v->isComplex) throw AnnotationError(where + ": is complex; expected real numbers");
+  if (v->data == nullptr) throw AnnotationError(where + ": data could not be read (file truncated or corrupt?)");
+  rows = v->dims[0];
+  std::vector<double> out(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    double x = 0.0;
+    switch (v->class_type) {
+      case MAT_C_DOUBLE: x = element<double>(v->data, i); break;
+      case MAT_C_SINGLE: x = element<float>(v->data, i); break;
+      case MAT_C_INT8: x = element<std::int8_t>(v->data, i); break;
+      case MAT_C_UINT8: x = element<std::uint8_t>(v->data, i); break;
+      case MAT_C_INT16: x = element<std::int16_t>(v->data, i); break;
+      case MAT_C_UINT16: x = element<std::uint16_t>(v->data, i); break;
+      case MAT_C_INT32: x = element<std::int32_t>(v->data, i); break;
+      case MAT_C_UINT32: x = element<std::uint32_t>(v->data, i); break;
+      case MAT_C_INT64: x = element<std::int64_t>(v->data, i); break;
+      case MAT_C_UINT64: x = element<std::uint64_t>(v->data, i); break;
+      default: throw AnnotationError(where + ": is not a numeric matrix; expected N x " + std::to_string(cols) + " numbers");
+    }
+    if (!std::isfinite(x)) {
+      throw AnnotationError(where + ": element (" + std::to_string(i % rows + 1) + ", " + std::to_string(i / rows + 1) +
+                            ") is not finite");
+    }
+    out[i] = x;
+  }
+  return out;
+}
+
+const matvar_t* field(matvar_t* s, const char* name, const std::string& path) {
+  matvar_t* f = Mat_VarGetStructFieldByName(s, name, 0);
+  if (f == nullptr) {
+    std::string names;
+    const unsigned n = Mat_VarGetNumberOfFields(s);
+    char* const* list = Mat_VarGetStructFieldnames(s);
+    for (unsigned i = 0; i < n && list; ++i) names += std::string(names.empty() ? "" : ", ") + list[i];
+    throw AnnotationError(path + ": struct 'annotations' has no field '" + name + "' (fields: " +
+                          (names.empty() ? "none" : names) + ")");
+  }
+  return f;
+}
+
+/// Level-5 MAT files are a 128-byte header and a sequence of tagged data elements (type, byte
+/// count). matio reads a file cut inside the last element without complaint (it does not check the
+/// byte counts against the file size, nor zlib's checksum), so walk the top-level tags here.
+void check_mat5_complete(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (bytes.size() < 128) {
+    throw AnnotationError(path + ": truncated (" + std::to_string(bytes.size()) + " bytes; a .mat header has 128)");
+  }
+  // The writer stores the 16-bit value 'M' << 8 | 'I' in its byte order: "IM" = little-endian data.
+  const bool big_endian = bytes[126] == 'M' && bytes[127] == 'I';
+  const auto u32 = [&](std::size_t at) {
+    std::uint32_t v = 0;
+    for (int k = 0; k < 4; ++k) {
+      const unsigned char b = bytes[at + static_cast<std::size_t>(big_endian ? 3 - k : k)];
+      v |= static_cast<std::uint32_t>(b) << (8 * k);
+    }
+    return v;
+  };
+  constexpr std::uint32_t kMiMatrix = 14;
+  std::size_t at = 128;
+  while (at < bytes.size()) {
+    if (at + 8 > bytes.size()) throw AnnotationError(path + ": truncated inside a data element tag at byte " + std::to_string(at));
+    const std::uint32_t type = u32(at);
+    const std::uint64_t n = u32(at + 4);
+    std::uint64_t end = at + 8 + n;
+    if (type == kMiMatrix) end = at + 8 + ((n + 7) / 8) * 8;  // uncompressed elements are 8-byte aligned
+    const std::uint64_t strict_end = at + 8 + n;
+    if (strict_end > bytes.size()) {
+      throw AnnotationError(path + ": truncated: a data element at byte " + std::to_string(at) + " declares " +
+                            std::to_string(n) + " bytes but the file ends at " + std::to_string(bytes.size()));
+    }
+    at = static_cast<std::size_t>(std::min<std::uint64_t>(end, bytes.size()));
+  }
+}
+
+bool is_numeric_class(int c) {
+  return c == MAT_C_DOUBLE || c == MAT_C_SINGLE || (c >= MAT_C_INT8 && c <= MAT_C_UINT64);
+}
+
+}  // namespace
+
+Modd2Annotation read_modd2_annotation(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw AnnotationError(path + ": annotation file does not exist");
+  if (!std::filesystem::is_regular_file(path, ec)) throw AnnotationError(path + ": is not a regular file");
+
+  std::unique_ptr<mat_t, MatCloser> mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
+  if (!mat) throw AnnotationError(path + ": not a MATLAB .mat file (or unreadable)");
+  if (Mat_GetVersion(mat.get()) == MAT_FT_MAT5) check_mat5_complete(path);
+
+  std::unique_ptr<matvar_t, VarFreer> info(Mat_VarReadInfo(mat.get(), "annotations"));
+  if (!info) {
+    throw AnnotationError(path + ": no variable 'annotations' (expected a struct with fields obstacles, sea_edge)" +
+                          " - or the file is truncated");
+  }
+  if (info->class_type != MAT_C_STRUCT) {
+    throw AnnotationError(path + ": variable 'annotations' is not a struct (expected fields obstacles, sea_edge)");
+  }
+  if (element_count(info.get()) < 1) throw AnnotationError(path + ": struct 'annotations' is empty");
+
+  std::unique_ptr<matvar_t, VarFreer> s(Mat_VarRead(mat.get(), "annotations"));
+  if (!s) throw AnnotationError(path + ": variable 'annotations' could not be read (file truncated or corrupt?)");
+
+  Modd2Annotation out;
+  const matvar_t* obstacles = field(s.get(), "obstacles", path);
+  const matvar_t* sea_edge = field(s.get(), "sea_edge", path);
+  for (const auto& [v, name] : {std::pair<const matvar_t*, const char*>{obstacles, "obstacles"},
+                                std::pair<const matvar_t*, const char*>{sea_edge, "sea_edge"}}) {
+    if (element_count(v) > 0 && !is_numeric_class(v->class_type)) {
+      throw AnnotationError(path + ": annotations." + name + " is not a numeric matrix");
+    }
+  }
+
+  std::size_t rows = 0;
+  const std::vector<double> o = numeric_matrix(obstacles, path + ": annotations.obstacles", 4, rows);
+  for (std::size_t r = 0; r < rows; ++r) {
+    const cv::Rect2d b(o[r], o[r + rows], o[r + 2 * rows], o[r + 3 * rows]);
+    if (b.width < 0.0 || b.height < 0.0) {
+      throw AnnotationError(path + ": annotations.obstacles row " + std::to_string(r + 1) +
+                            " has a negative width or height");
+    }
+    out.obstacles_px.push_back(b);
+  }
+  const std::vector<double> e = numeric_matrix(sea_edge, path + ": annotations.sea_edge", 2, rows);
+  for (std::size_t r = 0; r < rows; ++r) out.sea_edge_px.emplace_back(e[r], e[r + rows]);
+  return out;
+}
+
+std::string modd2_annotation_path(const std::string& annotations_root, const std::string& sequence, int frame) {
+  if (frame < 0) throw std::invalid_argument("modd2_annotation_path: negative frame " + std::to_string(frame));
+  char name[32];
+  std::snprintf(name, sizeof name, "%08dL.mat", frame);
+  return (std::filesystem::path(annotations_root) / sequence / "ground_truth" / name).string();
+}
+
+eval::EvalFrame to_eval_frame(const Modd2Annotation& annotation) {
+  eval::EvalFrame f;
+  for (const cv::Rect2d& b : annotation.obstacles_px) f.ground_truth.push_back(eval::GroundTruthBox{b, std::nullopt, -1});
+  f.sea_edge_px = annotation.sea_edge_px;
+  return f;
+}
+
+}  // namespace tidewatch::io
