@@ -1,0 +1,43 @@
+#pragma once
+// Glue between the stereo detector (surface::SurfaceDetector, paper 002 section 3.2) and the tracker /
+// evaluation: the Detection adapter, the combined config of `tidewatch track` / `tidewatch eval`, and the
+// median stereo depth inside an image box (for ground truth without a distance, e.g. MODD2).
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "tidewatch/core/params.hpp"
+#include "tidewatch/eval/protocol.hpp"
+#include "tidewatch/surface/config.hpp"
+#include "tidewatch/surface/detector.hpp"
+#include "tidewatch/tracking/config.hpp"
+#include "tidewatch/tracking/detection.hpp"
+
+namespace tidewatch::tracking {
+
+/// One obstacle as tracker input; `box` may be null (no camera projection known: empty box).
+Detection detection_from_obstacle(const surface::Obstacle& obstacle, const surface::ImageBox* box);
+
+/// Every obstacle of a detector result, in its order (nearest first). The detector's own box filter
+/// (`boxes.kept`) is not applied: tracking works in 3D, and the evaluation filters the reported boxes.
+std::vector<Detection> detections_from_surface(const surface::DetectionResult& result);
+
+/// Median camera depth Z of the cloud points whose projection with `p1` falls inside `box_px`;
+/// nullopt when none does.
+std::optional<double> cloud_median_depth_in_box(const std::vector<surface::Point3f>& points,
+                                                const Eigen::Matrix<double, 3, 4>& p1, const cv::Rect2d& box_px);
+
+/// Parameters of detection + tracking + evaluation, keys `surface.*`, `tracking.*`, `eval.*`.
+struct SurfaceTrackingConfig {
+  surface::SurfaceConfig surface;
+  TrackerConfig tracking;
+  eval::EvalOptions eval = eval::paper_protocol();
+
+  void describe(ParamList& list);
+  /// Throws ConfigError naming the field.
+  void validate() const;
+};
+
+}  // namespace tidewatch::tracking
