@@ -9,8 +9,10 @@ namespace tidewatch::tracking {
 
 struct FingerprintOptions {
   /// Width of one histogram bin, metres, > 0. The paper chose it "heuristically by evaluating all
-  /// dataset sequences at different histogram sizes" and does not give the value.
-  double bin_width_m = 0.25;
+  /// dataset sequences at different histogram sizes" and does not give the value; 1 m won the sweep
+  /// 0.1-2 m on the 20-sequence synthetic benchmark at 640x480 (docs/tracking.md): finer bins follow
+  /// the stereo depth noise, and the 0.2 Hellinger gate then rejects the same object frame to frame.
+  double bin_width_m = 1.0;
   /// Half-width of the histogram, metres, > 0: relative depths in [-range_m, +range_m] are binned.
   double range_m = 2.0;
   /// Relative depths outside +-range_m go to the first/last bin (true) or are ignored (false).
