@@ -1,0 +1,34 @@
+// Registers the tracker's parameters with `tidewatch config --dump`.
+#include "cli.hpp"
+#include "tidewatch/tracking/config.hpp"
+
+namespace tidewatch::cli {
+namespace {
+const bool kRegistered = register_config("tracking", [](const std::string& file, const std::vector<std::string>& sets) {
+  tracking::TrackerConfig config;
+  ParamList list = describe(config);
+  ConfigOptions{file, sets}.apply(list);
+  config.validate();
+  return list.dump_yaml();
+});
+}  // namespace
+}  // namespace tidewatch::cli
+
+// The evaluation protocol's options (paper 002, section 4; MODD2 variant) for `tidewatch config --dump eval`.
+#include "tidewatch/eval/protocol.hpp"
+
+namespace tidewatch::cli {
+namespace {
+const bool kEvalRegistered = register_config("eval", [](const std::string& file, const std::vector<std::string>& sets) {
+  eval::EvalOptions options = eval::paper_protocol();
+  ParamList list = describe(options);
+  ConfigOptions{file, sets}.apply(list);
+  try {
+    options.validate();
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(e.what());
+  }
+  return list.dump_yaml();
+});
+}  // namespace
+}  // namespace tidewatch::cli
