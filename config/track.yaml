@@ -1,0 +1,85 @@
+# --- pipeline: track (config/track.yaml)
+surface:
+  stereo:
+    matcher: bm  # Stereo(ImagePair) of Algorithm 1: OpenCV block matching (paper) or semi-global matching; one of: bm sgbm sgbm_3way
+    num_disparities: 128  # disparity search range, multiple of 16 [px]; an integer in [16, 512]
+    min_disparity: 0  # smallest disparity searched [px]; an integer in [-256, 256]
+    block_size_px: 15  # matching window side, odd (BM: >= 5) [px]; an integer in [1, 51]
+    uniqueness_ratio: 10  # best match margin over the second best [%]; an integer in [0, 100]
+    texture_threshold: 10  # BM: minimum window texture; an integer in [0, 1000]
+    pre_filter_cap: 31  # pre-filter clipping value; an integer in [1, 63]
+    speckle_window_size_px: 100  # speckle filter region size; 0 = off [px]; an integer in [0, 10000]
+    speckle_range_px: 2  # max disparity variation in a speckle [px]; an integer in [0, 64]
+    point_stride_px: 1  # reproject every n-th pixel in x and y (cloud subsampling) [px]; an integer in [1, 16]
+  range:
+    min_range_m: 1  # points closer are dropped (paper: 1 m) [m]; a number in [0, 1000]
+    max_range_m: 20  # points farther are dropped (paper: ~20 m) [m]; a number in [0.1, 1000]
+  imu:
+    use_imu: true  # constrain the plane fit by the IMU normal; IMU plane as fallback; true or false
+    roll_offset_deg: 0  # camera-to-IMU roll offset [deg]; a number in [-180, 180]
+    pitch_offset_deg: 0  # camera-to-IMU pitch offset (camera tilted down: negative) [deg]; a number in [-90, 90]
+    yaw_offset_deg: 0  # camera-to-IMU yaw offset [deg]; a number in [-180, 180]
+  plane:
+    max_iterations: 200  # RANSAC iteration budget (PlaneFit); an integer in [1, 100000]
+    min_iterations: 20  # iterations before the adaptive stop; an integer in [1, 100000]
+    confidence: 0.999  # p of the stopping rule N = log(1-p)/log(1-w^3); a number in [0.5, 0.999999]
+    sample_points: 4000  # random subset RANSAC scores [points]; an integer in [100, 10000000]
+    inlier_threshold_m: 0.08  # point-to-plane inlier distance [m]; a number in [0.005, 2]
+    max_normal_angle_deg: 8  # candidates farther from the IMU normal are discarded (roll/pitch check) [deg]; a number in [0.1, 90]
+    min_inlier_ratio: 0.25  # SeaSurface OK when inliers/scored >= this; else IMUFit; a number in [0, 1]
+    seed: 1  # RANSAC random seed (std::mt19937); an integer in [0, 2147483647]
+    camera_height_m: 0.7  # camera above the water (paper: ~0.7 m); IMU-plane offset and height prior [m]; a number in [0.01, 100]
+    height_prior_tolerance_m: 0.5  # without IMU: candidates with |d - camera_height_m| above this are discarded; 0 = off [m]; a number in [0, 100]
+    refine_iterations: 2  # least-squares refinement rounds; an integer in [0, 10]
+  above:
+    epsilon_m: 0.2  # epsilon: points higher than this are above the surface [m]; a number in [0, 10]
+  density:
+    voxel_size_m: 0.1  # voxel edge of the density grid [m]; a number in [0.01, 5]
+    min_obstacle_size_m: 0.2  # s: smallest obstacle (paper: 20 cm); sets the 3D box filter and required density [m]; a number in [0.01, 20]
+    required_fraction: 0.25  # share of the expected points of a size-s obstacle at range Z that a voxel's box must hold; a number in [0, 10]
+    min_required_points: 4  # floor of the required density [points]; an integer in [1, 100000]
+    from_calibration: true  # stereo: take focal_px and baseline_m from the calibration; true or false
+    focal_px: 700  # f in (f s / Z)^2 (LIDAR: 1 / angular resolution) [px]; a number in [1, 1000000]
+    baseline_m: 0.2  # b in the depth spread Z^2 sigma_d / (f b) [m]; a number in [0.001, 100]
+    disparity_noise_px: 0.5  # sigma_d; 0 = no depth spread (LIDAR) [px]; a number in [0, 10]
+    max_height_m: 3  # points higher above the water are ignored [m]; a number in [0.01, 100]
+  objects:
+    connectivity: 26  # FloodFill neighbourhood: 6 or 26; an integer in [6, 26]
+    min_points: 10  # smaller objects are dropped [points]; an integer in [1, 10000000]
+    max_base_height_m: 0.25  # objects whose lowest point is higher above the water are false stereo matches; 0 = off [m]; a number in [0, 100]
+    merge_gap_m: 0.3  # flood-fill components closer than this on every axis are merged into one object; 0 = off [m]; a number in [0, 10]
+  boxes:
+    min_area_px2: 25  # image boxes smaller than this are dropped [px^2]; a number in [0, 100000000]
+    max_overlap_fraction: 0.5  # a box covered to this share by a box with more points is dropped; a number in [0.01, 1]
+    extend_to_water: true  # cuboid bottom at the water line (height 0); true or false
+tracking:
+  association:
+    alpha: 0.5  # alpha of Eq. 1: weight of the centre distance vs. the fingerprint Hellinger distance; 1 = plain Munkres; a number in [0, 1]
+    gate_distance_m: 1  # pairs with centres farther apart are not assignable (paper 1 m) [m]; a number in [0.001, 100]
+    gate_hellinger: 0.2  # pairs with a larger Hellinger distance (Eq. 2) are not assignable (paper 0.2); off when alpha = 1; a number in [0, 1]
+  promote_after: 5  # N of section 3.3: potential -> tracked on the N-th consecutive detection (paper 5) [frames]; an integer in [1, 1000]
+  drop_after: 5  # tracked object removed when its lost counter reaches this many consecutive misses (paper 5) [frames]; an integer in [1, 1000]
+  solver: hungarian  # assignment: optimal Hungarian (paper) or greedy; one of: hungarian greedy
+  fingerprint:
+    bin_width_m: 1  # depth fingerprint bin width (section 3.4) [m]; a number in [0.001, 10]
+    range_m: 2  # depth fingerprint half-width: relative depths in [-range, range] are binned [m]; a number in [0.001, 100]
+    clamp_outside: true  # relative depths beyond +-range go to the edge bins (true) or are ignored (false); true or false
+  kalman:
+    enabled: false  # constant-velocity Kalman prediction of each track (not in the paper); true or false
+    frame_dt_s: 0.1  # frame period when frames carry no timestamp [s]; a number in [0.0001, 10]
+    accel_noise_mps2: 0.5  # process noise: white acceleration std [m/s^2]; a number in [1e-06, 100]
+    measurement_noise_m: 0.3  # std of a detection centre in X and Z [m]; a number in [1e-06, 100]
+    initial_velocity_std_mps: 2  # prior std of a new track's velocity [m/s]; a number in [1e-06, 100]
+  ego_motion:
+    enabled: false  # rotate track positions by -(IMU yaw change) about the vertical axis before association (not in the paper); true or false
+eval:
+  min_iou: 0.5  # minimum IoU of a match (paper 0.5, MODD2 0.15); a number in [1e-06, 1]
+  matcher: optimal  # one-to-one matching: optimal (most matches, max IoU) or greedy; one of: optimal greedy
+  max_distance_m: 20  # ground truth farther away is ignored (paper 20 m); <= 0 off [m]; a number in [-1, 10000]
+  count_unknown_distance: true  # ground truth whose distance is unknown (no depth) is counted (true) or ignored; true or false
+  min_box_area_px2: 25  # smaller boxes are dropped (MODD2 25) [px^2]; a number in [0, 10000000]
+  max_inside_fraction: 0.8  # reported box dropped when this share of it lies inside a larger one; > 1 off; a number in [0, 2]
+  sea_edge_rules: false  # MODD2: ignore reports above the sea edge; count only GT fully below it; true or false
+  above_sea_edge_fraction: 0.5  # a reported box is 'mostly above' the sea edge beyond this share of its area; a number in [0, 1]
+  duplicate_not_false_positive: false  # MODD2: a second report on an already matched obstacle is not a false positive; true or false
+  ignored_ground_truth_absorbs: true  # a report on ignored ground truth (too far, above the sea edge) is not a false positive; true or false
