@@ -231,7 +231,7 @@ int run(const Options& opts) {
     variants.push_back({"tracker (config)", false, config.tracking});
   }
   std::ostringstream csv;
-  csv << "variant,sequence,frames,has_obstacles,tp,fp,fn,afp,f_score,mota,idf1,id_switches\n";
+  csv << "variant,sequence,frames,has_obstacles,tp,fp,fn,afp,f_score,mota,idf1,id_switches,hota,det_a,ass_a\n";
   std::vector<eval::Table1Row> rows;
   for (const Variant& v : variants) {
     std::vector<eval::SequenceMetrics> per_seq;
@@ -239,10 +239,10 @@ int run(const Options& opts) {
       per_seq.push_back(run_variant(c, v, config.eval));
       const eval::SequenceMetrics& s = per_seq.back();
       char line[512];
-      std::snprintf(line, sizeof line, "\"%s\",%s,%d,%d,%ld,%ld,%ld,%.4f,%.4f,%s,%s,%ld\n", v.name.c_str(),
+      std::snprintf(line, sizeof line, "\"%s\",%s,%d,%d,%ld,%ld,%ld,%.4f,%.4f,%s,%s,%ld,%s,%.4f,%.4f\n", v.name.c_str(),
                     s.name.c_str(), s.frames, s.has_obstacles ? 1 : 0, s.tp, s.fp, s.fn, s.afp, s.f_score,
                     s.mot.mota ? std::to_string(*s.mot.mota).c_str() : "", s.mot.idf1 ? std::to_string(*s.mot.idf1).c_str() : "",
-                    s.mot.id_switches);
+                    s.mot.id_switches, s.hota.hota ? std::to_string(*s.hota.hota).c_str() : "", s.hota.det_a, s.hota.ass_a);
       csv << line;
     }
     rows.push_back({v.name, eval::summarise_table1(per_seq)});

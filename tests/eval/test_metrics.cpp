@@ -185,8 +185,9 @@ TEST(Table1, MarkdownFormat) {
   f.precision = 2;
   f.mot_columns = true;
   const std::string mot = format_table1_markdown({r}, f);
-  EXPECT_NE(mot.find("| MOTA (with obstacles) | IDF1 (with obstacles) | IDSW (with obstacles) |"), std::string::npos);
-  EXPECT_NE(mot.find("| detections | 0.65 ± 0.72 | 0.47 ± 0.27 | 44.24 ± 65.28 | n/a | n/a | n/a | 0.31 ± 0.00 |"),
+  EXPECT_NE(mot.find("| MOTA (with obstacles) | IDF1 (with obstacles) | IDSW (with obstacles) | HOTA (with obstacles) |"),
+            std::string::npos);
+  EXPECT_NE(mot.find("| detections | 0.65 ± 0.72 | 0.47 ± 0.27 | 44.24 ± 65.28 | n/a | n/a | n/a | n/a | 0.31 ± 0.00 |"),
             std::string::npos);
 }
 

@@ -93,12 +93,134 @@ MotMetrics mot_metrics(const std::vector<EvalFrame>& frames, const std::vector<F
   return m;
 }
 
+HotaMetrics hota_metrics(const std::vector<EvalFrame>& frames, const std::vector<FrameEvaluation>& evaluations) {
+  if (frames.size() != evaluations.size()) {
+    throw std::invalid_argument("hota_metrics: " + std::to_string(frames.size()) + " frames but " +
+                                std::to_string(evaluations.size()) + " evaluations");
+  }
+  // Per frame: the counted boxes' identity keys and their IoU matrix.
+  struct FrameData {
+    std::vector<long> gt, tr;
+    std::vector<double> iou;  // gt-major, gt.size() x tr.size()
+  };
+  IdentityKeys gt_keys, track_keys;
+  std::vector<FrameData> data(frames.size());
+  std::map<long, double> gt_count, tr_count;          // identity -> boxes
+  std::map<std::pair<long, long>, double> potential;  // (gt, tr) -> summed per-frame soft IoU
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    const EvalFrame& frame = frames[f];
+    const FrameEvaluation& e = evaluations[f];
+    if (e.gt_counted.size() != frame.ground_truth.size() || e.reported_counted.size() != frame.reported.size()) {
+      throw std::invalid_argument("hota_metrics: evaluation " + std::to_string(f) + " does not belong to its frame");
+    }
+    FrameData& d = data[f];
+    std::vector<const cv::Rect2d*> gb, tb;
+    for (std::size_t g = 0; g < frame.ground_truth.size(); ++g) {
+      const long key = gt_keys.key(frame.ground_truth[g].id);  // unknown ids: one identity per box
+      if (!e.gt_counted[g]) continue;
+      d.gt.push_back(key);
+      gb.push_back(&frame.ground_truth[g].box_px);
+    }
+    for (std::size_t r = 0; r < frame.reported.size(); ++r) {
+      const long key = track_keys.key(frame.reported[r].track_id);
+      if (!e.reported_counted[r]) continue;
+      d.tr.push_back(key);
+      tb.push_back(&frame.reported[r].box_px);
+    }
+    const std::size_t ng = d.gt.size(), nt = d.tr.size();
+    d.iou.assign(ng * nt, 0.0);
+    std::vector<double> row_sum(ng, 0.0), col_sum(nt, 0.0);
+    for (std::size_t g = 0; g < ng; ++g) {
+      for (std::size_t t = 0; t < nt; ++t) {
+        const double v = box_iou(*gb[g], *tb[t]);
+        d.iou[g * nt + t] = v;
+        row_sum[g] += v;
+        col_sum[t] += v;
+      }
+    }
+    for (long k : d.gt) gt_count[k] += 1.0;
+    for (long k : d.tr) tr_count[k] += 1.0;
+    for (std::size_t g = 0; g < ng; ++g) {
+      for (std::size_t t = 0; t < nt; ++t) {
+        const double v = d.iou[g * nt + t];
+        if (v > 0.0) potential[{d.gt[g], d.tr[t]}] += v / (row_sum[g] + col_sum[t] - v);
+      }
+    }
+  }
+
+  HotaMetrics h;
+  double total_gt = 0.0, total_tr = 0.0;
+  for (const auto& [k, c] : gt_count) total_gt += c;
+  for (const auto& [k, c] : tr_count) total_tr += c;
+  if (total_gt + total_tr == 0.0) return h;
+
+  const auto alignment = [&](long g, long t) {
+    const auto it = potential.find({g, t});
+    if (it == potential.end()) return 0.0;
+    return it->second / (gt_count[g] + tr_count[t] - it->second);
+  };
+  constexpr int kA = HotaMetrics::kAlphas;
+  std::array<double, kA> tp{}, loc{};
+  std::array<std::map<std::pair<long, long>, double>, kA> matches;
+  for (const FrameData& d : data) {
+    const int ng = static_cast<int>(d.gt.size()), nt = static_cast<int>(d.tr.size());
+    if (ng == 0 || nt == 0) continue;
+    // The largest total of alignment x IoU (every pair allowed, as TrackEval's linear_sum_assignment);
+    // pairs that do not overlap score 0 and never count below, whatever alpha.
+    tracking::CostMatrix c(ng, nt, 0.0);
+    for (int g = 0; g < ng; ++g) {
+      for (int t = 0; t < nt; ++t) {
+        const double v = d.iou[static_cast<std::size_t>(g * nt + t)];
+        if (v > 0.0) c(g, t) = -alignment(d.gt[static_cast<std::size_t>(g)], d.tr[static_cast<std::size_t>(t)]) * v;
+      }
+    }
+    const tracking::AssignmentResult a = tracking::HungarianSolver().solve(c);
+    for (int g = 0; g < ng; ++g) {
+      const int t = a.col_for_row[static_cast<std::size_t>(g)];
+      if (t < 0) continue;
+      const double v = d.iou[static_cast<std::size_t>(g * nt + t)];
+      for (int k = 0; k < kA; ++k) {
+        const double alpha = 0.05 * (k + 1);
+        if (v < alpha - 1e-12) break;  // alphas rise: no larger one can match either
+        tp[k] += 1.0;
+        loc[k] += v;
+        matches[k][{d.gt[static_cast<std::size_t>(g)], d.tr[static_cast<std::size_t>(t)]}] += 1.0;
+      }
+    }
+  }
+  double hota_sum = 0.0, det_sum = 0.0, ass_sum = 0.0, loc_sum = 0.0;
+  int loc_alphas = 0;
+  for (int k = 0; k < kA; ++k) {
+    const double fn = total_gt - tp[k], fp = total_tr - tp[k];
+    const double det_a = tp[k] / (tp[k] + fn + fp);
+    double ass_a = 0.0;
+    for (const auto& [pair, n] : matches[k]) {
+      ass_a += n * n / (gt_count[pair.first] + tr_count[pair.second] - n);
+    }
+    ass_a = tp[k] > 0.0 ? ass_a / tp[k] : 0.0;
+    h.hota_at[static_cast<std::size_t>(k)] = std::sqrt(det_a * ass_a);
+    hota_sum += h.hota_at[static_cast<std::size_t>(k)];
+    det_sum += det_a;
+    ass_sum += ass_a;
+    if (tp[k] > 0.0) {
+      loc_sum += loc[k] / tp[k];
+      ++loc_alphas;
+    }
+  }
+  h.hota = hota_sum / kA;
+  h.det_a = det_sum / kA;
+  h.ass_a = ass_sum / kA;
+  h.loc_a = loc_alphas > 0 ? loc_sum / loc_alphas : 0.0;
+  return h;
+}
+
 SequenceMetrics summarise_sequence(const std::string& name, const std::vector<EvalFrame>& frames,
                                    const std::vector<FrameEvaluation>& evaluations, double min_iou) {
   SequenceMetrics s;
   s.name = name;
   s.frames = static_cast<int>(evaluations.size());
   s.mot = mot_metrics(frames, evaluations, min_iou);
+  s.hota = hota_metrics(frames, evaluations);
   s.tp = s.mot.tp;
   s.fp = s.mot.fp;
   s.fn = s.mot.fn;
@@ -128,7 +250,7 @@ MeanStd mean_std(const std::vector<double>& values) {
 Table1Summary summarise_table1(const std::vector<SequenceMetrics>& sequences) {
   Table1Summary out;
   for (bool with : {true, false}) {
-    std::vector<double> afp, f, fn, mota, idf1, idsw;
+    std::vector<double> afp, f, fn, mota, idf1, idsw, hota;
     for (const SequenceMetrics& s : sequences) {
       if (s.has_obstacles != with) continue;
       afp.push_back(s.afp);
@@ -137,6 +259,7 @@ Table1Summary summarise_table1(const std::vector<SequenceMetrics>& sequences) {
       if (s.mot.mota) mota.push_back(*s.mot.mota);
       if (s.mot.idf1) idf1.push_back(*s.mot.idf1);
       idsw.push_back(static_cast<double>(s.mot.id_switches));
+      if (s.hota.hota) hota.push_back(*s.hota.hota);
     }
     SubsetSummary& sub = with ? out.with_obstacles : out.without_obstacles;
     sub.sequences = static_cast<int>(afp.size());
@@ -146,6 +269,7 @@ Table1Summary summarise_table1(const std::vector<SequenceMetrics>& sequences) {
     sub.mota = mean_std(mota);
     sub.idf1 = mean_std(idf1);
     sub.id_switches = mean_std(idsw);
+    sub.hota = mean_std(hota);
   }
   return out;
 }
@@ -164,10 +288,12 @@ std::string pm(const MeanStd& v, int precision) {
 std::string format_table1_markdown(const std::vector<Table1Row>& rows, const Table1Format& format) {
   std::ostringstream s;
   s << "| method | aFP (with obstacles) | F-score (with obstacles) | FN (with obstacles) |";
-  if (format.mot_columns) s << " MOTA (with obstacles) | IDF1 (with obstacles) | IDSW (with obstacles) |";
+  if (format.mot_columns) {
+    s << " MOTA (with obstacles) | IDF1 (with obstacles) | IDSW (with obstacles) | HOTA (with obstacles) |";
+  }
   s << " aFP (without obstacles) |\n";
   s << "|---|---|---|---|";
-  if (format.mot_columns) s << "---|---|---|";
+  if (format.mot_columns) s << "---|---|---|---|";
   s << "---|\n";
   int with_n = -1, without_n = -1;
   bool consistent = true;
@@ -178,7 +304,7 @@ std::string format_table1_markdown(const std::vector<Table1Row>& rows, const Tab
       << pm(w.fn, format.precision) << " |";
     if (format.mot_columns) {
       s << " " << pm(w.mota, format.precision) << " | " << pm(w.idf1, format.precision) << " | "
-        << pm(w.id_switches, format.precision) << " |";
+        << pm(w.id_switches, format.precision) << " | " << pm(w.hota, format.precision) << " |";
     }
     s << " " << pm(wo.afp, format.precision) << " |\n";
     if (with_n >= 0 && (with_n != w.sequences || without_n != wo.sequences)) consistent = false;

@@ -2,6 +2,7 @@
 // Sequence metrics of paper 002 (aFP, F-score, FN; Table 1), their mean and standard deviation
 // over sequences split by presence of obstacles, multi-object tracking metrics (MOTA, identity
 // switches, IDF1) on the same matches, and the markdown formatter for Table 1 rows.
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -32,6 +33,26 @@ struct MotMetrics {
 MotMetrics mot_metrics(const std::vector<EvalFrame>& frames, const std::vector<FrameEvaluation>& evaluations,
                        double min_iou);
 
+/// HOTA (Luiten et al., "HOTA: A Higher Order Metric for Evaluating Multi-Object Tracking", IJCV 2020),
+/// computed as the authors' TrackEval does: per frame one optimal matching of counted ground truth to
+/// counted reports maximising IoU weighted by the sequence-level alignment of their identities, then,
+/// for each localisation threshold alpha = 0.05, 0.10, ..., 0.95, the matches with IoU >= alpha give
+/// DetA = TP / (TP + FN + FP) and AssA = mean over TPs of the identities' association IoU
+/// |TPA| / (|TPA| + |FNA| + |FPA|); HOTA_alpha = sqrt(DetA AssA), and every score is the mean over alpha.
+struct HotaMetrics {
+  static constexpr int kAlphas = 19;
+  std::optional<double> hota;  ///< undefined when there is neither ground truth nor a report
+  double det_a = 0.0;
+  double ass_a = 0.0;
+  double loc_a = 0.0;  ///< mean IoU of the matches, averaged over the alphas that have matches (0 if none)
+  std::array<double, kAlphas> hota_at{};  ///< HOTA_alpha, alpha = 0.05 (k + 1)
+};
+
+/// Uses the counted boxes of each evaluation (EvalFrame ground truth / reports with
+/// gt_counted / reported_counted set). Same identity rules as mot_metrics. Throws
+/// std::invalid_argument if `frames` and `evaluations` do not belong together.
+HotaMetrics hota_metrics(const std::vector<EvalFrame>& frames, const std::vector<FrameEvaluation>& evaluations);
+
 struct SequenceMetrics {
   std::string name;
   int frames = 0;
@@ -44,6 +65,7 @@ struct SequenceMetrics {
   /// 2 TP / (2 TP + FP + FN); 1 when that is 0 / 0 (nothing to find, nothing reported).
   double f_score = 0.0;
   MotMetrics mot;
+  HotaMetrics hota;
 };
 
 /// Sums a sequence's frame evaluations (MOT metrics included; `frames` are the inputs).
@@ -65,6 +87,7 @@ struct SubsetSummary {
   MeanStd mota;  ///< over sequences where MOTA is defined
   MeanStd idf1;
   MeanStd id_switches;
+  MeanStd hota;  ///< over sequences where HOTA is defined
 };
 
 struct Table1Summary {
@@ -80,7 +103,7 @@ struct Table1Row {
 
 struct Table1Format {
   int precision = 4;          ///< digits after the decimal point (the paper prints 4)
-  bool mot_columns = false;   ///< add MOTA, IDF1 and IDSW (with obstacles)
+  bool mot_columns = false;   ///< add MOTA, IDF1, IDSW and HOTA (with obstacles)
 };
 
 /// Markdown table with the paper's columns: with obstacles aFP, F-score, FN (mean +- std), without
