@@ -75,4 +75,15 @@ if(TIDEWATCH_BUILD_BENCH)
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
     target_compile_options(${name} PRIVATE ${TIDEWATCH_WARNINGS})
   endforeach()
+  # PCL side by side (issue 3): only on request, the default build and CI need no PCL.
+  if(TIDEWATCH_WITH_PCL)
+    # pkg-config rather than PCLConfig.cmake: Debian's PCL config drags in VTK, whose targets need MPI.
+    find_package(PkgConfig REQUIRED)
+    pkg_check_modules(PCL REQUIRED IMPORTED_TARGET pcl_common pcl_filters pcl_sample_consensus pcl_segmentation
+                      pcl_search pcl_kdtree)
+    add_executable(bench_surface_pcl ${PROJECT_SOURCE_DIR}/bench/pcl/bench_surface_pcl.cpp)
+    target_include_directories(bench_surface_pcl SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+    target_link_libraries(bench_surface_pcl PRIVATE tidewatch benchmark::benchmark PkgConfig::PCL)
+    target_compile_options(bench_surface_pcl PRIVATE ${TIDEWATCH_WARNINGS})
+  endif()
 endif()

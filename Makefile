@@ -25,10 +25,12 @@ demo: build
 bench: build
 	@for b in $(BUILD_DIR)/bench_*; do echo "== $$b"; $$b --benchmark_min_time=0.2; done
 
+# The surface detector against PCL (issue 3); a separate build tree, so the default one never needs PCL.
 pcl-bench:
 	@scripts/install-deps.sh --with-pcl
-	@cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release -DTIDEWATCH_WITH_PCL=ON > /dev/null
-	@cmake --build $(BUILD_DIR) -j $(JOBS)
+	@cmake -S . -B $(BUILD_DIR)-pcl -DCMAKE_BUILD_TYPE=Release -DTIDEWATCH_WITH_PCL=ON > /dev/null
+	@cmake --build $(BUILD_DIR)-pcl -j $(JOBS) --target bench_surface_pcl
+	$(BUILD_DIR)-pcl/bench_surface_pcl --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
 clean:
-	rm -rf $(BUILD_DIR)
+	rm -rf $(BUILD_DIR) $(BUILD_DIR)-pcl

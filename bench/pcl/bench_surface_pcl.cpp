@@ -1,0 +1,258 @@
+// Side by side on the same stereo clouds: the stages after stereo matching as this project does them
+// (surface::SurfaceDetector::detect_cloud: IMU-constrained RANSAC on a subsample, density grid, flood fill)
+// and the way a PCL user would reach for first: VoxelGrid, SACSegmentation with
+// SACMODEL_PERPENDICULAR_PLANE (axis from the IMU, same eps angle and inlier distance), points above
+// epsilon, EuclideanClusterExtraction, one box per cluster (its 3D bounding box projected with P1).
+// Speed per frame (Google Benchmark) and detection quality on the same frames (box IoU >= 0.5 against the
+// renderer's ground truth with the paper protocol of eval/, printed after the benchmarks).
+//
+// Built only with -DTIDEWATCH_WITH_PCL=ON (`make pcl-bench`, which installs libpcl-dev).
+#include <benchmark/benchmark.h>
+
+#include <pcl/ModelCoefficients.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include <Eigen/Dense>
+#include <opencv2/core.hpp>
+#include <opencv2/core/eigen.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "tidewatch/eval/protocol.hpp"
+#include "tidewatch/io/stereo_calibration.hpp"
+#include "tidewatch/sim/maritime_config.hpp"
+#include "tidewatch/sim/maritime_renderer.hpp"
+#include "tidewatch/surface/detector.hpp"
+
+namespace ts = tidewatch::surface;
+namespace te = tidewatch::eval;
+namespace sim = tidewatch::sim;
+
+namespace {
+
+struct Frame {
+  ts::PointCloud cloud;  // stereo cloud, camera frame, before range limits
+  ts::ImuAttitude imu;
+  sim::MaritimeFrameTruth truth;
+};
+
+struct Data {
+  std::vector<Frame> frames;
+  ts::StereoGeometry geometry;
+};
+
+// Rendered MODD2-size frames of two scenarios, their StereoBM clouds computed once.
+const Data& data() {
+  static const Data d = [] {
+    Data out;
+    for (const auto& [scenario, seed] : std::vector<std::pair<std::string, int>>{{"open", 11}, {"reflections", 31}}) {
+      sim::MaritimeSimConfig config = sim::MaritimeSimConfig::scenario(scenario);
+      config.seed = seed;
+      const sim::MaritimeRenderer renderer(config, 4);
+      const auto rect = tidewatch::io::rectification_for_rectified_input(renderer.calibration());
+      out.geometry.image_size = rect.image_size;
+      cv::Mat q, p1;
+      rect.Q.convertTo(q, CV_64F);
+      rect.P1.convertTo(p1, CV_64F);
+      out.geometry.q = cv::Matx44d(q);
+      cv::cv2eigen(p1, out.geometry.p1);
+      ts::StereoCloud stereo(ts::SurfaceConfig{}.stereo_options(), out.geometry);
+      for (int i = 0; i < 4; ++i) {
+        const auto f = renderer.render(i);
+        out.frames.push_back({stereo.compute(f.left, f.right).cloud, {f.imu.roll_rad, f.imu.pitch_rad, 0.0}, f.truth});
+      }
+    }
+    return out;
+  }();
+  return d;
+}
+
+struct PclOptions {
+  double voxel_m = 0.1;            // = density.voxel_size_m
+  double eps_angle_deg = 8.0;      // = plane.max_normal_angle_deg
+  double inlier_m = 0.08;          // = plane.inlier_threshold_m
+  int max_iterations = 200;        // = plane.max_iterations
+  double epsilon_m = 0.2;          // = above.epsilon_m
+  double cluster_tolerance_m = 0.25;
+  int min_cluster_points = 8;      // voxel centroids
+};
+
+// The PCL pipeline on one cloud; returns image boxes.
+std::vector<cv::Rect2d> pcl_detect(const ts::PointCloud& cloud, const ts::ImuAttitude& imu, const ts::SurfaceDetector& ours,
+                                   const PclOptions& o) {
+  const ts::SurfaceConfig& config = ours.config();
+  pcl::PointCloud<pcl::PointXYZ>::Ptr in(new pcl::PointCloud<pcl::PointXYZ>);
+  in->reserve(cloud.points.size());
+  const double rmin2 = config.range.min_range_m * config.range.min_range_m;
+  const double rmax2 = config.range.max_range_m * config.range.max_range_m;
+  for (const auto& p : cloud.points) {
+    const double r2 = p.cast<double>().squaredNorm();
+    if (std::isfinite(r2) && r2 >= rmin2 && r2 <= rmax2) in->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  }
+  pcl::PointCloud<pcl::PointXYZ>::Ptr voxels(new pcl::PointCloud<pcl::PointXYZ>);
+  pcl::VoxelGrid<pcl::PointXYZ> grid;
+  grid.setInputCloud(in);
+  const float leaf = static_cast<float>(o.voxel_m);
+  grid.setLeafSize(leaf, leaf, leaf);
+  grid.filter(*voxels);
+
+  const Eigen::Vector3d n_imu = ours.imu_normal(imu);
+  pcl::SACSegmentation<pcl::PointXYZ> seg;
+  seg.setOptimizeCoefficients(true);
+  seg.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
+  seg.setMethodType(pcl::SAC_RANSAC);
+  seg.setAxis(n_imu.cast<float>());
+  seg.setEpsAngle(o.eps_angle_deg * M_PI / 180.0);
+  seg.setDistanceThreshold(o.inlier_m);
+  seg.setMaxIterations(o.max_iterations);
+  seg.setInputCloud(voxels);
+  pcl::ModelCoefficients coefficients;
+  pcl::PointIndices inliers;
+  seg.segment(inliers, coefficients);
+  if (coefficients.values.size() != 4) return {};
+  Eigen::Vector4d plane(coefficients.values[0], coefficients.values[1], coefficients.values[2], coefficients.values[3]);
+  if (plane[3] < 0) plane = -plane;  // the camera (origin) is above the water: height(0) = d > 0
+
+  pcl::PointCloud<pcl::PointXYZ>::Ptr above(new pcl::PointCloud<pcl::PointXYZ>);
+  for (const auto& p : voxels->points) {
+    if (plane[0] * p.x + plane[1] * p.y + plane[2] * p.z + plane[3] > o.epsilon_m) above->push_back(p);
+  }
+  std::vector<cv::Rect2d> boxes;
+  if (above->empty()) return boxes;
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+  tree->setInputCloud(above);
+  std::vector<pcl::PointIndices> clusters;
+  pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
+  ec.setClusterTolerance(o.cluster_tolerance_m);
+  ec.setMinClusterSize(o.min_cluster_points);
+  ec.setMaxClusterSize(10000000);
+  ec.setSearchMethod(tree);
+  ec.setInputCloud(above);
+  ec.extract(clusters);
+
+  const auto& p1 = ours.geometry()->p1;
+  const cv::Size size = ours.geometry()->image_size;
+  for (const auto& c : clusters) {
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e30), hi = -lo;
+    for (int i : c.indices) {
+      const auto& p = above->points[static_cast<std::size_t>(i)];
+      const Eigen::Vector3d v(p.x, p.y, p.z);
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+    std::array<Eigen::Vector3d, 8> corners;
+    for (int k = 0; k < 8; ++k) {
+      corners[static_cast<std::size_t>(k)] =
+          Eigen::Vector3d((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(), (k & 4) ? hi.z() : lo.z());
+    }
+    const ts::ImageBox b = ts::project_cuboid(corners, p1, size.width, size.height, 0.1);
+    if (b.area() > 0) boxes.emplace_back(b.x, b.y, b.width, b.height);
+  }
+  return boxes;
+}
+
+std::vector<cv::Rect2d> our_boxes(const ts::DetectionResult& r) {
+  std::vector<cv::Rect2d> out;
+  for (std::size_t i = 0; i < r.boxes.boxes.size(); ++i) {
+    if (!r.boxes.kept[i]) continue;
+    const auto& b = r.boxes.boxes[i];
+    out.emplace_back(b.x, b.y, b.width, b.height);
+  }
+  return out;
+}
+
+// Ground truth of the frame in the evaluation's form: obstacles of 20 cm or less are given an infinite
+// distance, so that the protocol ignores them (and the reports on them) like those beyond 20 m.
+te::EvalFrame eval_frame(const sim::MaritimeFrameTruth& truth, const std::vector<cv::Rect2d>& boxes) {
+  te::EvalFrame f;
+  for (const auto& o : truth.obstacles) {
+    const bool big_enough = std::max(o.size_m.x(), o.size_m.y()) > 0.2;
+    f.ground_truth.push_back({o.box_px, big_enough ? o.nearest_m : 1e9, o.id});
+  }
+  for (const auto& b : boxes) f.reported.push_back({b, -1});
+  return f;
+}
+
+struct Tally {
+  long tp = 0, fp = 0, fn = 0, frames = 0;
+  double ms = 0;
+  void add(const te::FrameEvaluation& e, double frame_ms) {
+    tp += e.tp;
+    fp += e.fp;
+    fn += e.fn;
+    ++frames;
+    ms += frame_ms;
+  }
+  double f() const { return 2.0 * tp / std::max(1.0, 2.0 * tp + fp + fn); }
+};
+
+void BM_PostStereo_Ours(benchmark::State& state) {
+  const Data& d = data();
+  ts::SurfaceDetector detector(ts::SurfaceConfig{}, d.geometry);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& f = d.frames[i++ % d.frames.size()];
+    auto r = detector.detect_cloud(f.cloud, f.imu);
+    benchmark::DoNotOptimize(r.obstacles.data());
+  }
+}
+BENCHMARK(BM_PostStereo_Ours)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_PostStereo_Pcl(benchmark::State& state) {
+  const Data& d = data();
+  ts::SurfaceDetector detector(ts::SurfaceConfig{}, d.geometry);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& f = d.frames[i++ % d.frames.size()];
+    auto boxes = pcl_detect(f.cloud, f.imu, detector, PclOptions{});
+    benchmark::DoNotOptimize(boxes.data());
+  }
+}
+BENCHMARK(BM_PostStereo_Pcl)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Quality on the same frames, printed as a markdown table.
+void print_quality() {
+  const Data& d = data();
+  ts::SurfaceDetector detector(ts::SurfaceConfig{}, d.geometry);
+  Tally ours, pcl;
+  for (const auto& f : d.frames) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = detector.detect_cloud(f.cloud, f.imu);
+    const auto t1 = std::chrono::steady_clock::now();
+    const auto pb = pcl_detect(f.cloud, f.imu, detector, PclOptions{});
+    const auto t2 = std::chrono::steady_clock::now();
+    ours.add(te::evaluate_frame(eval_frame(f.truth, our_boxes(r)), te::paper_protocol()),
+             std::chrono::duration<double, std::milli>(t1 - t0).count());
+    pcl.add(te::evaluate_frame(eval_frame(f.truth, pb), te::paper_protocol()),
+            std::chrono::duration<double, std::milli>(t2 - t1).count());
+  }
+  std::printf("\n| after stereo, %ld frames (open 11 + reflections 31, 1278x958) | ms/frame (mean) | TP | FP | FN | F-score | aFP |\n",
+              ours.frames);
+  std::printf("|---|---|---|---|---|---|---|\n");
+  for (const auto& [name, t] : std::vector<std::pair<std::string, Tally>>{{"tidewatch (Algorithm 1)", ours},
+                                                                          {"PCL VoxelGrid + SAC perpendicular plane + Euclidean clusters", pcl}}) {
+    std::printf("| %s | %.2f | %ld | %ld | %ld | %.3f | %.2f |\n", name.c_str(), t.ms / t.frames, t.tp, t.fp, t.fn, t.f(),
+                double(t.fp) / t.frames);
+  }
+  std::printf("| speed ratio (PCL / ours) | %.1fx | | | | | |\n", pcl.ms / std::max(1e-9, ours.ms));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  print_quality();
+  return 0;
+}
