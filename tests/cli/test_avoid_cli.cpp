@@ -1,6 +1,8 @@
 // `tidewatch avoid` end to end through the real executable: outputs, exit codes, error messages.
 #include <gtest/gtest.h>
 
+#include "support/cli_run.hpp"
+
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -16,22 +18,8 @@
 namespace {
 namespace fs = std::filesystem;
 
-struct Run {
-  int code;
-  std::string output;  // stdout + stderr
-};
-
-Run run(const std::string& args) {
-  const std::string cmd = std::string(TIDEWATCH_CLI_PATH) + " " + args + " 2>&1";
-  Run r{-1, ""};
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), p)) r.output += buf.data();
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using Run = tidewatch::testing::CliRun;
+Run run(const std::string& args) { return tidewatch::testing::run_cli(args); }
 
 class CliTest : public ::testing::Test {
  protected:

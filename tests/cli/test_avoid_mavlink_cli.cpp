@@ -17,6 +17,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "support/cli_run.hpp"
 #include "tidewatch/link/mavlink.hpp"
 #include "tidewatch/link/udp.hpp"
 
@@ -24,22 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 namespace tl = tidewatch::link;
 
-struct CliRun {
-  int code;
-  std::string output;
-};
-
-CliRun run(const std::string& args) {
-  const std::string cmd = std::string(TIDEWATCH_CLI_PATH) + " " + args + " 2>&1";
-  CliRun r{-1, ""};
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), p)) r.output += buf.data();
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using tidewatch::testing::run_cli;
 
 nlohmann::json read_json(const fs::path& path) {
   std::ifstream in(path);
@@ -49,10 +35,8 @@ nlohmann::json read_json(const fs::path& path) {
 class AvoidMavlink : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("tw_mavlink_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = tidewatch::testing::fresh_temp_dir(std::string("mavlink_") +
+                                              ::testing::UnitTest::GetInstance()->current_test_info()->name());
   }
   void TearDown() override { fs::remove_all(dir_); }
   fs::path dir_;
@@ -60,7 +44,7 @@ class AvoidMavlink : public ::testing::Test {
 
 TEST_F(AvoidMavlink, BadEndpointIsAUsageError) {
   for (const std::string bad : {"tcp:127.0.0.1:14550", "udp:127.0.0.1", "udp:127.0.0.1:99999", "udp:no.such.host.invalid:5"}) {
-    const auto r = run("avoid synthetic --frames 2 --no-video -q --mavlink " + bad + " -o " + (dir_ / "o").string());
+    const auto r = run_cli("avoid synthetic --frames 2 --no-video -q --mavlink " + bad + " -o " + (dir_ / "o").string());
     EXPECT_EQ(r.code, 2) << bad << ": " << r.output;
     EXPECT_NE(r.output.find("--mavlink"), std::string::npos) << r.output;
   }
@@ -71,7 +55,7 @@ TEST_F(AvoidMavlink, NoListenerDoesNotBlockTheFrameLoop) {
   tl::UdpSocket probe;  // an ephemeral port that is then closed: nothing listens there
   const int port = probe.local_address().port;
   probe = tl::UdpSocket{};
-  const auto r = run("avoid synthetic:2 --frames 8 --no-video -q --mavlink udp:127.0.0.1:" + std::to_string(port) +
+  const auto r = run_cli("avoid synthetic:2 --frames 8 --no-video -q --mavlink udp:127.0.0.1:" + std::to_string(port) +
                      " -o " + (dir_ / "o").string());
   ASSERT_EQ(r.code, 0) << r.output;
   const auto summary = read_json(dir_ / "o" / "summary.json");
@@ -89,7 +73,7 @@ TEST_F(AvoidMavlink, ManualControlPerFrameMatchesTheSetpoints) {
   tl::UdpSocket vehicle(tl::SocketAddress{0x7F000001u, 0});
   const int port = vehicle.local_address().port;
   const int frames = 12;
-  const auto r = run("avoid synthetic:3 --frames " + std::to_string(frames) + " --no-video -q --mavlink udp:127.0.0.1:" +
+  const auto r = run_cli("avoid synthetic:3 --frames " + std::to_string(frames) + " --no-video -q --mavlink udp:127.0.0.1:" +
                      std::to_string(port) + " -o " + (dir_ / "o").string());
   ASSERT_EQ(r.code, 0) << r.output;
 
@@ -144,7 +128,7 @@ TEST_F(AvoidMavlink, FliesTheSimulatedVehicle) {
                                   (dir_ / "vehicle.log").string() + " 2>&1 &";
   ASSERT_EQ(std::system(vehicle_cmd.c_str()), 0);
   ::usleep(300000);  // let the vehicle bind its sockets
-  const auto r = run("avoid tcp:127.0.0.1:" + std::to_string(port + 1) + " --no-video -q --mavlink udp:" + ep + " -o " +
+  const auto r = run_cli("avoid tcp:127.0.0.1:" + std::to_string(port + 1) + " --no-video -q --mavlink udp:" + ep + " -o " +
                      (dir_ / "avoid").string());
   ASSERT_EQ(r.code, 0) << r.output;
   for (int i = 0; i < 100 && !fs::exists(dir_ / "vehicle" / "summary.json"); ++i) ::usleep(100000);

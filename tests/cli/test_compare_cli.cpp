@@ -1,6 +1,8 @@
 // `tidewatch compare` and `tidewatch avoid --method superpixel` through the real executable.
 #include <gtest/gtest.h>
 
+#include "support/cli_run.hpp"
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -12,22 +14,8 @@
 namespace {
 namespace fs = std::filesystem;
 
-struct Run {
-  int code;
-  std::string output;
-};
-
-Run run(const std::string& args) {
-  const std::string cmd = std::string(TIDEWATCH_CLI_PATH) + " " + args + " 2>&1";
-  Run r{-1, ""};
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), p)) r.output += buf.data();
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using Run = tidewatch::testing::CliRun;
+Run run(const std::string& args) { return tidewatch::testing::run_cli(args); }
 
 fs::path temp_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("tw_cmp_" + std::to_string(::getpid()) + "_" + name);

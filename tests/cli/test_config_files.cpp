@@ -2,6 +2,8 @@
 // (compared through the CLI's dump), and the file names the keys `tidewatch config --dump <name>` prints.
 #include <gtest/gtest.h>
 
+#include "support/cli_run.hpp"
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -13,15 +15,9 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string capture(const std::string& args, int* code) {
-  const std::string cmd = std::string(TIDEWATCH_CLI_PATH) + " " + args + " 2>&1";
-  std::string out;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return out;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = pclose(p);
-  *code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return out;
+  const auto r = tidewatch::testing::run_cli(args);
+  *code = r.code;
+  return r.output;
 }
 
 // The pipeline names, from the error message that lists them.
