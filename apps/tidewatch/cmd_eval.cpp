@@ -220,7 +220,9 @@ int run(const Options& opts) {
     } catch (const ConfigError& e) {
       throw UserError(kExitConfig, e.what());
     } catch (const std::exception& e) {
-      throw UserError(kExitInput, dir + ": " + e.what());
+      const std::string what = e.what();
+      // The readers' messages name the file or directory already; name the sequence only otherwise.
+      throw UserError(kExitInput, what.rfind(dir, 0) == 0 ? what : dir + ": " + what);
     }
   }
 
