@@ -7,9 +7,12 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <string>
+#include <vector>
 
 #include "reference/underwater_reference.hpp"
 #include "tidewatch/image/disk_erosion.hpp"
@@ -37,12 +40,30 @@ underwater::UnderwaterConfig config_for(int w) {
   return c;
 }
 
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
 void BM_Pipeline_Fast(benchmark::State& st) {
   const int w = static_cast<int>(st.range(0));
   underwater::UnderwaterPipeline p(config_for(w));
   underwater::UnderwaterFrameResult r;  // reused, as a video loop does
   const cv::Mat& f = frame_for(w);
-  for (auto _ : st) p.process(f, r);
+  // Per-stage medians (the pipeline's own stage clock), ms, as counters.
+  std::map<std::string, std::vector<double>> stage;
+  for (auto _ : st) {
+    p.process(f, r);
+    stage["dark_ms"].push_back(r.times.dark_channel_ms);
+    stage["A_ms"].push_back(r.times.global_light_ms);
+    stage["depth_ms"].push_back(r.times.depth_ms);
+    stage["filter_ms"].push_back(r.times.filter_ms);
+    stage["erosion_ms"].push_back(r.times.erosion_ms);
+    stage["rois_ms"].push_back(r.times.rois_ms);
+    stage["escape_ms"].push_back(r.times.escape_ms);
+  }
+  for (auto& [name, v] : stage) st.counters[name] = median_of(v);
 }
 // frame.analysis_step = 2 / 4: the stages after the patch minimum on every 2nd / 4th pixel.
 void BM_Pipeline_FastStep2(benchmark::State& st) {
@@ -104,6 +125,39 @@ void BM_DiskErosion_CvErode(benchmark::State& st) {
   for (auto _ : st) cv::erode(m, out, el, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
 }
 
+// Step 5 on the patch-minimum output: median 5x5 and Gaussian of the patch size, on 8-bit codes with a
+// depth table (fast) and on float D (straightforward).
+void BM_Filter_Code(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0));
+  const int g = 15 * w / 640 | 1;
+  const auto t = underwater::make_udcp_tables(cv::Vec3f(190, 160, 60), 0.1);
+  cv::Mat code, pc, med, d8, sm, depth;
+  underwater::normalised_code(frame_for(w), t, code);
+  image::min_filter_square(code, pc, g);
+  const cv::Mat lut(1, 256, CV_8UC1, const_cast<uchar*>(t.depth_u8.data()));
+  for (auto _ : st) {
+    cv::medianBlur(pc, med, 5);
+    cv::LUT(med, lut, d8);
+    cv::GaussianBlur(d8, sm, cv::Size(g, g), 0, 0);
+    sm.convertTo(depth, CV_32F, t.depth_scale);
+  }
+}
+void BM_Filter_Float(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0));
+  const int g = 15 * w / 640 | 1;
+  const auto t = underwater::make_udcp_tables(cv::Vec3f(190, 160, 60), 0.1);
+  cv::Mat code, pc, d, med, depth;
+  underwater::normalised_code(frame_for(w), t, code);
+  image::min_filter_square(code, pc, g);
+  underwater::transmission_from_code(pc, t, d);
+  cv::log(d, d);
+  d = -d;
+  for (auto _ : st) {
+    cv::medianBlur(d, med, 5);
+    cv::GaussianBlur(med, depth, cv::Size(g, g), 0, 0);
+  }
+}
+
 void BM_Depth_Lut(benchmark::State& st) {
   const int w = static_cast<int>(st.range(0));
   const cv::Mat& f = frame_for(w);
@@ -154,6 +208,8 @@ BENCHMARK(BM_PatchMin_VanHerk)->Apply(ArgsK);
 BENCHMARK(BM_PatchMin_CvErode)->Apply(ArgsK);
 BENCHMARK(BM_DiskErosion_Meijster)->Apply(ArgsR);
 BENCHMARK(BM_DiskErosion_CvErode)->Apply(ArgsR);
+BENCHMARK(BM_Filter_Code)->Apply(Args);
+BENCHMARK(BM_Filter_Float)->Apply(Args);
 BENCHMARK(BM_Depth_Lut)->Apply(Args);
 BENCHMARK(BM_Depth_FloatLog)->Apply(Args);
 
@@ -208,7 +264,8 @@ int main(int argc, char** argv) {
       {"BM_Pipeline_FastStep4", "BM_Pipeline_OpenCV"},
       {"BM_PatchMin_VanHerk", "BM_PatchMin_CvErode"},
       {"BM_DiskErosion_Meijster", "BM_DiskErosion_CvErode"},
-      {"BM_Depth_Lut", "BM_Depth_FloatLog"}};
+      {"BM_Depth_Lut", "BM_Depth_FloatLog"},
+      {"BM_Filter_Code", "BM_Filter_Float"}};
   for (const auto& [fast, slow] : pairs) {
     for (const auto& [name, ms] : reporter.median_ms) {
       if (name.rfind(fast + "/", 0) != 0) continue;
