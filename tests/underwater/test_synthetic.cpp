@@ -55,10 +55,9 @@ sim::UnderwaterSimConfig clean_sim(int seed) {
   return c;
 }
 
-// The criterion (>= 0.9 on frames without particles) holds with the paper's brightest-pixel A
-// (0.917 here). The robust A (the default, chosen for marine snow) sits a little lower (0.897): its A
-// is a few DN below the maximum, so more far pixels clamp at t_min and tie; with t_min = 0.05 it
-// reaches 0.947. docs/underwater.md has the numbers.
+// The criterion: mean Spearman >= 0.9 on frames without particles, for both global-light rules
+// (measured: brightest 0.939, robust 0.922 on seed 3). The robust A sits a little lower than the paper's
+// because its A is a few DN below the maximum, so more far pixels clamp at t_min and tie.
 struct SpearmanCase {
   std::string light;
   double min_mean;
@@ -95,7 +94,7 @@ TEST_P(SyntheticSpearman, RelativeDepthRankCorrelatesWithTrueRange) {
 }
 
 INSTANTIATE_TEST_SUITE_P(GlobalLight, SyntheticSpearman,
-                         ::testing::Values(SpearmanCase{"brightest", 0.9}, SpearmanCase{"robust", 0.88}));
+                         ::testing::Values(SpearmanCase{"brightest", 0.9}, SpearmanCase{"robust", 0.9}));
 
 TEST(Synthetic, EscapeCircleLiesInTrueFreeSpace) {
   UnderwaterConfig cfg;
