@@ -2,7 +2,15 @@
 // the surface-vessel obstacle detector of paper 002 (Algorithm 1) on a MODD2-layout stereo directory, a
 // directory of point clouds (pcd/ply/bin, optional imu/), or `synthetic[:seed]` (rendered in memory).
 // Writes OUT/detections.jsonl, OUT/annotated.mp4 and with --save-cloud OUT/clouds/%08d.ply; without -o
-// the JSONL goes to stdout. See docs/surface.md.
+// the JSONL goes to stdout. --score compares the kept boxes with the ground truth (synthetic input, or
+// SEQUENCE/ground_truth/%08d.json as `tidewatch sim maritime` writes) and prints F and aFP. See docs/surface.md.
+//
+// Exit codes (cli.hpp): 0 all frames processed; 2 bad command line (--save-cloud without -o, bad
+// --imu-columns); 3 unreadable input (no such sequence, calibration missing a field or not matching the
+// images, no frames, no frame processable); 4 output directory not empty / not writable; 5 invalid config
+// (-c / --set); 6 finished but some frames were skipped (truncated cloud, left/right size mismatch: named on
+// stderr, counted in the summary). A missing IMU file is not an error: that frame uses the unconstrained
+// fit with the camera-height prior and is counted ("IMU missing on N frames").
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 #include <opencv2/core/eigen.hpp>
@@ -26,6 +34,8 @@
 #include "tidewatch/io/stereo_sequence.hpp"
 #include "tidewatch/sim/maritime_config.hpp"
 #include "tidewatch/sim/maritime_renderer.hpp"
+#include "tidewatch/sim/maritime_score.hpp"
+#include "tidewatch/sim/maritime_truth.hpp"
 #include "tidewatch/surface/config.hpp"
 #include "tidewatch/surface/detector.hpp"
 
@@ -87,6 +97,7 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
                  {"above_water", static_cast<long>(r.above_water.size())},
                  {"dropped_nonfinite", dropped_nonfinite},
                  {"marked_voxels", r.marked_voxels}};
+  j["rejected"] = {{"floating", r.rejected_floating}, {"see_through", r.rejected_see_through}};
   json obs = json::array();
   for (std::size_t i = 0; i < r.obstacles.size(); ++i) {
     const auto& o = r.obstacles[i];
@@ -97,7 +108,8 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
                {"max_plane_m", vec(o.max_plane)},
                {"range_m", o.range_m},
                {"centre_range_m", o.centre_range_m},
-               {"points", o.point_count}};
+               {"points", o.point_count},
+               {"support", {{"rays", o.support.rays}, {"beyond", o.support.beyond}}}};
     if (i < r.boxes.boxes.size()) {
       const auto& b = r.boxes.boxes[i];
       jo["box_px"] = json::array({b.x, b.y, b.width, b.height});
@@ -197,6 +209,7 @@ struct Options {
   bool overwrite = false;
   bool quiet = false;
   bool no_video = false;
+  bool score = false;
   int frames = -1;
   std::string scenario = "open";
   std::string cloud_axes = "camera";
@@ -209,7 +222,50 @@ struct Summary {
   long frames = 0, skipped = 0, imu_missing = 0, imu_fallbacks = 0, level_fallbacks = 0, obstacles = 0, boxes = 0;
   long dropped_nonfinite = 0, empty_clouds = 0;
   std::vector<double> post_stereo_ms, stereo_ms, total_ms;
+  // --score
+  sim::ScoreTotals score;
+  long scored_frames_without_truth = 0;
+  long large_frames = 0, large_fragments = 0, large_matched = 0;  ///< piers and ships
 };
+
+const char* status_name(sim::TruthStatus s) {
+  switch (s) {
+    case sim::TruthStatus::kCounts: return "counts";
+    case sim::TruthStatus::kTooFar: return "too_far";
+    case sim::TruthStatus::kTooSmall: return "too_small";
+    case sim::TruthStatus::kOccluded: return "occluded";
+  }
+  return "?";
+}
+
+/// The kept image boxes of a result.
+std::vector<cv::Rect2d> kept_boxes(const surface::DetectionResult& r) {
+  std::vector<cv::Rect2d> out;
+  for (std::size_t i = 0; i < r.boxes.boxes.size(); ++i) {
+    if (!r.boxes.kept[i]) continue;
+    const auto& b = r.boxes.boxes[i];
+    out.emplace_back(b.x, b.y, b.width, b.height);
+  }
+  return out;
+}
+
+json score_json(const sim::MaritimeFrameTruth& truth, const sim::FrameScore& s) {
+  json obs = json::array();
+  for (std::size_t g = 0; g < truth.obstacles.size(); ++g) {
+    const auto& o = truth.obstacles[g];
+    const auto& os = s.obstacles[g];
+    obs.push_back({{"id", o.id},
+                   {"kind", o.kind},
+                   {"status", status_name(os.status)},
+                   {"distance_m", round3(o.distance_m)},
+                   {"visible_fraction", round3(o.visible_fraction)},
+                   {"matched", os.matched},
+                   {"best_iou", round3(os.best_iou)},
+                   {"fragments", os.fragments}});
+  }
+  return {{"tp", s.tp}, {"fp", s.fp}, {"fn", s.fn}, {"ignored_detections", s.ignored_detections},
+          {"fp_on_distractors", s.fp_on_distractors}, {"detection_match", s.detection_match}, {"truth", obs}};
+}
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -319,9 +375,11 @@ int run(const Options& opts) {
     long dropped = 0;
     bool imu_missing = false;
     surface::DetectionResult r;
+    std::optional<sim::MaritimeFrameTruth> truth;
     try {
       if (kind == Kind::kSynthetic) {
-        const sim::MaritimeStereoFrame f = renderer->render(i);
+        sim::MaritimeStereoFrame f = renderer->render(i);
+        if (opts.score) truth = std::move(f.truth);
         left = f.left;
         right = f.right;
         imu = attitude(f.imu);
@@ -334,6 +392,9 @@ int run(const Options& opts) {
         imu = attitude(f.imu);
         imu_missing = !f.imu;
         name = io::frame_number(f.index);
+        if (opts.score && !stereo->ground_truth_path(i).empty()) {
+          truth = sim::read_maritime_truth(stereo->ground_truth_path(i));
+        }
         r = detector->detect_stereo(left, right, imu);
       } else {
         const io::PointCloudFrame f = clouds->read(i);
@@ -361,7 +422,24 @@ int run(const Options& opts) {
     sum.post_stereo_ms.push_back(r.times.post_stereo_ms());
     sum.stereo_ms.push_back(r.times.rectify_ms + r.times.stereo_ms + r.times.reproject_ms);
     sum.total_ms.push_back(r.times.total_ms());
-    *out << frame_json(i, name, r, dropped, imu_missing).dump() << "\n";
+    json line = frame_json(i, name, r, dropped, imu_missing);
+    if (opts.score) {
+      if (truth) {
+        const sim::FrameScore fs = sim::score_frame(*truth, kept_boxes(r));
+        sum.score.add(fs);
+        for (std::size_t g = 0; g < truth->obstacles.size(); ++g) {
+          const auto& kind_name = truth->obstacles[g].kind;
+          if (kind_name != "pier" && kind_name != "ship") continue;
+          ++sum.large_frames;
+          sum.large_fragments += fs.obstacles[g].fragments;
+          sum.large_matched += fs.obstacles[g].matched ? 1 : 0;
+        }
+        line["score"] = score_json(*truth, fs);
+      } else {
+        ++sum.scored_frames_without_truth;
+      }
+    }
+    *out << line.dump() << "\n";
     if (to_dir) {
       if (opts.save_cloud) {
         try {
@@ -396,6 +474,21 @@ int run(const Options& opts) {
                sum.imu_missing, sum.dropped_nonfinite, sum.empty_clouds, median(sum.stereo_ms),
                median(sum.post_stereo_ms), median(sum.total_ms),
                median(sum.total_ms) > 0 ? 1000.0 / median(sum.total_ms) : 0.0);
+  if (opts.score) {
+    const auto& t = sum.score;
+    std::fprintf(stderr,
+                 "detect: score (IoU >= 0.5, within 20 m, larger than 20 cm, visible >= 50%%) over %ld frames: "
+                 "TP %ld, FP %ld (%ld on reflections/glints), FN %ld, F = %.3f, recall %.3f, aFP = %.3f (%ld detections on "
+                 "ignored obstacles)%s\n",
+                 t.frames, t.tp, t.fp, t.fp_on_distractors, t.fn, t.f_score(), t.recall(), t.afp(), t.ignored_detections,
+                 sum.scored_frames_without_truth > 0
+                     ? (", " + std::to_string(sum.scored_frames_without_truth) + " frames without ground truth").c_str()
+                     : "");
+    if (sum.large_frames > 0) {
+      std::fprintf(stderr, "detect: piers/ships: %ld obstacle-frames, %.2f boxes inside each, matched on %ld\n",
+                   sum.large_frames, double(sum.large_fragments) / sum.large_frames, sum.large_matched);
+    }
+  }
   if (sum.frames == 0) throw UserError(kExitInput, "detect: no frame could be processed");
   return sum.skipped > 0 ? kExitPartial : kExitOk;
 }
@@ -414,6 +507,9 @@ const bool kRegistered = register_command([](CLI::App& app) {
   sub->add_flag("--overwrite", opts->overwrite, "allow a non-empty output directory");
   sub->add_flag("--no-video", opts->no_video, "do not write OUT/annotated.mp4");
   sub->add_flag("-q,--quiet", opts->quiet, "no progress line");
+  sub->add_flag("--score", opts->score,
+                "score the kept boxes against the ground truth (synthetic, or SEQUENCE/ground_truth/%08d.json): "
+                "per-frame \"score\" in the JSONL, F and aFP on stderr");
   sub->add_option("--scenario", opts->scenario, "synthetic: scenario preset")
       ->check(CLI::IsMember(sim::MaritimeSimConfig::scenario_names()));
   sub->add_option("--cloud-axes", opts->cloud_axes,

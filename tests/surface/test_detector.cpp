@@ -170,3 +170,56 @@ TEST(DetectorCloud, InvalidConfigThrows) {
   c.objects.connectivity = 8;
   EXPECT_THROW(ts::SurfaceDetector{c}, tidewatch::ConfigError);
 }
+
+// The support test (ObstacleOptions::max_see_through): a slab hovering 15 cm above the water -- too low
+// for the floating test, its lowest point above epsilon is at 0.2 m -- lets the camera see the water
+// under it and is dropped; a box standing in the water next to it is kept.
+TEST(DetectorCloud, SupportTestDropsHoveringPatch) {
+  const auto cam = test_camera();
+  tt::RayScene scene;
+  scene.boxes.push_back({{-2.0, 6.0, 0.15}, {-0.8, 6.2, 0.5}});  // hovering
+  scene.boxes.push_back({{0.8, 6.0, -0.2}, {1.6, 6.4, 0.6}});     // standing
+  tt::RayCloudOptions o;
+  o.depth_noise_px = 0.25;
+  const auto rc = tt::ray_cast(scene, cam, o);
+  ts::PointCloud cloud;
+  cloud.points = rc.points;
+  for (double max_see_through : {1.0, 0.15}) {
+    ts::SurfaceConfig config;
+    config.objects.max_see_through = max_see_through;
+    auto detector = make_detector(cam, config);
+    const auto r = detector.detect_cloud(cloud, ts::ImuAttitude{});
+    bool hovering = false, standing = false;
+    for (const auto& ob : r.obstacles) {
+      hovering |= ob.centre.x() < -0.5 && std::abs(ob.range_m - 6.0) < 0.6;
+      standing |= ob.centre.x() > 0.5 && std::abs(ob.range_m - 6.0) < 0.6;
+    }
+    EXPECT_TRUE(standing) << max_see_through;
+    EXPECT_EQ(hovering, max_see_through >= 1.0) << max_see_through;
+    EXPECT_EQ(r.rejected_see_through, max_see_through >= 1.0 ? 0 : 1);
+  }
+}
+
+// see_through() against a direct count over the same points written here (rays by angle).
+TEST(DetectorCloud, SeeThroughCountsMatchReference) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> ux(-6, 6), uy(1, 20), uz(-0.1f, 1.0f);
+  std::vector<Eigen::Vector3f> pts(20000);
+  for (auto& p : pts) p = {ux(rng), uy(rng), uz(rng)};
+  const double hc = 0.7, t0 = -0.1, t1 = 0.05, far = 8.0, low = 0.2, beyond = 0.5;
+  int rays = 0, behind = 0;
+  for (const auto& p : pts) {
+    const double bearing = std::atan2(p.x(), p.y());
+    if (bearing < std::atan(t0) || bearing > std::atan(t1)) continue;
+    // Depression angle of the ray below the horizontal; it crosses forward = far at hc - far tan(angle).
+    const double depression = std::atan2(hc - p.z(), p.y());
+    const double z_at_far = hc - far * std::tan(depression);
+    if (z_at_far < 0 || z_at_far > low) continue;
+    ++rays;
+    behind += p.y() > far + beyond ? 1 : 0;
+  }
+  const ts::SeeThrough st = ts::see_through(t0, t1, far, low, pts, hc, beyond);
+  EXPECT_GT(rays, 20);
+  EXPECT_NEAR(st.rays, rays, 2);  // float rounding at the window edges
+  EXPECT_NEAR(st.beyond, behind, 2);
+}

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <mutex>
 #include <random>
 
 namespace tidewatch::sim {
@@ -563,8 +564,11 @@ double intersect_shore(const FrameContext& ctx, const Eigen::Vector3d& o, const 
   return t;
 }
 
+/// Nearest surface along the ray. With `silhouettes`, instance k's entry is set to 1 when the ray hits
+/// that obstacle in front of the water and shore, whether or not another obstacle is nearer (the
+/// obstacle's unoccluded silhouette, for MaritimeObstacleTruth::visible_fraction).
 Hit trace(const FrameContext& ctx, const Eigen::Vector3d& o, const Eigen::Vector3d& d, int u, int v, bool obstacles,
-          double& gx, double& gz, double& ratio) {
+          double& gx, double& gz, double& ratio, std::uint8_t* silhouettes = nullptr) {
   Hit hit;
   const double tw = intersect_water(ctx, o, d, gx, gz, ratio);
   if (tw < hit.t) {
@@ -576,7 +580,9 @@ Hit trace(const FrameContext& ctx, const Eigen::Vector3d& o, const Eigen::Vector
     hit.t = ts;
     hit.label = kLabelShore;
   }
-  for (const auto& inst : ctx.instances) {
+  const double t_background = hit.t;
+  for (std::size_t k = 0; k < ctx.instances.size(); ++k) {
+    const Instance& inst = ctx.instances[k];
     if (!obstacles && inst.obstacle->kind != "pier") continue;
     if (!inst.screen.contains(cv::Point(u, v))) continue;
     const Eigen::Vector3d ol = inst.Rt * (o - inst.t);
@@ -590,6 +596,7 @@ Hit trace(const FrameContext& ctx, const Eigen::Vector3d& o, const Eigen::Vector
       } else {
         t = intersect_convex(ol, dl, part.planes, n);
       }
+      if (silhouettes != nullptr && t < t_background) silhouettes[k] = 1;
       if (t < hit.t) {
         hit.t = t;
         hit.label = inst.obstacle->id;
@@ -944,7 +951,13 @@ MaritimeStereoFrame MaritimeRenderer::render(int index) const {
     for (auto& inst : ctx.instances) inst.screen = screen_rect(ctx, origin, inst, size);
     cv::Mat image(size, CV_8UC3), labels(size, CV_32S), depth;
     if (view == 0) depth.create(size, CV_32F);
+    // Left view: per obstacle, pixels of its unoccluded silhouette and pixels where it is the nearest.
+    const std::size_t n_inst = ctx.instances.size();
+    std::vector<long> silhouette_px(n_inst, 0), visible_px(n_inst, 0);
+    std::mutex count_mutex;
     cv::parallel_for_(cv::Range(0, H), [&](const cv::Range& rows) {
+      std::vector<std::uint8_t> marks(n_inst, 0);
+      std::vector<long> sil(n_inst, 0), vis(n_inst, 0);
       for (int v = rows.start; v < rows.end; ++v) {
         auto* px = image.ptr<cv::Vec3b>(v);
         auto* lab = labels.ptr<int>(v);
@@ -954,7 +967,14 @@ MaritimeStereoFrame MaritimeRenderer::render(int index) const {
           const Eigen::Vector3d dc((u - cx_) / focal_px_, (v - cy_) / focal_px_, 1.0);
           const Eigen::Vector3d d = (ctx.R_wc * dc).normalized();
           double gx = 0, gz = 0;
-          const Hit hit = trace(ctx, origin, d, u, v, true, gx, gz, ratio);
+          if (view == 0) std::fill(marks.begin(), marks.end(), std::uint8_t{0});
+          const Hit hit = trace(ctx, origin, d, u, v, true, gx, gz, ratio, view == 0 ? marks.data() : nullptr);
+          if (view == 0) {
+            for (std::size_t k = 0; k < n_inst; ++k) {
+              sil[k] += marks[k];
+              if (hit.instance == &ctx.instances[k]) ++vis[k];
+            }
+          }
           cv::Vec3d c;
           if (hit.label == kLabelSky) {
             c = sky_colour(d, seed ^ 0x13572468U);
@@ -1008,8 +1028,20 @@ MaritimeStereoFrame MaritimeRenderer::render(int index) const {
           }
         }
       }
+      const std::lock_guard<std::mutex> lock(count_mutex);
+      for (std::size_t k = 0; k < n_inst; ++k) {
+        silhouette_px[k] += sil[k];
+        visible_px[k] += vis[k];
+      }
     });
     if (view == 0) {
+      for (auto& ot : out.truth.obstacles) {
+        for (std::size_t k = 0; k < n_inst; ++k) {
+          if (ctx.instances[k].obstacle->id != ot.id) continue;
+          ot.silhouette_px = silhouette_px[k];
+          ot.visible_fraction = silhouette_px[k] > 0 ? static_cast<double>(visible_px[k]) / silhouette_px[k] : 0.0;
+        }
+      }
       out.left = image;
       out.left_labels = labels;
       out.left_depth_m = depth;

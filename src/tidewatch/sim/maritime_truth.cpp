@@ -74,6 +74,10 @@ nlohmann::json truth_to_json(const MaritimeFrameTruth& t) {
                          {"nearest_m", o.nearest_m},
                          {"moving", o.moving},
                          {"truncated", o.truncated}});
+    if (o.visible_fraction >= 0) {
+      obstacles.back()["visible_fraction"] = o.visible_fraction;
+      obstacles.back()["silhouette_px"] = o.silhouette_px;
+    }
   }
   j["obstacles"] = obstacles;
   json distractors = json::array();
@@ -126,6 +130,13 @@ MaritimeFrameTruth truth_from_json(const nlohmann::json& j, const std::string& s
     if (tr != o.end()) {
       if (!tr->is_boolean()) r.fail(where + ".truncated", "expected true or false");
       ot.truncated = tr->get<bool>();
+    }
+    if (o.find("visible_fraction") != o.end()) {
+      ot.visible_fraction = r.number(o, "visible_fraction", where);
+      if (ot.visible_fraction < 0 || ot.visible_fraction > 1) r.fail(where + ".visible_fraction", "expected 0..1");
+      const json& px = r.field(o, "silhouette_px", where);
+      if (!px.is_number_integer()) r.fail(where + ".silhouette_px", "expected an integer");
+      ot.silhouette_px = px.get<long>();
     }
     t.obstacles.push_back(ot);
   }

@@ -34,6 +34,11 @@ struct MaritimeObstacleTruth {
   double nearest_m = 0.0;      ///< distance from the left camera centre to the nearest surface point
   bool moving = false;         ///< moves with a constant velocity
   bool truncated = false;      ///< the silhouette was cut by the image border
+  /// Share of the obstacle's unoccluded above-water silhouette inside the left image (silhouette_px pixels)
+  /// where it is the nearest surface, i.e. not hidden behind a nearer obstacle. Set by
+  /// MaritimeRenderer::render() from the ray-cast labels; -1 = not computed (MaritimeRenderer::truth()).
+  double visible_fraction = -1.0;
+  long silhouette_px = -1;     ///< pixels of that silhouette in the left image; -1 = not computed
 };
 
 struct MaritimeFrameTruth {

@@ -81,6 +81,13 @@ void SurfaceConfig::describe(ParamList& list) {
              "objects whose lowest point is higher above the water are false stereo matches; 0 = off");
     list.add("merge_gap_m", &objects.merge_gap_m, 0.0, 10.0, "m",
              "flood-fill components closer than this on every axis are merged into one object; 0 = off");
+    list.add("max_see_through", &objects.max_see_through, 0.0, 1.0, "1",
+             "support test: objects with more than this share of the points on the rays just below them lying "
+             "beyond them (water seen under a floating false match) are dropped; 1 = off");
+    list.add("min_see_through_rays", &objects.min_see_through_rays, 1, 1000000, "points",
+             "support test: fewer points on those rays = no decision (kept)");
+    list.add("see_through_tolerance_m", &objects.see_through_tolerance_m, 0.0, 10.0, "m",
+             "support test: beyond = farther than the far side + this + 3 dz(Z)");
   }
   {
     ScopedPrefix s(list, "boxes");

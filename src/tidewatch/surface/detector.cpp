@@ -1,5 +1,6 @@
 #include "tidewatch/surface/detector.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <random>
 #include <stdexcept>
@@ -98,11 +99,20 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     const float d = static_cast<float>(result.plane.offset());
     const float eps = static_cast<float>(config_.above.epsilon_m);
     above_buffer_.clear();
+    support_sample_.clear();
+    const bool support = config_.objects.max_see_through < 1.0;
+    // Every stride-th point (about kSupportSamples in all) for the support test, in the plane frame.
+    constexpr std::size_t kSupportSamples = 60000;
+    const std::size_t stride = std::max<std::size_t>(1, cloud.size() / kSupportSamples);
+    const Eigen::Matrix3f rot = result.frame.rotation.cast<float>();
+    const Eigen::Vector3f origin = result.frame.origin.cast<float>();
     long kept = 0;
-    for (const auto& p : cloud) {
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      const Point3f& p = cloud[i];
       if (!in_range(p)) continue;
       ++kept;
       if (n.dot(p) + d > eps) above_buffer_.push_back(p);
+      if (support && i % stride == 0) support_sample_.push_back(rot * (p - origin));
     }
     result.cloud_points = kept;
     result.above_water.points.assign(above_buffer_.begin(), above_buffer_.end());
@@ -119,7 +129,18 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
 
   // 10-11: Objects <- FloodFill(3Dblobs); Obstacles <- MeanMinMax(Objects).
   t0 = Clock::now();
-  result.obstacles = extract_obstacles(result.above_water.points, grid_, density_, result.frame, config_.objects, &labels_).obstacles;
+  {
+    SupportInput support;
+    support.plane_points = &support_sample_;
+    support.camera_height_m = result.plane.offset();
+    support.depth_spread_per_m2 = density_options_.disparity_noise_px /
+                                  std::max(1e-9, density_options_.focal_px * density_options_.baseline_m);
+    ObstacleResult objects = extract_obstacles(result.above_water.points, grid_, density_, result.frame,
+                                               config_.objects, &labels_, &support);
+    result.rejected_floating = objects.rejected_floating;
+    result.rejected_see_through = objects.rejected_see_through;
+    result.obstacles = std::move(objects.obstacles);
+  }
   result.times.objects_ms = ms_since(t0);
 
   // Section 4: cuboids -> image boxes, too-small and overlapping boxes filtered.

@@ -24,7 +24,7 @@ struct StageTimes {
   double plane_ms = 0;      ///< steps 3-6
   double above_ms = 0;      ///< step 7
   double density_ms = 0;    ///< steps 8-9 (voxelise, box filter, threshold)
-  double objects_ms = 0;    ///< steps 10-11 (flood fill, MeanMinMax)
+  double objects_ms = 0;    ///< steps 10-11 (flood fill, MeanMinMax) and the support test
   double boxes_ms = 0;      ///< section 4 box projection and filtering
   double post_stereo_ms() const { return range_ms + plane_ms + above_ms + density_ms + objects_ms + boxes_ms; }
   double total_ms() const { return rectify_ms + stereo_ms + reproject_ms + post_stereo_ms(); }
@@ -39,6 +39,8 @@ struct DetectionResult {
   long input_points = 0;           ///< points before the range limits (stereo: valid disparities)
   long cloud_points = 0;           ///< points within the range limits
   long marked_voxels = 0;          ///< thresholded voxels (3Dblobs)
+  int rejected_floating = 0;       ///< objects dropped by objects.max_base_height_m
+  int rejected_see_through = 0;    ///< objects dropped by the support test (objects.max_see_through)
   std::array<int, 3> grid_dims{0, 0, 0};
   bool imu_available = false;      ///< an IMU sample was given (and imu.use_imu)
   StageTimes times;
@@ -75,6 +77,7 @@ class SurfaceDetector {
   std::vector<std::uint16_t> tmp_;
   std::vector<Point3f> plane_sample_;
   std::vector<Point3f> above_buffer_;
+  std::vector<Eigen::Vector3f> support_sample_;  ///< plane-frame subsample of the whole cloud (support test)
   FloodFillResult labels_;
 };
 

@@ -98,7 +98,8 @@ std::array<Eigen::Vector3d, 8> Obstacle::view_cuboid_corners(const PlaneFrame& f
 
 ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const VoxelGrid& grid,
                                  const DensityResult& density, const PlaneFrame& frame,
-                                 const ObstacleOptions& options, FloodFillResult* workspace) {
+                                 const ObstacleOptions& options, FloodFillResult* workspace,
+                                 const SupportInput* support) {
   if (options.min_points < 1) throw std::invalid_argument("obstacle options: min_points must be >= 1");
   if (!(options.max_base_height_m >= 0.0)) throw std::invalid_argument("obstacle options: max_base_height_m must be >= 0");
   if (grid.point_cell.size() != points.size()) {
@@ -118,6 +119,8 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
   const float finf = std::numeric_limits<float>::infinity();
   std::vector<Eigen::Vector3f> lo(objects.size(), Eigen::Vector3f::Constant(finf));
   std::vector<Eigen::Vector3f> hi(objects.size(), Eigen::Vector3f::Constant(-finf));
+  // Bearing interval of each component as lateral / forward (tangent of the bearing).
+  std::vector<float> tan_lo(objects.size(), finf), tan_hi(objects.size(), -finf);
   for (std::size_t i = 0; i < points.size(); ++i) {
     const std::int32_t c = grid.point_cell[i];
     if (c < 0) continue;
@@ -127,6 +130,25 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     const Eigen::Vector3f q = have_plane_points ? grid.plane_points[i] : frame.to_plane(points[i].cast<double>()).cast<float>();
     lo[l - 1] = lo[l - 1].cwiseMin(q);
     hi[l - 1] = hi[l - 1].cwiseMax(q);
+    if (q.y() > 0.05f) {
+      const float t = q.x() / q.y();
+      tan_lo[l - 1] = std::min(tan_lo[l - 1], t);
+      tan_hi[l - 1] = std::max(tan_hi[l - 1], t);
+    }
+  }
+  std::vector<SeeThrough> support_of(objects.size());
+  if (support != nullptr && support->plane_points != nullptr && options.max_see_through < 1.0) {
+    for (std::size_t k = 0; k < objects.size(); ++k) {
+      if (objects[k].members.empty()) continue;
+      const double z_far = hi[k].y();
+      const double beyond = options.see_through_tolerance_m + 3.0 * support->depth_spread_per_m2 * z_far * z_far;
+      support_of[k] = see_through(tan_lo[k], tan_hi[k], hi[k].y(), lo[k].z(), *support->plane_points,
+                                  support->camera_height_m, beyond);
+      if (support_of[k].rays >= options.min_see_through_rays && support_of[k].fraction() > options.max_see_through) {
+        objects[k].members.clear();
+        ++result.rejected_see_through;
+      }
+    }
   }
   if (options.merge_gap_m > 0.0 && objects.size() > 1) {
     // Union-find over components whose boxes are closer than merge_gap_m on every axis; repeated until
@@ -151,6 +173,8 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
           objects[a].members.insert(objects[a].members.end(), objects[b].members.begin(), objects[b].members.end());
           objects[b].members.clear();
           cells_per[a] += cells_per[b];
+          support_of[a].rays += support_of[b].rays;
+          support_of[a].beyond += support_of[b].beyond;
           lo[a] = lo[a].cwiseMin(lo[b]);
           hi[a] = hi[a].cwiseMax(hi[b]);
           ++result.merged;
@@ -164,6 +188,7 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
   for (std::size_t k = 0; k < objects.size(); ++k) {
     Obstacle& o = objects[k];
     o.voxels = cells_per[k];
+    o.support = support_of[k];
     o.point_count = static_cast<int>(o.members.size());
     if (o.members.empty()) continue;  // merged into another component
     if (o.point_count < options.min_points) {
@@ -212,6 +237,27 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
   std::stable_sort(result.obstacles.begin(), result.obstacles.end(),
                    [](const Obstacle& a, const Obstacle& b) { return a.range_m < b.range_m; });
   return result;
+}
+
+SeeThrough see_through(double tan_lo, double tan_hi, double far_m, double low_m,
+                       const std::vector<Eigen::Vector3f>& plane_points, double camera_height_m, double beyond_m) {
+  SeeThrough st;
+  const auto y_far = static_cast<float>(far_m);
+  if (!(y_far > 0.0f) || !(tan_lo <= tan_hi)) return st;
+  const auto hc = static_cast<float>(camera_height_m);
+  const auto z_top = static_cast<float>(low_m);
+  const auto t0 = static_cast<float>(tan_lo), t1 = static_cast<float>(tan_hi);
+  const auto y_beyond = static_cast<float>(far_m + beyond_m);
+  for (const auto& q : plane_points) {
+    if (!(q.y() > 0.05f)) continue;
+    const float t = q.x() / q.y();
+    if (t < t0 || t > t1) continue;
+    const float z = hc + (q.z() - hc) * (y_far / q.y());
+    if (z < 0.0f || z > z_top) continue;
+    ++st.rays;
+    if (q.y() > y_beyond) ++st.beyond;
+  }
+  return st;
 }
 
 }  // namespace tidewatch::surface

@@ -49,7 +49,36 @@ struct ObstacleOptions {
   /// between them can miss the required density and split the object; without merging, the upper part
   /// would then also be dropped as floating. Metres; 0 = off, [0, 10].
   double merge_gap_m = 0.3;
+  /// Support test (not in the paper): an obstacle stands in the water, so the rays passing just below
+  /// its lowest point -- through the window between the water and that point at the obstacle's far side,
+  /// within its bearing interval -- end on the obstacle itself (its part within epsilon of the water).
+  /// When more than this share of the cloud points on those rays lie beyond the obstacle (farther than
+  /// its far side plus see_through_tolerance), the water is seen behind where its foot should be: it
+  /// floats, a false stereo match (a reflection or glint patch matched with k times the water's
+  /// disparity). 1 = off, [0, 1].
+  double max_see_through = 0.15;
+  /// Decision needs at least this many points on the window rays (else the object is kept), [1, 10^6].
+  int min_see_through_rays = 20;
+  /// "Beyond" margin: tolerance_m + 3 dz(Z), dz the stereo depth spread at the far side's range, metres.
+  double see_through_tolerance_m = 0.1;
 };
+
+/// The support test's numbers for one object.
+struct SeeThrough {
+  int rays = 0;     ///< points on the window rays
+  int beyond = 0;   ///< of which beyond the object's far side
+  double fraction() const { return rays > 0 ? static_cast<double>(beyond) / rays : 0.0; }
+};
+
+/// Counts `plane_points` (plane frame: lateral, forward, height; any subset of the whole cloud) on the
+/// window rays of an object: for a camera at height camera_height_m above the frame origin, a point q
+/// (forward > 0) is on a window ray when its bearing (as lateral / forward) is within [tan_lo, tan_hi]
+/// and the ray from the camera through q crosses the plane forward = far_m (the object's far side) at a
+/// height in [0, low_m] (low_m: the object's lowest point); it is beyond when q's forward > far_m + beyond_m.
+/// Bearings rather than lateral extents: stereo depth noise spreads an off-axis object's points along
+/// the rays, which widens its lateral extent but not its bearing interval.
+SeeThrough see_through(double tan_lo, double tan_hi, double far_m, double low_m,
+                       const std::vector<Eigen::Vector3f>& plane_points, double camera_height_m, double beyond_m);
 
 /// One obstacle (the paper's MeanMinMax output).
 struct Obstacle {
@@ -71,6 +100,7 @@ struct Obstacle {
   double range_m = 0.0;         ///< distance from the camera to the nearest member point
   double centre_range_m = 0.0;  ///< distance from the camera to the centre
   int voxels = 0;               ///< marked cells of the object
+  SeeThrough support;           ///< the support test's counts (summed over merged components; 0 = not run)
 
   /// The 8 corners of the view-frame cuboid [lo, hi] (see min_view), in the camera frame.
   std::array<Eigen::Vector3d, 8> view_cuboid_corners(const PlaneFrame& frame, const Eigen::Vector3d& lo,
@@ -85,13 +115,25 @@ struct ObstacleResult {
   int components = 0;               ///< flood-fill components before min_points
   int rejected_small = 0;           ///< components with fewer than min_points points
   int rejected_floating = 0;        ///< components above max_base_height_m
+  int rejected_see_through = 0;     ///< components failing the support test (max_see_through)
   int merged = 0;                   ///< components merged into another (merge_gap_m)
 };
 
+/// What the support test needs besides the options.
+struct SupportInput {
+  const std::vector<Eigen::Vector3f>* plane_points = nullptr;  ///< plane-frame subsample of the whole cloud
+  double camera_height_m = 0.7;  ///< the plane's offset
+  /// dz(Z) = depth_spread_per_m2 * Z^2 (sigma_d / (f b)); 0 for LIDAR.
+  double depth_spread_per_m2 = 0.0;
+};
+
 /// Groups the above-water points by the flood-fill label of their cell and computes per-object statistics.
-/// `points` and `grid.point_cell` must correspond (the points voxelised into `grid`).
+/// `points` and `grid.point_cell` must correspond (the points voxelised into `grid`). With `support`
+/// (and options.max_see_through < 1) each flood-fill component is tested before merging (see
+/// ObstacleOptions::max_see_through): a false match next to a real obstacle is dropped, not merged.
 ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const VoxelGrid& grid,
                                  const DensityResult& density, const PlaneFrame& frame,
-                                 const ObstacleOptions& options, FloodFillResult* workspace = nullptr);
+                                 const ObstacleOptions& options, FloodFillResult* workspace = nullptr,
+                                 const SupportInput* support = nullptr);
 
 }  // namespace tidewatch::surface

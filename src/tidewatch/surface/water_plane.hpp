@@ -39,8 +39,11 @@ Eigen::Vector3d imu_water_normal(const ImuAttitude& attitude, const CameraMount&
 struct WaterPlaneOptions {
   /// RANSAC iteration budget (upper bound of the adaptive stopping rule). Range [1, 100000].
   int max_iterations = 200;
-  /// Minimum iterations before the adaptive rule may stop. Range [1, max_iterations].
-  int min_iterations = 20;
+  /// Minimum iterations before the adaptive rule may stop. Range [1, max_iterations]. The rule assumes
+  /// one all-inlier sample gives the best plane; on a wavy sea many all-inlier samples give planes tilted
+  /// by the local wave slope (measured on the synthetic stream: stopping at 20 kept a plane 1.7 deg and
+  /// 7 cm off with 79% inliers where 90% were available), so at least 100 candidates are scored (~0.5 ms).
+  int min_iterations = 100;
   /// Confidence p of the adaptive stopping rule N = log(1 - p) / log(1 - w^3), w = best inlier ratio.
   double confidence = 0.999;
   /// RANSAC scores candidates on a random subset of at most this many points (the full cloud is only
