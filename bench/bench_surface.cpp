@@ -9,6 +9,7 @@
 #include <opencv2/core/eigen.hpp>
 
 #include <algorithm>
+#include <future>
 #include <map>
 #include <memory>
 
@@ -187,6 +188,37 @@ void BM_FullPipeline(benchmark::State& state) {
   cv::setNumThreads(-1);
 }
 BENCHMARK(BM_FullPipeline)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The whole pipeline on both cores as a two-stage pipeline: StereoBM + reprojection of frame i+1 (one
+// OpenCV thread, on a second thread) overlaps the stages after stereo of frame i (main thread). Latency
+// is one frame longer; the rate is bounded by the slower stage (StereoBM on one core).
+void BM_FullPipelineOverlapped(benchmark::State& state) {
+  const Frames& f = rendered_frames();
+  cv::setNumThreads(1);
+  ts::SurfaceConfig config;
+  ts::StereoCloud stereo(config.stereo_options(), f.geometry);
+  ts::SurfaceDetector detector(config, f.geometry);
+  const std::size_t n = f.left.size();
+  std::size_t i = 0;
+  auto next = std::async(std::launch::async, [&] { return stereo.compute(f.left[0], f.right[0]); });
+  std::vector<double> post, stereo_ms;
+  for (auto _ : state) {
+    ts::StereoCloudResult current = next.get();
+    const std::size_t j = (i + 1) % n;
+    next = std::async(std::launch::async, [&, j] { return stereo.compute(f.left[j], f.right[j]); });
+    const auto r = detector.detect_cloud(current.cloud, f.imu[i % n]);
+    post.push_back(r.times.post_stereo_ms());
+    stereo_ms.push_back(current.rectify_ms + current.match_ms + current.reproject_ms);
+    benchmark::DoNotOptimize(r.obstacles.data());
+    ++i;
+  }
+  next.get();
+  state.counters["post_stereo_ms"] = median(post);
+  state.counters["stereo_ms"] = median(stereo_ms);
+  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(i), benchmark::Counter::kIsRate);
+  cv::setNumThreads(-1);
+}
+BENCHMARK(BM_FullPipelineOverlapped)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <random>
 #include <stdexcept>
 
@@ -112,7 +113,10 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
       if (!in_range(p)) continue;
       ++kept;
       if (n.dot(p) + d > eps) above_buffer_.push_back(p);
-      if (support && i % stride == 0) support_sample_.push_back(rot * (p - origin));
+      if (support && i % stride == 0) {
+        const Eigen::Vector3f q = rot * (p - origin);
+        if (q.y() > 0.05f) support_sample_.push_back(q);
+      }
     }
     result.cloud_points = kept;
     result.above_water.points.assign(above_buffer_.begin(), above_buffer_.end());
@@ -130,8 +134,30 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
   // 10-11: Objects <- FloodFill(3Dblobs); Obstacles <- MeanMinMax(Objects).
   t0 = Clock::now();
   {
-    SupportInput support;
-    support.plane_points = &support_sample_;
+    // The support-test sample grouped by bearing (a counting sort into bins of lateral / forward), so
+    // that each component reads only its wedge.
+    SupportInput& support = support_;
+    constexpr std::size_t kBins = 256;
+    float tmin = std::numeric_limits<float>::infinity(), tmax = -tmin;
+    for (const auto& q : support_sample_) {
+      const float t = q.x() / q.y();
+      tmin = std::min(tmin, t);
+      tmax = std::max(tmax, t);
+    }
+    support.bin_start.assign(kBins + 1, 0);
+    binned_support_.resize(support_sample_.size());
+    if (!support_sample_.empty()) {
+      support.tangent_min = tmin;
+      support.bin_width = std::max(1e-6f, (tmax - tmin) / static_cast<float>(kBins)) * 1.0001f;
+      const auto bin_of = [&](const Eigen::Vector3f& q) {
+        return std::min<std::size_t>(kBins - 1, static_cast<std::size_t>((q.x() / q.y() - tmin) / support.bin_width));
+      };
+      for (const auto& q : support_sample_) ++support.bin_start[bin_of(q) + 1];
+      for (std::size_t b = 0; b < kBins; ++b) support.bin_start[b + 1] += support.bin_start[b];
+      std::vector<std::uint32_t> fill(support.bin_start.begin(), support.bin_start.end() - 1);
+      for (const auto& q : support_sample_) binned_support_[fill[bin_of(q)]++] = q;
+    }
+    support.plane_points = &binned_support_;
     support.camera_height_m = result.plane.offset();
     support.depth_spread_per_m2 = density_options_.disparity_noise_px /
                                   std::max(1e-9, density_options_.focal_px * density_options_.baseline_m);

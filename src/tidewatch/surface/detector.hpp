@@ -4,6 +4,7 @@
 #include <opencv2/core.hpp>
 
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "tidewatch/surface/box_projection.hpp"
@@ -78,6 +79,8 @@ class SurfaceDetector {
   std::vector<Point3f> plane_sample_;
   std::vector<Point3f> above_buffer_;
   std::vector<Eigen::Vector3f> support_sample_;  ///< plane-frame subsample of the whole cloud (support test)
+  std::vector<Eigen::Vector3f> binned_support_;  ///< support_sample_ grouped by bearing bin
+  SupportInput support_;                         ///< bins of binned_support_
   FloodFillResult labels_;
 };
 

@@ -138,11 +138,24 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
   }
   std::vector<SeeThrough> support_of(objects.size());
   if (support != nullptr && support->plane_points != nullptr && options.max_see_through < 1.0) {
+    const std::vector<Eigen::Vector3f>& pts = *support->plane_points;
+    const std::size_t bins = support->bin_start.size() > 1 ? support->bin_start.size() - 1 : 0;
+    const auto bin_of = [&](float t) {
+      const float b = std::floor((t - support->tangent_min) / support->bin_width);
+      return static_cast<std::size_t>(std::clamp(b, 0.0f, static_cast<float>(bins - 1)));
+    };
     for (std::size_t k = 0; k < objects.size(); ++k) {
-      if (objects[k].members.empty()) continue;
+      // Components below min_points are dropped anyway.
+      if (static_cast<int>(objects[k].members.size()) < options.min_points) continue;
       const double z_far = hi[k].y();
       const double beyond = options.see_through_tolerance_m + 3.0 * support->depth_spread_per_m2 * z_far * z_far;
-      support_of[k] = see_through(tan_lo[k], tan_hi[k], hi[k].y(), lo[k].z(), *support->plane_points,
+      const Eigen::Vector3f* first = pts.data();
+      const Eigen::Vector3f* last = pts.data() + pts.size();
+      if (bins > 0 && support->bin_start.back() == pts.size() && tan_lo[k] <= tan_hi[k]) {
+        first = pts.data() + support->bin_start[bin_of(tan_lo[k])];
+        last = pts.data() + support->bin_start[bin_of(tan_hi[k]) + 1];
+      }
+      support_of[k] = see_through(tan_lo[k], tan_hi[k], hi[k].y(), lo[k].z(), first, last,
                                   support->camera_height_m, beyond);
       if (support_of[k].rays >= options.min_see_through_rays && support_of[k].fraction() > options.max_see_through) {
         objects[k].members.clear();
@@ -241,6 +254,12 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
 
 SeeThrough see_through(double tan_lo, double tan_hi, double far_m, double low_m,
                        const std::vector<Eigen::Vector3f>& plane_points, double camera_height_m, double beyond_m) {
+  return see_through(tan_lo, tan_hi, far_m, low_m, plane_points.data(), plane_points.data() + plane_points.size(),
+                     camera_height_m, beyond_m);
+}
+
+SeeThrough see_through(double tan_lo, double tan_hi, double far_m, double low_m, const Eigen::Vector3f* begin,
+                       const Eigen::Vector3f* end, double camera_height_m, double beyond_m) {
   SeeThrough st;
   const auto y_far = static_cast<float>(far_m);
   if (!(y_far > 0.0f) || !(tan_lo <= tan_hi)) return st;
@@ -248,7 +267,8 @@ SeeThrough see_through(double tan_lo, double tan_hi, double far_m, double low_m,
   const auto z_top = static_cast<float>(low_m);
   const auto t0 = static_cast<float>(tan_lo), t1 = static_cast<float>(tan_hi);
   const auto y_beyond = static_cast<float>(far_m + beyond_m);
-  for (const auto& q : plane_points) {
+  for (const Eigen::Vector3f* it = begin; it != end; ++it) {
+    const Eigen::Vector3f& q = *it;
     if (!(q.y() > 0.05f)) continue;
     const float t = q.x() / q.y();
     if (t < t0 || t > t1) continue;

@@ -79,6 +79,9 @@ struct SeeThrough {
 /// the rays, which widens its lateral extent but not its bearing interval.
 SeeThrough see_through(double tan_lo, double tan_hi, double far_m, double low_m,
                        const std::vector<Eigen::Vector3f>& plane_points, double camera_height_m, double beyond_m);
+/// Same over the points [begin, end).
+SeeThrough see_through(double tan_lo, double tan_hi, double far_m, double low_m, const Eigen::Vector3f* begin,
+                       const Eigen::Vector3f* end, double camera_height_m, double beyond_m);
 
 /// One obstacle (the paper's MeanMinMax output).
 struct Obstacle {
@@ -121,7 +124,13 @@ struct ObstacleResult {
 
 /// What the support test needs besides the options.
 struct SupportInput {
-  const std::vector<Eigen::Vector3f>* plane_points = nullptr;  ///< plane-frame subsample of the whole cloud
+  /// Plane-frame subsample of the whole cloud (forward > 0.05 m), grouped into bins of lateral / forward
+  /// (the tangent of the bearing): bin b holds points [bin_start[b], bin_start[b+1]) and tangents in
+  /// [tangent_min + b w, tangent_min + (b+1) w), w = bin_width. A component reads only the bins of its
+  /// bearing interval. Without bins (bin_start empty) all points are read.
+  const std::vector<Eigen::Vector3f>* plane_points = nullptr;
+  std::vector<std::uint32_t> bin_start;
+  float tangent_min = 0.0f, bin_width = 1.0f;
   double camera_height_m = 0.7;  ///< the plane's offset
   /// dz(Z) = depth_spread_per_m2 * Z^2 (sigma_d / (f b)); 0 for LIDAR.
   double depth_spread_per_m2 = 0.0;
