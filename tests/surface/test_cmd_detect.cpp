@@ -13,6 +13,7 @@
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "surface/ray_scene.hpp"
 #include "tidewatch/io/point_cloud_io.hpp"
@@ -83,6 +84,15 @@ TEST_F(CmdDetect, PointCloudDirectoryWritesJsonlVideoAndClouds) {
   EXPECT_EQ(frames, 3);
   EXPECT_TRUE(fs::exists(out / "annotated.mp4"));
   EXPECT_GT(fs::file_size(out / "annotated.mp4"), 0u);
+  {
+    // One video frame per processed frame (point clouds: the bird's-eye view alone).
+    cv::VideoCapture video((out / "annotated.mp4").string());
+    ASSERT_TRUE(video.isOpened());
+    cv::Mat frame;
+    int n = 0;
+    while (video.read(frame)) ++n;
+    EXPECT_EQ(n, 3);
+  }
   EXPECT_TRUE(fs::exists(out / "clouds" / "000001.ply"));
   // The output directory is not overwritten silently.
   EXPECT_EQ(run_cli((dir_ / "clouds").string() + " -o " + out.string() + " -q", dir_).code, 4);
@@ -128,6 +138,19 @@ TEST_F(CmdDetect, StereoSequenceWithMissingImuAndSizeMismatch) {
   fs::remove(seq / "imu" / "00000001.txt");
   CliRun r = run_cli(seq.string() + " -o " + (dir_ / "o1").string() + " -q --set stereo.num_disparities=48", dir_);
   EXPECT_EQ(r.code, 0) << r.err;
+  {
+    // The annotated video: the left image's size, one frame per stereo pair.
+    cv::VideoCapture video((dir_ / "o1" / "annotated.mp4").string());
+    ASSERT_TRUE(video.isOpened());
+    cv::Mat frame;
+    int n = 0;
+    while (video.read(frame)) {
+      EXPECT_EQ(frame.cols, 320);
+      EXPECT_EQ(frame.rows, 240);
+      ++n;
+    }
+    EXPECT_EQ(n, 3);
+  }
   EXPECT_NE(r.err.find("IMU missing on 1 frames"), std::string::npos) << r.err;
   {
     // --score reads DIR/ground_truth/%08d.json: a "score" per line and the totals on stderr.
