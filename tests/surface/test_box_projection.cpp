@@ -83,3 +83,28 @@ TEST(ProjectObstacles, ExtendToWaterAndFilters) {
   const auto r2 = ts::project_obstacles(obs, frame, p1, 640, 480, o);
   EXPECT_NEAR(r2.boxes[0].y + r2.boxes[0].height, 240 + 500 * (0.7 - 0.2) / 8.0, 1e-9);
 }
+
+// The overlap filter drops duplicates, not obstacles in front of a larger one: a buoy 4 m before a wall
+// whose box covers the buoy's in the image is kept unless the filter is image-only (negative margin).
+TEST(ProjectObstacles, OverlapNeedsFootprintsToMeet) {
+  Eigen::Vector4d plane(0, -1, 0, 0.7);
+  const auto frame = ts::make_plane_frame(plane);
+  Eigen::Matrix<double, 3, 4> p1;
+  p1 << 500, 0, 320, 0, 0, 500, 240, 0, 0, 0, 1, 0;
+  std::vector<ts::Obstacle> obs;
+  obs.push_back(make_obstacle({-6, 12, 0.2}, {6, 13, 3.0}, 5000));  // wall across the view
+  obs.push_back(make_obstacle({-0.3, 8, 0.2}, {0.3, 8.4, 0.8}, 300));  // buoy in front
+  ts::BoxOptions o;
+  const auto r = ts::project_obstacles(obs, frame, p1, 640, 480, o);
+  // The buoy's box lies inside the wall's in the image.
+  const auto& w = r.boxes[0];
+  const auto& b = r.boxes[1];
+  ASSERT_GE(b.x, w.x);
+  ASSERT_LE(b.x + b.width, w.x + w.width);
+  EXPECT_TRUE(r.kept[0]);
+  EXPECT_TRUE(r.kept[1]);
+  o.overlap_3d_margin_m = 5.0;  // footprints grown until they meet: a duplicate
+  EXPECT_FALSE(ts::project_obstacles(obs, frame, p1, 640, 480, o).kept[1]);
+  o.overlap_3d_margin_m = -1.0;  // image-only (the filter as section 4 describes it)
+  EXPECT_FALSE(ts::project_obstacles(obs, frame, p1, 640, 480, o).kept[1]);
+}

@@ -127,8 +127,8 @@ TEST(DetectorStereo, ReflectionsScenario) {
   const Score s = run_scenario("reflections", 23, 3);
   std::cout << "[ synthetic stereo, reflections ] frames " << s.frames << ": TP " << s.tp << ", FP " << s.fp
             << ", FN " << s.fn << ", F = " << s.f_score() << ", aFP = " << s.afp() << "\n";
-  EXPECT_GE(s.f_score(), 0.65);  // measured 0.75
-  EXPECT_LE(s.afp(), 1.5);       // measured 1.0; reflections and glints are the paper's Fig. 2 false positives
+  EXPECT_GE(s.f_score(), 0.65);  // measured 0.81 (TP 11, FP 4, FN 1)
+  EXPECT_LE(s.afp(), 1.5);       // measured 1.33; reflections and glints are the paper's Fig. 2 false positives
 }
 
 TEST(DetectorStereo, EmptySeaHasFewFalsePositives) {

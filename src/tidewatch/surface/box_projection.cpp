@@ -34,6 +34,20 @@ ImageBox project_cuboid(const std::array<Eigen::Vector3d, 8>& corners, const Eig
   return b;
 }
 
+namespace {
+
+/// The plane-frame footprints (lateral x forward) of two obstacles, each grown by margin_m, intersect;
+/// always true for a negative margin (image-only filter).
+bool footprints_meet(const Obstacle& a, const Obstacle& b, double margin_m) {
+  if (margin_m < 0.0) return true;
+  return a.min_plane.x() - margin_m <= b.max_plane.x() + margin_m &&
+         b.min_plane.x() - margin_m <= a.max_plane.x() + margin_m &&
+         a.min_plane.y() - margin_m <= b.max_plane.y() + margin_m &&
+         b.min_plane.y() - margin_m <= a.max_plane.y() + margin_m;
+}
+
+}  // namespace
+
 BoxResult project_obstacles(const std::vector<Obstacle>& obstacles, const PlaneFrame& frame,
                             const Eigen::Matrix<double, 3, 4>& p1, int image_width, int image_height,
                             const BoxOptions& options) {
@@ -70,7 +84,8 @@ BoxResult project_obstacles(const std::vector<Obstacle>& obstacles, const PlaneF
       const ImageBox& k = result.boxes[j];
       const double iw = std::min(b.x + b.width, k.x + k.width) - std::max(b.x, k.x);
       const double ih = std::min(b.y + b.height, k.y + k.height) - std::max(b.y, k.y);
-      if (iw > 0 && ih > 0 && iw * ih >= options.max_overlap_fraction * b.area()) {
+      if (iw > 0 && ih > 0 && iw * ih >= options.max_overlap_fraction * b.area() &&
+          footprints_meet(obstacles[i], obstacles[j], options.overlap_3d_margin_m)) {
         covered = true;
         break;
       }

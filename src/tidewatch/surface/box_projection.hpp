@@ -9,7 +9,10 @@
 // Filtering (section 4: "overlapping and too small boxes were filtered out"):
 //  1. boxes with area < min_area_px2 (after clipping) are dropped;
 //  2. the remaining boxes are visited by decreasing member point count; a box is dropped when the
-//     intersection with an already kept box covers at least max_overlap_fraction of its own area.
+//     intersection with an already kept box covers at least max_overlap_fraction of its own area and
+//     (not in the paper) the two obstacles' plane-frame footprints, grown by overlap_3d_margin_m, meet:
+//     a box overlapping in the image only because its obstacle is in front of a larger one (a boat before a
+//     pier) is a different obstacle, not a duplicate. A negative margin gives the image-only filter.
 #include <Eigen/Core>
 
 #include <array>
@@ -28,6 +31,8 @@ struct ImageBox {
 struct BoxOptions {
   double min_area_px2 = 25.0;          ///< smaller boxes are dropped, px^2, [0, 1e8]
   double max_overlap_fraction = 0.5;   ///< drop a box covered by a kept box to this share, (0, 1]
+  /// ... only when the two footprints (lateral x forward), each grown by this, meet; < 0: image only, m
+  double overlap_3d_margin_m = 0.5;
   bool extend_to_water = true;         ///< cuboid bottom at the water (height 0) instead of the lowest point
   double min_depth_m = 0.1;            ///< corners are clamped to at least this camera depth, m
 };

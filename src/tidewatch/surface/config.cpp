@@ -94,6 +94,8 @@ void SurfaceConfig::describe(ParamList& list) {
     list.add("min_area_px2", &boxes.min_area_px2, 0.0, 1e8, "px^2", "image boxes smaller than this are dropped");
     list.add("max_overlap_fraction", &boxes.max_overlap_fraction, 0.01, 1.0, "1",
              "a box covered to this share by a box with more points is dropped");
+    list.add("overlap_3d_margin_m", &boxes.overlap_3d_margin_m, -1.0, 100.0, "m",
+             "... only when the two obstacles' plane-frame footprints grown by this meet; < 0 = image only");
     list.add("extend_to_water", &boxes.extend_to_water, "cuboid bottom at the water line (height 0)");
   }
 }
