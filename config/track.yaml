@@ -21,7 +21,7 @@ surface:
     yaw_offset_deg: 0  # camera-to-IMU yaw offset [deg]; a number in [-180, 180]
   plane:
     max_iterations: 200  # RANSAC iteration budget (PlaneFit); an integer in [1, 100000]
-    min_iterations: 20  # iterations before the adaptive stop; an integer in [1, 100000]
+    min_iterations: 100  # iterations before the adaptive stop; an integer in [1, 100000]
     confidence: 0.999  # p of the stopping rule N = log(1-p)/log(1-w^3); a number in [0.5, 0.999999]
     sample_points: 4000  # random subset RANSAC scores [points]; an integer in [100, 10000000]
     inlier_threshold_m: 0.08  # point-to-plane inlier distance [m]; a number in [0.005, 2]
@@ -48,9 +48,13 @@ surface:
     min_points: 10  # smaller objects are dropped [points]; an integer in [1, 10000000]
     max_base_height_m: 0.25  # objects whose lowest point is higher above the water are false stereo matches; 0 = off [m]; a number in [0, 100]
     merge_gap_m: 0.3  # flood-fill components closer than this on every axis are merged into one object; 0 = off [m]; a number in [0, 10]
+    max_see_through: 0.15  # support test: objects with more than this share of the points on the rays just below them lying beyond them (water seen under a floating false match) are dropped; 1 = off; a number in [0, 1]
+    min_see_through_rays: 20  # support test: fewer points on those rays = no decision (kept) [points]; an integer in [1, 1000000]
+    see_through_tolerance_m: 0.1  # support test: beyond = farther than the far side + this + 3 dz(Z) [m]; a number in [0, 10]
   boxes:
     min_area_px2: 25  # image boxes smaller than this are dropped [px^2]; a number in [0, 100000000]
     max_overlap_fraction: 0.5  # a box covered to this share by a box with more points is dropped; a number in [0.01, 1]
+    overlap_3d_margin_m: 0.5  # ... only when the two obstacles' plane-frame footprints grown by this meet; < 0 = image only [m]; a number in [-1, 100]
     extend_to_water: true  # cuboid bottom at the water line (height 0); true or false
 tracking:
   association:
