@@ -210,6 +210,7 @@ struct Options {
   bool quiet = false;
   bool no_video = false;
   bool score = false;
+  std::string score_size = "largest";
   int frames = -1;
   std::string scenario = "open";
   std::string cloud_axes = "camera";
@@ -425,7 +426,9 @@ int run(const Options& opts) {
     json line = frame_json(i, name, r, dropped, imu_missing);
     if (opts.score) {
       if (truth) {
-        const sim::FrameScore fs = sim::score_frame(*truth, kept_boxes(r));
+        sim::ScoreOptions so;
+        if (opts.score_size == "height") so.size_rule = sim::ScoreOptions::SizeRule::kHeightAboveWater;
+        const sim::FrameScore fs = sim::score_frame(*truth, kept_boxes(r), so);
         sum.score.add(fs);
         for (std::size_t g = 0; g < truth->obstacles.size(); ++g) {
           const auto& kind_name = truth->obstacles[g].kind;
@@ -510,6 +513,10 @@ const bool kRegistered = register_command([](CLI::App& app) {
   sub->add_flag("--score", opts->score,
                 "score the kept boxes against the ground truth (synthetic, or SEQUENCE/ground_truth/%08d.json): "
                 "per-frame \"score\" in the JSONL, F and aFP on stderr");
+  sub->add_option("--score-size", opts->score_size,
+                  "--score: an obstacle counts when larger than 20 cm: 'largest' extent above water (default) or "
+                  "'height' above water (the paper's epsilon)")
+      ->check(CLI::IsMember({"largest", "height"}));
   sub->add_option("--scenario", opts->scenario, "synthetic: scenario preset")
       ->check(CLI::IsMember(sim::MaritimeSimConfig::scenario_names()));
   sub->add_option("--cloud-axes", opts->cloud_axes,

@@ -7,7 +7,9 @@ namespace tidewatch::sim {
 
 TruthStatus truth_status(const MaritimeObstacleTruth& o, const ScoreOptions& options) {
   if (o.distance_m > options.max_distance_m) return TruthStatus::kTooFar;
-  if (std::max(o.size_m.x(), o.size_m.y()) <= options.min_size_m) return TruthStatus::kTooSmall;
+  const double size = options.size_rule == ScoreOptions::SizeRule::kHeightAboveWater ? o.size_m.y()
+                                                                                     : std::max(o.size_m.x(), o.size_m.y());
+  if (size <= options.min_size_m) return TruthStatus::kTooSmall;
   if (o.visible_fraction >= 0 && o.visible_fraction < options.min_visible_fraction) return TruthStatus::kOccluded;
   return TruthStatus::kCounts;
 }

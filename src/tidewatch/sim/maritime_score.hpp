@@ -4,7 +4,8 @@
 // the obstacles that count before the ignored ones).
 //
 // Which ground-truth obstacles count ("care"): distance_m <= max_distance_m (the stereo range, 20 m),
-// larger than min_size_m (max of the across / up extents; the paper's 20 cm), and not mostly hidden
+// larger than min_size_m (max of the across / up extents, or with SizeRule::kHeightAboveWater the height
+// above the water; the paper's 20 cm), and not mostly hidden
 // behind a nearer obstacle (visible_fraction >= min_visible_fraction; the renderer's box is the whole
 // silhouette's, occluded or not). The others are "ignored": a detection matching one with IoU >= min_iou,
 // or lying mostly (>= ignore_cover of its area) inside an ignored box, is neither a true nor a false
@@ -21,6 +22,11 @@ struct ScoreOptions {
   double min_iou = 0.5;               ///< paper 002, 4.1: overlap as intersection over union, 0.5
   double max_distance_m = 20.0;       ///< obstacles farther away are ignored (the cloud's range)
   double min_size_m = 0.2;            ///< obstacles not larger than this are ignored (paper: 20 cm)
+  /// What "larger than min_size_m" measures: kLargestExtent = the larger of the across / up extents of
+  /// the part above the water (default); kHeightAboveWater = its up extent only -- the paper's sense of
+  /// epsilon = 20 cm, "bounded by ... the smallest obstacle size that we still wish to detect": an object
+  /// that does not rise more than epsilon above the water has no points above the surface.
+  enum class SizeRule { kLargestExtent, kHeightAboveWater } size_rule = SizeRule::kLargestExtent;
   double min_visible_fraction = 0.5;  ///< obstacles more hidden by nearer ones are ignored
   double ignore_cover = 0.5;          ///< a detection this much inside an ignored box is not an FP
 };
