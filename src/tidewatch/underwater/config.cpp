@@ -24,6 +24,8 @@ void UnderwaterConfig::describe(ParamList& list) {
     list.add("saturation_level", &udcp.saturation_level, 1, 255, "8-bit",
              "robust A ignores pixels with any channel at or above this");
     list.add("t_min", &udcp.t_min, 0.01, 0.5, "1", "lower clamp of the transmission t_r (Eq. 6)");
+    list.add("global_light_hold_frames", &udcp.global_light_hold_frames, 0, 10000, "frames",
+             "0/1 = A from each frame (paper); N > 1 = per-channel maximum of the last N frames' A");
   }
   {
     ScopedPrefix s(list, "filter");
@@ -47,6 +49,9 @@ void UnderwaterConfig::describe(ParamList& list) {
     list.add("kp_yaw", &control.kp_yaw, 0.0, 10.0, "1", "K_py of Eq. 9");
     list.add("kp_heave", &control.kp_heave, 0.0, 10.0, "1", "K_ph of Eq. 9");
     list.add("stable_escape", &control.stable_escape, "average current and previous valid escape point");
+    list.add("fallback", &control.fallback, {"up", "turn"},
+             "no valid RoI: up = escape upward (paper), turn = turn in place towards the last escape side, no heave");
+    list.add("fallback_yaw", &control.fallback_yaw, 0.0, 1.0, "1", "yaw setpoint |u_y| of the turn fallback");
   }
   {
     ScopedPrefix s(list, "thrusters");

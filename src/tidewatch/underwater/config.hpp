@@ -29,6 +29,10 @@ struct UdcpOptions {
   double robust_top_fraction = 0.001;  ///< share of brightest dark-channel pixels averaged by "robust"
   int saturation_level = 250;          ///< "robust" ignores pixels with any channel >= this value
   double t_min = 0.1;                  ///< lower clamp of the transmission t_r (Eq. 6); D_max = -log t_min
+  /// 0 or 1 (paper): A from this frame only. N > 1 (option, docs/courses.md): A is the per-channel maximum
+  /// of the estimates of the last N frames, so a view without open water (a wall filling the frame) is
+  /// not measured against a global light taken from the wall itself.
+  int global_light_hold_frames = 0;
 };
 
 struct FilterOptions {
@@ -53,6 +57,12 @@ struct ControlOptions {
   double kp_yaw = 0.8;    ///< K_py (u_y = K_py e_y)
   double kp_heave = 0.6;  ///< K_ph (u_h = K_ph e_z)
   bool stable_escape = true;  ///< average the current and the previous valid escape point (section II-C)
+  /// What to do when no RoI is valid. "up" (paper 000, [12]): escape upward, heave K_ph, no surge, no yaw.
+  /// "turn" (option, docs/courses.md): turn in place at fallback_yaw towards the side of the last valid
+  /// escape point (right if none), no surge, no heave -- for scenes where up is no way out (obstacles
+  /// reaching the surface, a shallow pool).
+  std::string fallback = "up";
+  double fallback_yaw = 0.5;  ///< |u_y| of the "turn" fallback, in [0, 1]
 };
 
 struct ThrusterOptions {

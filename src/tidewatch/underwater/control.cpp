@@ -91,6 +91,13 @@ ControlOutput EscapeController::update_no_roi(cv::Size size) {
   out.errors = control_errors(out.escape_px, 0.0, size);
   out.setpoints = p_control(out.errors, control_);
   out.setpoints.surge = 0.0;
+  if (control_.fallback == "turn") {
+    // Option: turn in place towards the side of the last valid escape point (right if none), no heave.
+    const bool left = previous_valid_ && previous_valid_->x < size.width / 2.0;
+    out.escape_px = cv::Point2d(left ? 0.0 : size.width, size.height / 2.0);
+    out.errors = control_errors(out.escape_px, 0.0, size);
+    out.setpoints = Setpoints{0.0, left ? -control_.fallback_yaw : control_.fallback_yaw, 0.0};
+  }
   out.thrusters = mixer_.mix(out.setpoints);
   return out;
 }

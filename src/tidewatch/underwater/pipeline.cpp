@@ -2,6 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -105,6 +106,16 @@ void UnderwaterPipeline::process(const cv::Mat& frame, UnderwaterFrameResult& r,
     r.control = controller_.neutral();
     r.times.total_ms = clock.total();
     return;
+  }
+  if (config_.udcp.global_light_hold_frames > 1) {
+    // Option: hold A as the per-channel maximum over the last N frames.
+    recent_global_light_.push_back(r.global_light.A);
+    while (static_cast<int>(recent_global_light_.size()) > config_.udcp.global_light_hold_frames) {
+      recent_global_light_.pop_front();
+    }
+    for (const cv::Vec3f& a : recent_global_light_) {
+      for (int c = 0; c < 3; ++c) r.global_light.A[c] = std::max(r.global_light.A[c], a[c]);
+    }
   }
 
   // 4. Transmission (Eq. 6) clamped to [t_min, 1]; depth D = -log t (Eq. 7) through lookup tables.

@@ -2,6 +2,7 @@
 // The monocular underwater obstacle-avoidance pipeline of paper 000, one frame at a time.
 #include <opencv2/core.hpp>
 
+#include <deque>
 #include <optional>
 #include <string>
 #include <vector>
@@ -83,7 +84,10 @@ class UnderwaterPipeline {
   /// a video loop). Images of `out` from the previous call are overwritten: clone what you keep.
   void process(const cv::Mat& frame, UnderwaterFrameResult& out, int index = 0, double time_s = 0.0);
 
-  void reset() { controller_.reset(); }
+  void reset() {
+    controller_.reset();
+    recent_global_light_.clear();
+  }
   const UnderwaterConfig& config() const { return config_; }
 
  private:
@@ -97,6 +101,7 @@ class UnderwaterPipeline {
   PipelineRunOptions run_;
   EscapeController controller_;
   Workspace ws_;
+  std::deque<cv::Vec3f> recent_global_light_;  ///< udcp.global_light_hold_frames > 1 only
 };
 
 /// Why a frame cannot be used, or empty if it can: empty, wrong type, all black, all saturated.
