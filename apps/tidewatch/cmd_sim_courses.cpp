@@ -293,7 +293,7 @@ const bool kRegistered = register_command(
 
         const auto course_summary = sim::summarise(runs, methods, [&](int s) { return s < n_courses; });
         std::ostringstream md;
-        md << "## Courses: " << n_courses << " (seeds " << opts->seed << ".." << opts->seed + n_courses - 1 << "), "
+        if (n_courses > 0) md << "## Courses: " << n_courses << " (seeds " << opts->seed << ".." << opts->seed + n_courses - 1 << "), "
            << config.loop.render.width_px << "x" << config.loop.render.height_px << " at " << config.loop.frame_rate_hz
            << " Hz, time limit " << config.loop.duration_s << " s\n\n"
            << sim::markdown_table(course_summary) << "\n";

@@ -52,7 +52,9 @@ void ClosedLoopConfig::describe(ParamList& list) {
   list.add("camera_forward_m", &camera_forward_m, -1.0, 1.0, "m", "camera position ahead of the vehicle centre");
   list.add("goal_radius_m", &goal_radius_m, 0.05, 100.0, "m", "reaching the goal within this ends the flight");
   list.add("duration_s", &duration_s, 0.1, 1e5, "s", "simulated time limit of one flight (timeout)");
-  list.add("goal_horizontal", &goal_horizontal, "goal reached within goal_radius_m horizontally (else in 3D)");
+  list.add("goal_rule", &goal_rule, {"line", "horizontal", "sphere"},
+           "goal reached: line = crossed the finish line goal_radius_m before the goal, horizontal / sphere = "
+           "within goal_radius_m of it in the plane / in 3D");
   list.add("stall_window_s", &stall_window_s, 0.0, 1e5, "s", "stall rule window (0 = off)");
   list.add("stall_distance_m", &stall_distance_m, 0.0, 100.0, "m", "stalled: moved less than this over the window");
   list.add("pool_vehicle_radius_m", &pool_vehicle_radius_m, 0.01, 0.24, "m", "collision sphere in the pool");
@@ -167,8 +169,17 @@ FlightResult fly(const UnderwaterWorld& world, const UnderwaterRenderer& rendere
       break;
     }
     const Eigen::Vector3d to_goal = world.goal_m - centre();
-    const double goal_distance = config.goal_horizontal ? to_goal.head<2>().norm() : to_goal.norm();
-    if (config.goal_radius_m > 0.0 && goal_distance <= config.goal_radius_m) {
+    bool at_goal = false;
+    if (config.goal_rule == "line") {
+      const Eigen::Vector2d course = (world.goal_m - world.start_m).head<2>();
+      const double length = course.norm();
+      at_goal = length > 0.0 && (centre() - world.start_m).head<2>().dot(course / length) >= length - config.goal_radius_m;
+    } else if (config.goal_rule == "horizontal") {
+      at_goal = to_goal.head<2>().norm() <= config.goal_radius_m;
+    } else {
+      at_goal = to_goal.norm() <= config.goal_radius_m;
+    }
+    if (config.goal_radius_m > 0.0 && at_goal) {
       r.outcome = FlightOutcome::kGoal;
       break;
     }

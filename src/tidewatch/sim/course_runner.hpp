@@ -43,9 +43,11 @@ struct ClosedLoopConfig {
   double camera_forward_m = 0.15;  ///< camera ahead of the vehicle centre, on the body x axis
   double goal_radius_m = 1.0;      ///< the flight ends successfully within this distance of the goal
   double duration_s = 120.0;       ///< simulated time limit of one flight (then: timeout)
-  /// The goal counts as reached within goal_radius_m in the horizontal plane (true: a course is a finish
-  /// zone, whatever the height the vehicle crosses it at) or in 3D (false, as `sim vehicle`).
-  bool goal_horizontal = true;
+  /// When the goal counts as reached: "line" (default) = the vehicle crossed the finish line, the plane
+  /// across the course goal_radius_m before the goal (perpendicular to start -> goal), anywhere across the
+  /// channel and at any height; "horizontal" = within goal_radius_m of the goal in the horizontal plane;
+  /// "sphere" = within goal_radius_m in 3D (as `sim vehicle`).
+  std::string goal_rule = "line";
   /// A flight that moved less than stall_distance_m (vehicle centre, straight-line) over the last
   /// stall_window_s ends as a timeout (stalled) -- a hovering vehicle would only burn frames. 0 = off.
   double stall_window_s = 20.0;

@@ -25,7 +25,7 @@ void UnderwaterConfig::describe(ParamList& list) {
              "robust A ignores pixels with any channel at or above this");
     list.add("t_min", &udcp.t_min, 0.01, 0.5, "1", "lower clamp of the transmission t_r (Eq. 6)");
     list.add("global_light_hold_frames", &udcp.global_light_hold_frames, 0, 10000, "frames",
-             "0/1 = A from each frame (paper); N > 1 = per-channel maximum of the last N frames' A");
+             "0/1 = A from each frame (paper); N > 1 = per-channel median of the last N frames' A");
   }
   {
     ScopedPrefix s(list, "filter");
@@ -52,6 +52,8 @@ void UnderwaterConfig::describe(ParamList& list) {
     list.add("fallback", &control.fallback, {"up", "turn"},
              "no valid RoI: up = escape upward (paper), turn = turn in place towards the last escape side, no heave");
     list.add("fallback_yaw", &control.fallback_yaw, 0.0, 1.0, "1", "yaw setpoint |u_y| of the turn fallback");
+    list.add("fallback_surge", &control.fallback_surge, -1.0, 0.0, "1",
+             "surge setpoint of the turn fallback (< 0 backs away while turning)");
   }
   {
     ScopedPrefix s(list, "thrusters");

@@ -29,9 +29,10 @@ struct UdcpOptions {
   double robust_top_fraction = 0.001;  ///< share of brightest dark-channel pixels averaged by "robust"
   int saturation_level = 250;          ///< "robust" ignores pixels with any channel >= this value
   double t_min = 0.1;                  ///< lower clamp of the transmission t_r (Eq. 6); D_max = -log t_min
-  /// 0 or 1 (paper): A from this frame only. N > 1 (option, docs/courses.md): A is the per-channel maximum
-  /// of the estimates of the last N frames, so a view without open water (a wall filling the frame) is
-  /// not measured against a global light taken from the wall itself.
+  /// 0 or 1 (paper): A from this frame only. N > 1 (option, docs/courses.md): A is the per-channel median
+  /// of the estimates of the last N frames (the current one included), so a view without open water (a
+  /// wall filling the frame for less than N/2 frames) is not measured against a global light taken from
+  /// the wall itself.
   int global_light_hold_frames = 0;
 };
 
@@ -63,6 +64,7 @@ struct ControlOptions {
   /// reaching the surface, a shallow pool).
   std::string fallback = "up";
   double fallback_yaw = 0.5;  ///< |u_y| of the "turn" fallback, in [0, 1]
+  double fallback_surge = 0.0;  ///< u_s of the "turn" fallback, in [-1, 0] (< 0 backs away while turning)
 };
 
 struct ThrusterOptions {

@@ -96,7 +96,7 @@ ControlOutput EscapeController::update_no_roi(cv::Size size) {
     const bool left = previous_valid_ && previous_valid_->x < size.width / 2.0;
     out.escape_px = cv::Point2d(left ? 0.0 : size.width, size.height / 2.0);
     out.errors = control_errors(out.escape_px, 0.0, size);
-    out.setpoints = Setpoints{0.0, left ? -control_.fallback_yaw : control_.fallback_yaw, 0.0};
+    out.setpoints = Setpoints{control_.fallback_surge, left ? -control_.fallback_yaw : control_.fallback_yaw, 0.0};
   }
   out.thrusters = mixer_.mix(out.setpoints);
   return out;

@@ -108,13 +108,17 @@ void UnderwaterPipeline::process(const cv::Mat& frame, UnderwaterFrameResult& r,
     return;
   }
   if (config_.udcp.global_light_hold_frames > 1) {
-    // Option: hold A as the per-channel maximum over the last N frames.
+    // Option: A is the per-channel median of the estimates of the last N frames (upper median if even).
     recent_global_light_.push_back(r.global_light.A);
     while (static_cast<int>(recent_global_light_.size()) > config_.udcp.global_light_hold_frames) {
       recent_global_light_.pop_front();
     }
-    for (const cv::Vec3f& a : recent_global_light_) {
-      for (int c = 0; c < 3; ++c) r.global_light.A[c] = std::max(r.global_light.A[c], a[c]);
+    std::vector<float> channel(recent_global_light_.size());
+    for (int c = 0; c < 3; ++c) {
+      for (std::size_t i = 0; i < channel.size(); ++i) channel[i] = recent_global_light_[i][c];
+      const auto mid = channel.begin() + static_cast<std::ptrdiff_t>(channel.size() / 2);
+      std::nth_element(channel.begin(), mid, channel.end());
+      r.global_light.A[c] = *mid;
     }
   }
 
