@@ -48,8 +48,9 @@ struct CoursesConfig {
     udcp.frame.width_px = 320;
     udcp.frame.height_px = 180;
     udcp_improved = udcp;
-    udcp_improved.control.fallback = "turn";  // turn in place instead of rising when no RoI is valid
-    udcp_improved.control.kp_heave = 0.0;     // hold the depth (the seabed in view pulls the escape point up)
+    // The safety radius 1.75 x (docs/courses.md "Improvement"): the escape circle keeps the vehicle's
+    // 0.25 m body clear of gap edges and pillars that leave the 80 degree field of view beside it.
+    udcp_improved.roi.radius_px = 35.0;
     superpixel.frame.width_px = 320;
     superpixel.frame.height_px = 180;
     superpixel.slic.scale = 0.5;       // SLIC on 160x90 ([12]: a low-resolution image)
@@ -326,6 +327,23 @@ const bool kRegistered = register_command(
           md << "\n";
         }
         if (!training_note.empty()) md << training_note << "\n\n";
+        for (const auto& m : method_names) {
+          if (m != "udcp-improved") continue;
+          // The keys where udcp-improved differs from udcp.
+          underwater::UnderwaterConfig a = config.udcp, b = config.udcp_improved;
+          std::istringstream da(describe(a).dump_yaml()), db(describe(b).dump_yaml());
+          std::string la, lb, section, diff;
+          while (std::getline(da, la) && std::getline(db, lb)) {
+            if (!la.empty() && la[0] != ' ' && la[0] != '#') section = la.substr(0, la.find(':'));
+            if (la != lb) {
+              std::string key = lb.substr(0, lb.find('#'));
+              key = key.substr(key.find_first_not_of(' '));
+              key = key.substr(0, key.find_last_not_of(' ') + 1);
+              diff += (diff.empty() ? "" : ", ") + section + "." + key;
+            }
+          }
+          md << "udcp-improved = udcp with " << (diff.empty() ? std::string("no change") : diff) << "\n\n";
+        }
         char wall[128];
         std::snprintf(wall, sizeof(wall), "Wall time %.0f s on %d worker thread(s).\n", wall_s, opts->threads);
         md << wall;
@@ -384,12 +402,14 @@ const bool kRegistered = register_command(
           for (int c = 0; c < std::min(opts->plot, n_courses); ++c) {
             const auto& sc = scenes[static_cast<std::size_t>(c)];
             panels.push_back(sim::draw_top_view(sc.world, config.loop.course.cruise_z_m, flights_of(c), colours, 20.0,
-                                                "course seed " + std::to_string(sc.seed) + " (top view at the cruise "
-                                                "height; x = collision, square = timeout): " + legend));
+                                                "seed " + std::to_string(sc.seed) + ": " + legend +
+                                                    " (x collision, square timeout)",
+                                                config.loop.goal_radius_m));
           }
           if (!opts->no_pool) {
             const auto& pw = scenes[static_cast<std::size_t>(n_courses)].world;
-            cv::Mat pool = sim::draw_top_view(pw, pw.start_m.z(), flights_of(n_courses), colours, 120.0, "pool: " + legend);
+            cv::Mat pool = sim::draw_top_view(pw, pw.start_m.z(), flights_of(n_courses), colours, 120.0, "pool: " + legend,
+                                              config.loop.pool_goal_radius_m);
             const auto fl = flights_of(n_courses);
             cv::Mat depth = draw_depth_plot(fl, method_names, colours, pw.surface_z_m(), pw.seabed().z_m,
                                             config.loop.pool_duration_s, "pool: vehicle height over time");

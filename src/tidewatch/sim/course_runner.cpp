@@ -343,7 +343,8 @@ std::string markdown_table(const std::vector<MethodSummary>& summaries) {
 }
 
 cv::Mat draw_top_view(const UnderwaterWorld& world, double z_cut_m, const std::vector<const FlightResult*>& flights,
-                      const std::vector<cv::Scalar>& colours_bgr, double px_per_m, const std::string& title) {
+                      const std::vector<cv::Scalar>& colours_bgr, double px_per_m, const std::string& title,
+                      double goal_radius_m) {
   if (!(px_per_m > 0.0)) throw std::invalid_argument("draw_top_view: px_per_m must be > 0");
   const double margin_m = 0.5;
   const double x0 = world.x_min_m - margin_m, x1 = world.x_max_m + margin_m;
@@ -370,8 +371,10 @@ cv::Mat draw_top_view(const UnderwaterWorld& world, double z_cut_m, const std::v
   }
   cv::circle(img, to_px(world.start_m.x(), world.start_m.y()), std::max(3, static_cast<int>(0.3 * px_per_m)),
              cv::Scalar(0, 160, 0), 2, cv::LINE_AA);
-  cv::circle(img, to_px(world.goal_m.x(), world.goal_m.y()), std::max(3, static_cast<int>(1.0 * px_per_m)),
-             cv::Scalar(0, 160, 0), 2, cv::LINE_AA);
+  if (goal_radius_m > 0.0) {
+    cv::circle(img, to_px(world.goal_m.x(), world.goal_m.y()), std::max(3, static_cast<int>(goal_radius_m * px_per_m)),
+               cv::Scalar(0, 160, 0), 2, cv::LINE_AA);
+  }
   for (std::size_t i = 0; i < flights.size(); ++i) {
     const FlightResult* f = flights[i];
     if (f == nullptr) continue;

@@ -178,8 +178,10 @@ std::vector<MethodSummary> summarise(const std::vector<CourseRun>& runs, const s
 std::string markdown_table(const std::vector<MethodSummary>& summaries);
 
 /// Top view of a scene (obstacles cut at the height z_cut_m, start, goal) with trajectories drawn over
-/// it; `colours_bgr` one per trajectory. Scale: pixels per metre.
+/// it; `colours_bgr` one per trajectory. Scale: pixels per metre. The goal is drawn as a circle of
+/// goal_radius_m (none when 0).
 cv::Mat draw_top_view(const UnderwaterWorld& world, double z_cut_m, const std::vector<const FlightResult*>& flights,
-                      const std::vector<cv::Scalar>& colours_bgr, double px_per_m, const std::string& title);
+                      const std::vector<cv::Scalar>& colours_bgr, double px_per_m, const std::string& title,
+                      double goal_radius_m = 1.0);
 
 }  // namespace tidewatch::sim
