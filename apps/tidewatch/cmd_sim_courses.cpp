@@ -131,7 +131,7 @@ nlohmann::json to_json(const sim::MethodSummary& s) {
 cv::Mat draw_depth_plot(const std::vector<const sim::FlightResult*>& flights, const std::vector<std::string>& names,
                         const std::vector<cv::Scalar>& colours, double surface_z, double floor_z, double duration_s,
                         const std::string& title) {
-  const int w = 640, h = 260, left = 50, right = 150, top = 24, bottom = 30;
+  const int w = 760, h = 260, left = 50, right = 230, top = 24, bottom = 30;
   cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
   const double z_lo = floor_z - 0.05, z_hi = surface_z + 0.05;
   auto to_px = [&](double t, double z) {
