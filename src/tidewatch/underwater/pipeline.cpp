@@ -2,6 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -105,6 +106,20 @@ void UnderwaterPipeline::process(const cv::Mat& frame, UnderwaterFrameResult& r,
     r.control = controller_.neutral();
     r.times.total_ms = clock.total();
     return;
+  }
+  if (config_.udcp.global_light_hold_frames > 1) {
+    // Option: A is the per-channel median of the estimates of the last N frames (upper median if even).
+    recent_global_light_.push_back(r.global_light.A);
+    while (static_cast<int>(recent_global_light_.size()) > config_.udcp.global_light_hold_frames) {
+      recent_global_light_.pop_front();
+    }
+    std::vector<float> channel(recent_global_light_.size());
+    for (int c = 0; c < 3; ++c) {
+      for (std::size_t i = 0; i < channel.size(); ++i) channel[i] = recent_global_light_[i][c];
+      const auto mid = channel.begin() + static_cast<std::ptrdiff_t>(channel.size() / 2);
+      std::nth_element(channel.begin(), mid, channel.end());
+      r.global_light.A[c] = *mid;
+    }
   }
 
   // 4. Transmission (Eq. 6) clamped to [t_min, 1]; depth D = -log t (Eq. 7) through lookup tables.
