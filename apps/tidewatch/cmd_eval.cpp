@@ -23,6 +23,7 @@
 #include "tidewatch/eval/metrics.hpp"
 #include "tidewatch/io/modd2_annotations.hpp"
 #include "tidewatch/io/stereo_sequence.hpp"
+#include "tidewatch/sim/maritime_score.hpp"
 #include "tidewatch/sim/maritime_truth.hpp"
 #include "tidewatch/surface/detector.hpp"
 #include "tidewatch/tracking/from_surface.hpp"
@@ -78,7 +79,11 @@ CachedSequence detect_sequence(const std::string& dir, const tracking::SurfaceTr
     if (!json_path.empty()) {
       const sim::MaritimeFrameTruth t = sim::read_maritime_truth(json_path);
       // The system's range applies to the nearest surface point (the cloud is cut at max_range_m).
-      for (const auto& o : t.obstacles) truth.ground_truth.push_back(eval::GroundTruthBox{o.box_px, o.nearest_m, o.id});
+      for (const auto& o : t.obstacles) {
+        // Mostly hidden behind a nearer obstacle: not counted, as in `detect --score` (sim/maritime_score).
+        const bool occluded = o.visible_fraction >= 0 && o.visible_fraction < sim::ScoreOptions{}.min_visible_fraction;
+        truth.ground_truth.push_back(eval::GroundTruthBox{o.box_px, o.nearest_m, o.id, occluded});
+      }
       truth.sea_edge_px = t.sea_edge;
     } else if (!modd2_root.empty()) {
       truth = io::to_eval_frame(io::read_modd2_annotation(io::modd2_annotation_path(modd2_root, c.name, f.index)));

@@ -4,7 +4,7 @@
 // SACMODEL_PERPENDICULAR_PLANE (axis from the IMU, same eps angle and inlier distance), points above
 // epsilon, EuclideanClusterExtraction, one box per cluster (its 3D bounding box projected with P1).
 // Speed per frame (Google Benchmark) and detection quality on the same frames (box IoU >= 0.5 against the
-// renderer's ground truth with the paper protocol of eval/, printed after the benchmarks).
+// renderer's ground truth with the scoring of `detect --score`, printed after the benchmarks).
 //
 // Built only with -DTIDEWATCH_WITH_PCL=ON (`make pcl-bench`, which installs libpcl-dev).
 #include <benchmark/benchmark.h>
@@ -27,14 +27,13 @@
 #include <string>
 #include <vector>
 
-#include "tidewatch/eval/protocol.hpp"
 #include "tidewatch/io/stereo_calibration.hpp"
 #include "tidewatch/sim/maritime_config.hpp"
 #include "tidewatch/sim/maritime_renderer.hpp"
+#include "tidewatch/sim/maritime_score.hpp"
 #include "tidewatch/surface/detector.hpp"
 
 namespace ts = tidewatch::surface;
-namespace te = tidewatch::eval;
 namespace sim = tidewatch::sim;
 
 namespace {
@@ -170,29 +169,9 @@ std::vector<cv::Rect2d> our_boxes(const ts::DetectionResult& r) {
   return out;
 }
 
-// Ground truth of the frame in the evaluation's form: obstacles of 20 cm or less are given an infinite
-// distance, so that the protocol ignores them (and the reports on them) like those beyond 20 m.
-te::EvalFrame eval_frame(const sim::MaritimeFrameTruth& truth, const std::vector<cv::Rect2d>& boxes) {
-  te::EvalFrame f;
-  for (const auto& o : truth.obstacles) {
-    const bool big_enough = std::max(o.size_m.x(), o.size_m.y()) > 0.2;
-    f.ground_truth.push_back({o.box_px, big_enough ? o.nearest_m : 1e9, o.id});
-  }
-  for (const auto& b : boxes) f.reported.push_back({b, -1});
-  return f;
-}
-
 struct Tally {
-  long tp = 0, fp = 0, fn = 0, frames = 0;
+  tidewatch::sim::ScoreTotals score;
   double ms = 0;
-  void add(const te::FrameEvaluation& e, double frame_ms) {
-    tp += e.tp;
-    fp += e.fp;
-    fn += e.fn;
-    ++frames;
-    ms += frame_ms;
-  }
-  double f() const { return 2.0 * tp / std::max(1.0, 2.0 * tp + fp + fn); }
 };
 
 void BM_PostStereo_Ours(benchmark::State& state) {
@@ -230,18 +209,20 @@ void print_quality() {
     const auto t1 = std::chrono::steady_clock::now();
     const auto pb = pcl_detect(f.cloud, f.imu, detector, PclOptions{});
     const auto t2 = std::chrono::steady_clock::now();
-    ours.add(te::evaluate_frame(eval_frame(f.truth, our_boxes(r)), te::paper_protocol()),
-             std::chrono::duration<double, std::milli>(t1 - t0).count());
-    pcl.add(te::evaluate_frame(eval_frame(f.truth, pb), te::paper_protocol()),
-            std::chrono::duration<double, std::milli>(t2 - t1).count());
+    // The scoring of `detect --score` (IoU >= 0.5, within 20 m, larger than 20 cm, visible >= 50 %).
+    ours.score.add(sim::score_frame(f.truth, our_boxes(r)));
+    pcl.score.add(sim::score_frame(f.truth, pb));
+    ours.ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
+    pcl.ms += std::chrono::duration<double, std::milli>(t2 - t1).count();
   }
+  const long frames = ours.score.frames;
   std::printf("\n| after stereo, %ld frames (open 11 + reflections 31, 1278x958) | ms/frame (mean) | TP | FP | FN | F-score | aFP |\n",
-              ours.frames);
+              frames);
   std::printf("|---|---|---|---|---|---|---|\n");
   for (const auto& [name, t] : std::vector<std::pair<std::string, Tally>>{{"tidewatch (Algorithm 1)", ours},
                                                                           {"PCL VoxelGrid + SAC perpendicular plane + Euclidean clusters", pcl}}) {
-    std::printf("| %s | %.2f | %ld | %ld | %ld | %.3f | %.2f |\n", name.c_str(), t.ms / t.frames, t.tp, t.fp, t.fn, t.f(),
-                double(t.fp) / t.frames);
+    std::printf("| %s | %.2f | %ld | %ld | %ld | %.3f | %.2f |\n", name.c_str(), t.ms / frames, t.score.tp, t.score.fp,
+                t.score.fn, t.score.f_score(), t.score.afp());
   }
   std::printf("| speed ratio (PCL / ours) | %.1fx | | | | | |\n", pcl.ms / std::max(1e-9, ours.ms));
 }

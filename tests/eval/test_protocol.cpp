@@ -71,6 +71,22 @@ TEST(PaperProtocol, MatchesIgnoresFarGroundTruthAndCountsFalsePositives) {
   EXPECT_EQ(all.fp, 1);
 }
 
+TEST(PaperProtocol, GroundTruthMarkedIgnoreIsNeitherMatchedNorMissed) {
+  EvalFrame f;
+  f.ground_truth = {gt(0, 100, 40, 40, 10.0), gt(200, 100, 40, 40, 10.0)};
+  f.ground_truth[1].ignore = true;  // e.g. hidden behind a nearer obstacle
+  f.reported = {rep(0, 100, 40, 40), rep(200, 100, 40, 40)};
+  const FrameEvaluation e = evaluate_frame(f, paper_protocol());
+  EXPECT_EQ(e.tp, 1);
+  EXPECT_EQ(e.fp, 0);  // the report on the ignored object is absorbed
+  EXPECT_EQ(e.fn, 0);
+  EXPECT_EQ(e.ground_truth_ignored, 1);
+  f.reported.pop_back();
+  EXPECT_EQ(evaluate_frame(f, paper_protocol()).fn, 0);  // and missing it is no miss
+  f.ground_truth[1].ignore = false;
+  EXPECT_EQ(evaluate_frame(f, paper_protocol()).fn, 1);
+}
+
 TEST(PaperProtocol, IouThresholdIsInclusive) {
   EvalFrame f;
   f.ground_truth = {gt(0, 0, 30, 10)};

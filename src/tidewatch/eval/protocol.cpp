@@ -182,7 +182,7 @@ FrameEvaluation evaluate_frame(const EvalFrame& frame, const EvalOptions& option
   std::vector<char> gt_ignored(n_gt, 0);  // ignored (may absorb reports), as opposed to counted
   for (std::size_t g = 0; g < n_gt; ++g) {
     const GroundTruthBox& gt = frame.ground_truth[g];
-    bool counted = area(gt.box_px) >= options.min_box_area_px2;
+    bool counted = !gt.ignore && area(gt.box_px) >= options.min_box_area_px2;
     if (counted && options.max_distance_m > 0.0) {
       std::optional<double> d = gt.distance_m;
       if (!d && depth) {

@@ -30,6 +30,9 @@ struct GroundTruthBox {
   cv::Rect2d box_px;
   std::optional<double> distance_m;  ///< synthetic ground truth carries it; MODD2 annotations do not
   int id = -1;                       ///< object identity for MOT metrics; -1 = unknown
+  /// Not to be counted whatever the protocol (e.g. synthetic truth mostly hidden behind a nearer
+  /// obstacle): neither a miss nor a match, and reports on it are not false positives.
+  bool ignore = false;
 };
 
 struct ReportedBox {
