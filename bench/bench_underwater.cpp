@@ -55,6 +55,8 @@ void BM_Pipeline_Fast(benchmark::State& st) {
   std::map<std::string, std::vector<double>> stage;
   for (auto _ : st) {
     p.process(f, r);
+    stage["copy_ms"].push_back(r.times.resize_ms);
+    stage["total_ms"].push_back(r.times.total_ms);
     stage["dark_ms"].push_back(r.times.dark_channel_ms);
     stage["A_ms"].push_back(r.times.global_light_ms);
     stage["depth_ms"].push_back(r.times.depth_ms);

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
@@ -97,6 +99,32 @@ TEST(Pipeline, UnusableFramesGiveNeutralThrust) {
     EXPECT_EQ(r.control.source, EscapeSource::kNeutral) << name;
     EXPECT_EQ(r.control.thrusters.pwm_us, (std::vector<int>{1500, 1500, 1500})) << name;
     expect_finite(r);
+  }
+}
+
+// check_frame stops scanning early; against a brute-force count over whole frames whose few non-black
+// (non-saturated) pixels sit anywhere, also all in the last row, around the 99.5% limit.
+TEST(Pipeline, CheckFrameMatchesBruteForceAroundTheLimit) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 40; ++trial) {
+    const bool black = trial % 2 == 0;
+    cv::Mat f(60, 100, CV_8UC3, black ? cv::Scalar(1, 2, 0) : cv::Scalar(255, 254, 255));
+    const int n = static_cast<int>(f.total());
+    const int odd = std::uniform_int_distribution<int>(0, 2 * n / 200)(rng);  // 0 .. 1% of the pixels
+    const bool last_row = trial % 4 < 2;
+    for (int k = 0; k < odd; ++k) {
+      const int i = last_row ? (n - 1 - k % f.cols) : std::uniform_int_distribution<int>(0, n - 1)(rng);
+      f.at<cv::Vec3b>(i / f.cols, i % f.cols) = cv::Vec3b(120, 130, 140);
+    }
+    long dark = 0, saturated = 0;
+    for (int y = 0; y < f.rows; ++y)
+      for (int x = 0; x < f.cols; ++x) {
+        const cv::Vec3b p = f.at<cv::Vec3b>(y, x);
+        dark += std::max(p[0], p[1]) <= 2;
+        saturated += std::min(p[0], p[1]) >= 254;
+      }
+    const std::string expected = dark >= 0.995 * n ? "all black frame" : saturated >= 0.995 * n ? "all saturated frame" : "";
+    EXPECT_EQ(check_frame(f), expected) << "trial " << trial << ", " << odd << " odd pixels";
   }
 }
 

@@ -32,20 +32,24 @@ class StageClock {
 std::string check_frame(const cv::Mat& bgr) {
   if (bgr.empty()) return "empty frame";
   if (bgr.type() != CV_8UC3) return "expected an 8-bit BGR frame";
-  // All black: nothing to estimate a transmission from. All saturated: no contrast at all.
-  long dark = 0, saturated = 0;
+  // All black: nothing to estimate a transmission from. All saturated: no contrast at all. A frame is
+  // "all" black (saturated) when >= 99.5% of its pixels are; the scan stops as soon as more than 0.5% of
+  // the pixels are known to be neither, which for an ordinary frame is within its first rows.
+  const double n = static_cast<double>(bgr.total());
+  const double enough = 0.005 * n;
+  long not_dark = 0, not_saturated = 0;
   for (int y = 0; y < bgr.rows; ++y) {
     const uchar* p = bgr.ptr<uchar>(y);
     for (int x = 0; x < bgr.cols; ++x) {
       const int lo = std::min(p[3 * x], p[3 * x + 1]);
       const int hi = std::max(p[3 * x], p[3 * x + 1]);
-      dark += hi <= 2;
-      saturated += lo >= 254;
+      not_dark += hi > 2;
+      not_saturated += lo < 254;
     }
+    if (not_dark > enough && not_saturated > enough) return "";
   }
-  const double n = static_cast<double>(bgr.total());
-  if (dark >= 0.995 * n) return "all black frame";
-  if (saturated >= 0.995 * n) return "all saturated frame";
+  if (not_dark <= enough) return "all black frame";
+  if (not_saturated <= enough) return "all saturated frame";
   return "";
 }
 
