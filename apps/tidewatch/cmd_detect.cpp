@@ -55,15 +55,8 @@ const bool kConfigRegistered =
     });
 
 surface::StereoGeometry geometry_from(const io::Rectification& r) {
-  surface::StereoGeometry g;
-  g.image_size = r.image_size;
-  cv::Mat q;
-  r.Q.convertTo(q, CV_64F);
-  g.q = cv::Matx44d(q);
-  cv::Mat p1;
-  r.P1.convertTo(p1, CV_64F);
-  cv::cv2eigen(p1, g.p1);
-  return g;  // StereoSequence / the renderer hand over rectified images: no maps here
+  // The sequence / the renderer hand over rectified images: no maps here.
+  return surface::rectified_stereo_geometry(r.image_size, r.Q, r.P1);
 }
 
 std::optional<surface::ImuAttitude> attitude(const std::optional<io::ImuSample>& s) {

@@ -35,15 +35,8 @@ namespace {
 namespace fs = std::filesystem;
 
 surface::StereoGeometry geometry_of(const io::Rectification& r) {
-  surface::StereoGeometry g;
-  g.image_size = r.image_size;
-  cv::Mat q;
-  r.Q.convertTo(q, CV_64F);
-  g.q = cv::Matx44d(q);
-  cv::Mat p1;
-  r.P1.convertTo(p1, CV_64F);
-  cv::cv2eigen(p1, g.p1);
-  return g;
+  // The sequence / the renderer hand over rectified images: no maps here.
+  return surface::rectified_stereo_geometry(r.image_size, r.Q, r.P1);
 }
 
 /// One sequence after detection: everything the tracker variants and the evaluation need.

@@ -68,3 +68,20 @@ TEST(StereoCloud, RejectsMismatchedInputs) {
   EXPECT_NEAR(geom.baseline_m(), 0.2, 1e-12);
   EXPECT_DOUBLE_EQ(geom.focal_px(), 50.0);
 }
+
+namespace {
+// rectified_stereo_geometry takes Q and P1 of any float type and keeps their values.
+TEST(StereoGeometry, FromRectifiedQAndP1) {
+  const double f = 800, cx = 639, cy = 479, b = 0.2;
+  cv::Mat p1 = (cv::Mat_<float>(3, 4) << f, 0, cx, 0, 0, f, cy, 0, 0, 0, 1, 0);
+  cv::Mat q = (cv::Mat_<double>(4, 4) << 1, 0, 0, -cx, 0, 1, 0, -cy, 0, 0, 0, f, 0, 0, 1.0 / b, 0);
+  const auto g = tidewatch::surface::rectified_stereo_geometry({1278, 958}, q, p1);
+  EXPECT_EQ(g.image_size, cv::Size(1278, 958));
+  EXPECT_DOUBLE_EQ(g.focal_px(), f);
+  EXPECT_NEAR(g.baseline_m(), b, 1e-12);
+  EXPECT_DOUBLE_EQ(g.p1(1, 2), cy);
+  EXPECT_DOUBLE_EQ(g.q(0, 3), -cx);
+  EXPECT_TRUE(g.left_map_x.empty());
+  EXPECT_THROW(tidewatch::surface::rectified_stereo_geometry({10, 10}, p1, q), std::invalid_argument);
+}
+}  // namespace

@@ -52,6 +52,21 @@ void validate(const StereoOptions& o) {
     bad("min_range_m", std::to_string(o.min_range_m), "0 <= min_range_m < max_range_m");
 }
 
+StereoGeometry rectified_stereo_geometry(cv::Size image_size, const cv::Mat& q, const cv::Mat& p1) {
+  if (q.rows != 4 || q.cols != 4 || p1.rows != 3 || p1.cols != 4 || q.channels() != 1 || p1.channels() != 1) {
+    throw std::invalid_argument("rectified_stereo_geometry: expected Q 4x4 and P1 3x4");
+  }
+  StereoGeometry g;
+  g.image_size = image_size;
+  cv::Mat q64, p64;
+  q.convertTo(q64, CV_64F);
+  p1.convertTo(p64, CV_64F);
+  g.q = cv::Matx44d(q64);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) g.p1(r, c) = p64.at<double>(r, c);
+  return g;
+}
+
 StereoGeometry ideal_stereo_geometry(cv::Size image_size, double focal_px, double cx, double cy, double baseline_m) {
   StereoGeometry g;
   g.image_size = image_size;

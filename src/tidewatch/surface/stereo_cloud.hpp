@@ -47,6 +47,10 @@ struct StereoGeometry {
   double baseline_m() const { return q(3, 2) != 0.0 ? 1.0 / std::abs(q(3, 2)) : 0.0; }
 };
 
+/// The geometry of an already rectified pair from cv::stereoRectify's Q (4x4) and P1 (3x4), any float
+/// type; no rectification maps. Throws std::invalid_argument for other shapes.
+StereoGeometry rectified_stereo_geometry(cv::Size image_size, const cv::Mat& q, const cv::Mat& p1);
+
 /// A geometry for an ideal rectified pair (tests, synthetic data, point-cloud inputs without calibration).
 StereoGeometry ideal_stereo_geometry(cv::Size image_size, double focal_px, double cx, double cy, double baseline_m);
 
