@@ -55,6 +55,19 @@ struct ConfigOptions {
   void apply(ParamList& list) const;
 };
 
+/// register_config for a config struct with the usual interface: `describe(Config&)` (found by ADL) for
+/// its ParamList and `validate()` for its cross-field checks. Returns true (for a static initialiser).
+template <class Config>
+bool register_config_of(const std::string& name) {
+  return register_config(name, [](const std::string& file, const std::vector<std::string>& sets) {
+    Config config;
+    ParamList list = describe(config);
+    ConfigOptions{file, sets}.apply(list);
+    config.validate();
+    return list.dump_yaml();
+  });
+}
+
 template <class Config>
 Config load_config(const ConfigOptions& options) {
   Config config;

@@ -29,13 +29,7 @@ namespace {
 namespace fs = std::filesystem;
 
 const bool kConfigRegistered =
-    register_config("baseline", [](const std::string& file, const std::vector<std::string>& sets) {
-      baseline::SuperpixelConfig config;
-      ParamList list = describe(config);
-      ConfigOptions{file, sets}.apply(list);
-      config.validate();
-      return list.dump_yaml();
-    });
+    register_config_of<baseline::SuperpixelConfig>("baseline");
 
 // True if every pixel of a colour mask is SUIM class BW (000) or SR (111): a binary mask, most likely.
 bool suim_only_bw_and_sr(const cv::Mat& bgr) {

@@ -4,13 +4,7 @@
 
 namespace tidewatch::cli {
 namespace {
-const bool kRegistered = register_config("tracking", [](const std::string& file, const std::vector<std::string>& sets) {
-  tracking::TrackerConfig config;
-  ParamList list = describe(config);
-  ConfigOptions{file, sets}.apply(list);
-  config.validate();
-  return list.dump_yaml();
-});
+const bool kRegistered = register_config_of<tracking::TrackerConfig>("tracking");
 }  // namespace
 }  // namespace tidewatch::cli
 

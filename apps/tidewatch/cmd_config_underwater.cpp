@@ -4,12 +4,6 @@
 
 namespace tidewatch::cli {
 namespace {
-const bool kRegistered = register_config("underwater", [](const std::string& file, const std::vector<std::string>& sets) {
-  underwater::UnderwaterConfig config;
-  ParamList list = describe(config);
-  ConfigOptions{file, sets}.apply(list);
-  config.validate();
-  return list.dump_yaml();
-});
+const bool kRegistered = register_config_of<underwater::UnderwaterConfig>("underwater");
 }  // namespace
 }  // namespace tidewatch::cli

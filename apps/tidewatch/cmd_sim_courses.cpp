@@ -89,13 +89,7 @@ struct CoursesConfig {
 };
 
 const bool kConfigRegistered =
-    register_config("sim_courses", [](const std::string& file, const std::vector<std::string>& sets) {
-      CoursesConfig config;
-      ParamList list = describe(config);
-      ConfigOptions{file, sets}.apply(list);
-      config.validate();
-      return list.dump_yaml();
-    });
+    register_config_of<CoursesConfig>("sim_courses");
 
 std::vector<std::string> split_list(const std::string& s) {
   std::vector<std::string> out;

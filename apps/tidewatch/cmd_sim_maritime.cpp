@@ -10,13 +10,7 @@ namespace tidewatch::cli {
 namespace {
 
 const bool kConfigRegistered =
-    register_config("sim_maritime", [](const std::string& file, const std::vector<std::string>& sets) {
-      sim::MaritimeSimConfig config;
-      ParamList list = describe(config);
-      ConfigOptions{file, sets}.apply(list);
-      config.validate();
-      return list.dump_yaml();
-    });
+    register_config_of<sim::MaritimeSimConfig>("sim_maritime");
 
 const bool kRegistered = register_command(
     [](CLI::App& parent) {

@@ -21,13 +21,7 @@ namespace tidewatch::cli {
 namespace {
 
 const bool kConfigRegistered =
-    register_config("sim_underwater", [](const std::string& file, const std::vector<std::string>& sets) {
-      sim::UnderwaterSimConfig config;
-      ParamList list = describe(config);
-      ConfigOptions{file, sets}.apply(list);
-      config.validate();
-      return list.dump_yaml();
-    });
+    register_config_of<sim::UnderwaterSimConfig>("sim_underwater");
 
 std::string numbered(const std::string& dir, int index, const char* ext) {
   char name[32];

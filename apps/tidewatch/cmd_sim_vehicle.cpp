@@ -88,13 +88,7 @@ struct SimVehicleConfig {
 };
 
 const bool kConfigRegistered =
-    register_config("sim_vehicle", [](const std::string& file, const std::vector<std::string>& sets) {
-      SimVehicleConfig config;
-      ParamList list = describe(config);
-      ConfigOptions{file, sets}.apply(list);
-      config.validate();
-      return list.dump_yaml();
-    });
+    register_config_of<SimVehicleConfig>("sim_vehicle");
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -31,13 +31,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 const bool kConfigRegistered =
-    register_config("track", [](const std::string& file, const std::vector<std::string>& sets) {
-      tracking::SurfaceTrackingConfig config;
-      ParamList list = describe(config);
-      ConfigOptions{file, sets}.apply(list);
-      config.validate();
-      return list.dump_yaml();
-    });
+    register_config_of<tracking::SurfaceTrackingConfig>("track");
 
 surface::StereoGeometry geometry_from(const io::Rectification& r) {
   // The sequence / the renderer hand over rectified images: no maps here.
