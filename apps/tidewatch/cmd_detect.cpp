@@ -27,6 +27,7 @@
 #include <optional>
 
 #include "cli.hpp"
+#include "output_files.hpp"
 #include "tidewatch/io/imu.hpp"
 #include "tidewatch/io/point_cloud_io.hpp"
 #include "tidewatch/io/point_cloud_sequence.hpp"
@@ -340,15 +341,16 @@ int run(const Options& opts) {
   }
 
   // Outputs.
-  std::ofstream jsonl;
+  // Files are written as *.partial.* and renamed when complete (output_files.hpp).
+  std::optional<PartialTextFile> jsonl;
   std::ostream* out = &std::cout;
-  cv::VideoWriter video;
+  std::optional<PartialVideo> video;
   const bool to_dir = !opts.out.empty();
   if (to_dir) {
     prepare_output_dir(opts.out, opts.overwrite);
-    jsonl.open((fs::path(opts.out) / "detections.jsonl").string());
-    if (!jsonl) throw UserError(kExitOutput, opts.out + "/detections.jsonl: cannot open for writing");
-    out = &jsonl;
+    jsonl.emplace((fs::path(opts.out) / "detections.jsonl").string());
+    out = &jsonl->stream();
+    if (!opts.no_video) video.emplace((fs::path(opts.out) / "annotated.mp4").string(), 10.0);
     if (opts.save_cloud) fs::create_directories(fs::path(opts.out) / "clouds");
   } else if (opts.save_cloud) {
     throw UserError(kExitUsage, "--save-cloud needs -o OUT");
@@ -438,23 +440,20 @@ int run(const Options& opts) {
           throw UserError(kExitOutput, e.what());
         }
       }
-      if (!opts.no_video) {
+      if (video) {
         const cv::Mat frame = annotate(left, r, geometry ? &*geometry : nullptr, config.range.max_range_m);
-        if (!video.isOpened()) {
-          const std::string path = (fs::path(opts.out) / "annotated.mp4").string();
-          video.open(path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 10.0, frame.size());
-          if (!video.isOpened()) throw UserError(kExitOutput, path + ": cannot open the video writer");
-        }
-        video.write(frame);
+        video->write(frame);
       }
     }
     progress.update(i + 1);
   }
   progress.finish();
-  if (jsonl.is_open()) {
-    jsonl.flush();
-    if (!jsonl) throw UserError(kExitOutput, opts.out + "/detections.jsonl: write failed");
+  if (jsonl) {
+    jsonl->stream().flush();
+    if (!jsonl->stream()) throw UserError(kExitOutput, opts.out + "/detections.jsonl: write failed");
+    jsonl->commit();
   }
+  if (video) video->commit();
   std::fprintf(stderr,
                "detect: %ld frames (%ld skipped), %.2f obstacles/frame, %.2f boxes/frame; plane fallbacks: %ld IMU, "
                "%ld level; IMU missing on %ld frames; %ld NaN/inf points dropped; %ld empty clouds\n"

@@ -17,8 +17,10 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 
 #include "cli.hpp"
+#include "output_files.hpp"
 #include "tidewatch/io/stereo_sequence.hpp"
 #include "tidewatch/surface/detector.hpp"
 #include "tidewatch/tracking/from_surface.hpp"
@@ -154,15 +156,16 @@ int run(const Options& opts) {
   }
   const int frames = opts.frames > 0 ? std::min(opts.frames, seq->size()) : seq->size();
 
-  std::ofstream jsonl;
+  // Files are written as *.partial.* and renamed when complete (output_files.hpp).
+  std::optional<PartialTextFile> jsonl;
   std::ostream* out = &std::cout;
-  cv::VideoWriter video;
+  std::optional<PartialVideo> video;
   const bool to_dir = !opts.out.empty();
   if (to_dir) {
     prepare_output_dir(opts.out, opts.overwrite);
-    jsonl.open((fs::path(opts.out) / "tracks.jsonl").string());
-    if (!jsonl) throw UserError(kExitOutput, opts.out + "/tracks.jsonl: cannot open for writing");
-    out = &jsonl;
+    jsonl.emplace((fs::path(opts.out) / "tracks.jsonl").string());
+    out = &jsonl->stream();
+    if (!opts.no_video) video.emplace((fs::path(opts.out) / "annotated.mp4").string(), 10.0);
   }
 
   Trails trails;
@@ -197,23 +200,20 @@ int run(const Options& opts) {
     j["tracks"] = tracks;
     j["dropped_ids"] = step.dropped_ids;
     *out << j.dump() << "\n";
-    if (to_dir && !opts.no_video) {
+    if (video) {
       trails.update(step.tracks);
       const cv::Mat frame = annotate(f.left, step, trails);
-      if (!video.isOpened()) {
-        const std::string path = (fs::path(opts.out) / "annotated.mp4").string();
-        video.open(path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 10.0, frame.size());
-        if (!video.isOpened()) throw UserError(kExitOutput, path + ": cannot open the video writer");
-      }
-      video.write(frame);
+      video->write(frame);
     }
     progress.update(i + 1);
   }
   progress.finish();
-  if (jsonl.is_open()) {
-    jsonl.flush();
-    if (!jsonl) throw UserError(kExitOutput, opts.out + "/tracks.jsonl: write failed");
+  if (jsonl) {
+    jsonl->stream().flush();
+    if (!jsonl->stream()) throw UserError(kExitOutput, opts.out + "/tracks.jsonl: write failed");
+    jsonl->commit();
   }
+  if (video) video->commit();
   const long done = frames - skipped;
   std::fprintf(stderr, "track: %ld frames (%ld skipped), %.2f detections/frame, %.2f tracked/frame, %d ids\n", done,
                skipped, done ? double(detections) / done : 0.0, done ? double(confirmed) / done : 0.0,
