@@ -79,6 +79,7 @@ course:
   gap_width_m: 2.5  # gap width in a cross wall [m]; a number in [0.5, 20]
   dead_ends: 1  # U-shaped pockets open towards the start; an integer in [0, 20]
   vehicle_radius_m: 0.4  # passable path radius guaranteed [m]; a number in [0.05, 5]
+  bright_fraction: 0  # share of obstacles bright in every channel (they break the UDCP prior); a number in [0, 1]
 pool:
   radius_m: 1.5  # pool radius (paper: 1.5 m) [m]; a number in [0.5, 50]
   depth_m: 0.5  # water depth (paper: 0.5 m) [m]; a number in [0.2, 20]

@@ -59,22 +59,11 @@ struct SimVehicleConfig {
     }
     {
       ScopedPrefix s(list, "course");
-      list.add("length_m", &course.length_m, 5.0, 1000.0, "m", "start at x = 0, goal at x = length_m");
-      list.add("half_width_m", &course.half_width_m, 1.0, 100.0, "m", "side walls at y = +-half_width_m");
-      list.add("seabed_z_m", &course.seabed_z_m, -100.0, -0.5, "m", "seabed height");
-      list.add("cruise_z_m", &course.cruise_z_m, -100.0, -0.1, "m", "start and goal height");
-      list.add("pillar_density_per_100m2", &course.pillar_density_per_100m2, 0.0, 50.0, "1/100m^2", "pillars");
-      list.add("rock_density_per_100m2", &course.rock_density_per_100m2, 0.0, 50.0, "1/100m^2", "rock clusters");
-      list.add("walls_with_gaps", &course.walls_with_gaps, 0, 20, "1", "cross walls with one gap each");
-      list.add("gap_width_m", &course.gap_width_m, 0.5, 20.0, "m", "gap width in a cross wall");
-      list.add("dead_ends", &course.dead_ends, 0, 20, "1", "U-shaped pockets open towards the start");
-      list.add("vehicle_radius_m", &course.vehicle_radius_m, 0.05, 5.0, "m", "passable path radius guaranteed");
+      course.describe(list);
     }
     {
       ScopedPrefix s(list, "pool");
-      list.add("radius_m", &pool.radius_m, 0.5, 50.0, "m", "pool radius (paper: 1.5 m)");
-      list.add("depth_m", &pool.depth_m, 0.2, 20.0, "m", "water depth (paper: 0.5 m)");
-      list.add("cones", &pool.cones, 0, 50, "1", "traffic cones on the floor");
+      pool.describe(list);
     }
     list.add("frame_rate_hz", &frame_rate_hz, 0.5, 120.0, "Hz", "camera frames per second of simulated time");
     list.add("vehicle_radius_m", &vehicle_radius_m, 0.01, 5.0, "m", "collision sphere radius");

@@ -1085,4 +1085,25 @@ nlohmann::json to_json(const UnderwaterWorld& world) {
               {"primitives", std::move(prims)}};
 }
 
+void CourseOptions::describe(ParamList& list) {
+  list.add("length_m", &length_m, 5.0, 1000.0, "m", "start at x = 0, goal at x = length_m");
+  list.add("half_width_m", &half_width_m, 1.0, 100.0, "m", "side walls at y = +-half_width_m");
+  list.add("seabed_z_m", &seabed_z_m, -100.0, -0.5, "m", "seabed height");
+  list.add("cruise_z_m", &cruise_z_m, -100.0, -0.1, "m", "start and goal height");
+  list.add("pillar_density_per_100m2", &pillar_density_per_100m2, 0.0, 50.0, "1/100m^2", "pillars");
+  list.add("rock_density_per_100m2", &rock_density_per_100m2, 0.0, 50.0, "1/100m^2", "rock clusters");
+  list.add("walls_with_gaps", &walls_with_gaps, 0, 20, "1", "cross walls with one gap each");
+  list.add("gap_width_m", &gap_width_m, 0.5, 20.0, "m", "gap width in a cross wall");
+  list.add("dead_ends", &dead_ends, 0, 20, "1", "U-shaped pockets open towards the start");
+  list.add("vehicle_radius_m", &vehicle_radius_m, 0.05, 5.0, "m", "passable path radius guaranteed");
+  list.add("bright_fraction", &bright_fraction, 0.0, 1.0, "1",
+           "share of obstacles bright in every channel (they break the UDCP prior)");
+}
+
+void PoolOptions::describe(ParamList& list) {
+  list.add("radius_m", &radius_m, 0.5, 50.0, "m", "pool radius (paper: 1.5 m)");
+  list.add("depth_m", &depth_m, 0.2, 20.0, "m", "water depth (paper: 0.5 m)");
+  list.add("cones", &cones, 0, 50, "1", "traffic cones on the floor");
+}
+
 }  // namespace tidewatch::sim

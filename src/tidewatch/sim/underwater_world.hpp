@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include "tidewatch/core/params.hpp"
+
 namespace tidewatch::sim {
 
 inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
@@ -133,6 +135,9 @@ struct CourseOptions {
   double start_clearance_m = 3.0;     ///< no obstacle within this of start and goal
   double vehicle_radius_m = 0.4;      ///< a path of this radius from start to goal is guaranteed (checked)
   double bright_fraction = 0.0;       ///< share of obstacles bright in every channel (these break the UDCP prior)
+
+  /// The generator's keys (`tidewatch config --dump sim_vehicle`, under `course.`).
+  void describe(ParamList& list);
 };
 
 /// Options of UnderwaterWorld::pool (the paper's pool experiment, section III).
@@ -144,6 +149,9 @@ struct PoolOptions {
   double cone_base_radius_m = 0.09;
   double cone_height_m = 0.28;
   std::uint64_t seed = 1;             ///< cone placement
+
+  /// The pool's keys (under `pool.`).
+  void describe(ParamList& list);
 };
 
 class UnderwaterWorld {
