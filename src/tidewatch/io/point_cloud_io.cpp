@@ -465,15 +465,10 @@ void close_out(std::ofstream& out, const std::string& path) {
   out.flush();
   if (!out) fail(path, "write failed");
 }
-}  // namespace
 
-void write_ply(const std::string& path, const PointCloud& cloud, bool binary) {
-  std::ofstream out = open_out(path);
+// The point records of PLY and PCD files: x y z [intensity] as float32 little-endian, or as text lines.
+void write_point_records(std::ofstream& out, const PointCloud& cloud, bool binary) {
   const bool with_i = cloud.has_intensity();
-  out << "ply\nformat " << (binary ? "binary_little_endian" : "ascii") << " 1.0\ncomment tidewatch\n"
-      << "element vertex " << cloud.size() << "\nproperty float x\nproperty float y\nproperty float z\n";
-  if (with_i) out << "property float intensity\n";
-  out << "end_header\n";
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const auto& p = cloud.points[i];
     if (binary) {
@@ -485,6 +480,17 @@ void write_ply(const std::string& path, const PointCloud& cloud, bool binary) {
       out << '\n';
     }
   }
+}
+}  // namespace
+
+void write_ply(const std::string& path, const PointCloud& cloud, bool binary) {
+  std::ofstream out = open_out(path);
+  const bool with_i = cloud.has_intensity();
+  out << "ply\nformat " << (binary ? "binary_little_endian" : "ascii") << " 1.0\ncomment tidewatch\n"
+      << "element vertex " << cloud.size() << "\nproperty float x\nproperty float y\nproperty float z\n";
+  if (with_i) out << "property float intensity\n";
+  out << "end_header\n";
+  write_point_records(out, cloud, binary);
   close_out(out, path);
 }
 
@@ -496,17 +502,7 @@ void write_pcd(const std::string& path, const PointCloud& cloud, bool binary) {
       << (with_i ? " 1" : "") << "\nWIDTH " << cloud.size() << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS "
       << cloud.size() << "\nDATA " << (binary ? "binary" : "ascii") << "\n";
   out.precision(9);
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const auto& p = cloud.points[i];
-    if (binary) {
-      out.write(reinterpret_cast<const char*>(p.data()), 12);
-      if (with_i) out.write(reinterpret_cast<const char*>(&cloud.intensity[i]), 4);
-    } else {
-      out << p.x() << ' ' << p.y() << ' ' << p.z();
-      if (with_i) out << ' ' << cloud.intensity[i];
-      out << '\n';
-    }
-  }
+  write_point_records(out, cloud, binary);
   close_out(out, path);
 }
 
