@@ -36,13 +36,7 @@ const Frames& rendered_frames() {
     config.seed = 5;
     const tidewatch::sim::MaritimeRenderer renderer(config, 8);
     const auto rect = tidewatch::io::rectification_for_rectified_input(renderer.calibration());
-    f.geometry.image_size = rect.image_size;
-    cv::Mat q;
-    rect.Q.convertTo(q, CV_64F);
-    f.geometry.q = cv::Matx44d(q);
-    cv::Mat p1;
-    rect.P1.convertTo(p1, CV_64F);
-    cv::cv2eigen(p1, f.geometry.p1);
+    f.geometry = ts::rectified_stereo_geometry(rect.image_size, rect.Q, rect.P1);
     for (int i = 0; i < 4; ++i) {
       const auto fr = renderer.render(i);
       f.left.push_back(fr.left);

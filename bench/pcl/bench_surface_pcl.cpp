@@ -58,12 +58,7 @@ const Data& data() {
       config.seed = seed;
       const sim::MaritimeRenderer renderer(config, 4);
       const auto rect = tidewatch::io::rectification_for_rectified_input(renderer.calibration());
-      out.geometry.image_size = rect.image_size;
-      cv::Mat q, p1;
-      rect.Q.convertTo(q, CV_64F);
-      rect.P1.convertTo(p1, CV_64F);
-      out.geometry.q = cv::Matx44d(q);
-      cv::cv2eigen(p1, out.geometry.p1);
+      out.geometry = ts::rectified_stereo_geometry(rect.image_size, rect.Q, rect.P1);
       ts::StereoCloud stereo(ts::SurfaceConfig{}.stereo_options(), out.geometry);
       for (int i = 0; i < 4; ++i) {
         const auto f = renderer.render(i);

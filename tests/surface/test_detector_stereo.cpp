@@ -34,14 +34,7 @@ void score(const sim::MaritimeFrameTruth& truth, const ts::DetectionResult& r, S
 
 ts::StereoGeometry geometry_of(const sim::MaritimeRenderer& renderer) {
   const auto rect = tidewatch::io::rectification_for_rectified_input(renderer.calibration());
-  ts::StereoGeometry g;
-  g.image_size = rect.image_size;
-  cv::Mat q, p1;
-  rect.Q.convertTo(q, CV_64F);
-  rect.P1.convertTo(p1, CV_64F);
-  g.q = cv::Matx44d(q);
-  cv::cv2eigen(p1, g.p1);
-  return g;
+  return ts::rectified_stereo_geometry(rect.image_size, rect.Q, rect.P1);
 }
 
 // Least-squares plane (n up, n . x + d = 0) of the water the left camera actually sees within the
