@@ -22,7 +22,7 @@ plane:
   max_iterations: 200  # RANSAC iteration budget (PlaneFit); an integer in [1, 100000]
   min_iterations: 100  # iterations before the adaptive stop; an integer in [1, 100000]
   confidence: 0.999  # p of the stopping rule N = log(1-p)/log(1-w^3); a number in [0.5, 0.999999]
-  sample_points: 4000  # random subset RANSAC scores [points]; an integer in [100, 10000000]
+  sample_points: 4000  # subset RANSAC scores (every k-th in-range point from a seeded start) [points]; an integer in [100, 10000000]
   inlier_threshold_m: 0.08  # point-to-plane inlier distance [m]; a number in [0.005, 2]
   max_normal_angle_deg: 8  # candidates farther from the IMU normal are discarded (roll/pitch check) [deg]; a number in [0.1, 90]
   min_inlier_ratio: 0.25  # SeaSurface OK when inliers/scored >= this; else IMUFit; a number in [0, 1]

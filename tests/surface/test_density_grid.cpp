@@ -3,6 +3,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <random>
@@ -60,6 +61,89 @@ INSTANTIATE_TEST_SUITE_P(Grid, BoxFilterGrid,
                          ::testing::Combine(::testing::Values(1, 7, 23), ::testing::Values(1, 5, 16),
                                             ::testing::Values(1, 4, 11), ::testing::Values(1, 3, 5, 9),
                                             ::testing::Values(0.05, 0.6)));
+
+// Per (y, z) row: the x-range of its non-zero counts, grown by `slack` cells on each side (spans may be
+// loose; they must only contain every non-zero).
+std::vector<ts::RowSpan> spans_of(const std::vector<std::uint16_t>& counts, const std::array<int, 3>& d, int slack) {
+  std::vector<ts::RowSpan> spans(static_cast<std::size_t>(d[1]) * d[2]);
+  for (int row = 0; row < d[1] * d[2]; ++row) {
+    int lo = d[0], hi = -1;
+    for (int x = 0; x < d[0]; ++x)
+      if (counts[static_cast<std::size_t>(row * d[0] + x)]) lo = std::min(lo, x), hi = std::max(hi, x);
+    if (hi >= 0) spans[static_cast<std::size_t>(row)] = {std::max(0, lo - slack), std::min(d[0], hi + 1 + slack)};
+  }
+  return spans;
+}
+
+// Clumps of counts in an otherwise empty grid (the shape of an above-water cloud).
+std::vector<std::uint16_t> clumped_counts(const std::array<int, 3>& d, int clumps, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::vector<std::uint16_t> out(static_cast<std::size_t>(d[0]) * d[1] * d[2], 0);
+  for (int c = 0; c < clumps; ++c) {
+    const int cx = std::uniform_int_distribution<int>(0, d[0] - 1)(rng);
+    const int cy = std::uniform_int_distribution<int>(0, d[1] - 1)(rng);
+    const int cz = std::uniform_int_distribution<int>(0, d[2] - 1)(rng);
+    for (int i = 0; i < 30; ++i) {
+      const int x = std::clamp(cx + std::uniform_int_distribution<int>(-2, 2)(rng), 0, d[0] - 1);
+      const int y = std::clamp(cy + std::uniform_int_distribution<int>(-2, 2)(rng), 0, d[1] - 1);
+      const int z = std::clamp(cz + std::uniform_int_distribution<int>(-1, 1)(rng), 0, d[2] - 1);
+      out[static_cast<std::size_t>((z * d[1] + y) * d[0] + x)] += static_cast<std::uint16_t>(1 + i % 7);
+    }
+  }
+  return out;
+}
+
+// The span-restricted filter equals the direct sum inside its output spans, and the direct sum is zero
+// outside them. The same buffers serve two different grids in turn (nothing stale may leak through).
+class BoxFilterSpansGrid : public ::testing::TestWithParam<std::tuple<int, int, int>> {};
+
+TEST_P(BoxFilterSpansGrid, MatchesDirectSumInsideSpansAndZeroOutside) {
+  const auto [k, slack, seed] = GetParam();
+  std::vector<std::uint16_t> out, tmp;
+  std::vector<ts::RowSpan> out_spans;
+  const std::array<std::array<int, 3>, 3> grids{{{40, 23, 9}, {17, 31, 5}, {1, 6, 4}}};
+  for (std::size_t g = 0; g < grids.size(); ++g) {
+    const auto& d = grids[g];
+    for (int variant = 0; variant < 2; ++variant) {
+      const auto counts = variant == 0 ? clumped_counts(d, 4, static_cast<unsigned>(seed * 7 + static_cast<int>(g)))
+                                       : random_counts(d, 0.3, 40, static_cast<unsigned>(seed + 100 * static_cast<int>(g)));
+      ts::box_filter_spans(counts, d, k, spans_of(counts, d, slack), out, out_spans, tmp);
+      const auto ref = brute_box(counts, d, k);
+      ASSERT_EQ(out_spans.size(), static_cast<std::size_t>(d[1]) * d[2]);
+      long checked = 0;
+      for (int row = 0; row < d[1] * d[2]; ++row) {
+        const ts::RowSpan sp = out_spans[static_cast<std::size_t>(row)];
+        for (int x = 0; x < d[0]; ++x) {
+          const std::size_t i = static_cast<std::size_t>(row * d[0] + x);
+          if (x >= sp.begin && x < sp.end) {
+            ASSERT_EQ(out[i], ref[i]) << "grid " << g << " row " << row << " x " << x;
+            ++checked;
+          } else {
+            ASSERT_EQ(ref[i], 0) << "non-zero box sum outside the span: grid " << g << " row " << row << " x " << x;
+          }
+        }
+      }
+      EXPECT_GT(checked, 0);
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Grid, BoxFilterSpansGrid,
+                         ::testing::Combine(::testing::Values(1, 3, 5, 9), ::testing::Values(0, 3),
+                                            ::testing::Values(1, 2)));
+
+TEST(BoxFilterSpans, SaturatesLikeTheDenseFilterAndChecksItsInput) {
+  const std::array<int, 3> dims{3, 3, 3};
+  std::vector<std::uint16_t> counts(27, 60000), out, tmp, dense, dense_tmp;
+  std::vector<ts::RowSpan> out_spans;
+  ts::box_filter_spans(counts, dims, 3, spans_of(counts, dims, 0), out, out_spans, tmp);
+  ts::box_filter(counts, dims, 3, dense, dense_tmp);
+  EXPECT_EQ(out, dense);
+  EXPECT_THROW(ts::box_filter_spans(counts, dims, 4, spans_of(counts, dims, 0), out, out_spans, tmp), std::invalid_argument);
+  EXPECT_THROW(ts::box_filter_spans(counts, dims, 3, {}, out, out_spans, tmp), std::invalid_argument);
+  std::vector<ts::RowSpan> outside(9, ts::RowSpan{0, 4});
+  EXPECT_THROW(ts::box_filter_spans(counts, dims, 3, outside, out, out_spans, tmp), std::invalid_argument);
+}
 
 TEST(BoxFilter, SaturatesAndRejectsEvenK) {
   const std::array<int, 3> dims{3, 3, 3};
@@ -163,6 +247,51 @@ TEST_P(DensityPoints, MatchesPairwiseCounts) {
 INSTANTIATE_TEST_SUITE_P(Grid, DensityPoints,
                          ::testing::Combine(::testing::Values(0.05, 0.1, 0.25), ::testing::Values(0.1, 0.2, 0.5),
                                             ::testing::Values(1, 2)));
+
+// One grid and one result reused over frames of different extents give what fresh ones give (the
+// counts and the mask are cleared cell by cell, not as a whole).
+TEST(DensityReuse, ReusedGridAndResultEqualFreshOnes) {
+  Eigen::Vector4d plane(0.02, -1, 0.03, 0.7);
+  plane.head<3>().normalize();
+  const ts::PlaneFrame frame = ts::make_plane_frame(plane);
+  ts::DensityOptions o;
+  o.focal_px = 150;
+  o.min_required_points = 3;
+  ts::VoxelGrid reused_grid;
+  ts::DensityResult reused;
+  std::vector<std::uint16_t> tmp;
+  std::mt19937 rng(5);
+  for (int frame_no = 0; frame_no < 6; ++frame_no) {
+    // Clumps in a region whose size and place change from frame to frame.
+    const double extent = 2.0 + 3.0 * (frame_no % 3);
+    std::uniform_real_distribution<double> lat(-extent, extent), fwd(2, 2 + 2 * extent), up(0.25, 1.2);
+    std::normal_distribution<double> g(0, 0.1);
+    std::vector<ts::Point3f> pts;
+    for (int c = 0; c < 5; ++c) {
+      const Eigen::Vector3d centre(lat(rng), fwd(rng), up(rng));
+      for (int i = 0; i < 80; ++i) pts.push_back(frame.to_camera(centre + Eigen::Vector3d(g(rng), g(rng), g(rng))).cast<float>());
+    }
+    ts::voxelise(pts, frame, o, reused_grid);
+    ts::threshold_density(reused_grid, frame, o, 1.0, reused, tmp);
+    ts::VoxelGrid fresh_grid;
+    ts::DensityResult fresh;
+    std::vector<std::uint16_t> fresh_tmp;
+    ts::voxelise(pts, frame, o, fresh_grid);
+    ts::threshold_density(fresh_grid, frame, o, 1.0, fresh, fresh_tmp);
+    ASSERT_EQ(reused_grid.dims, fresh_grid.dims);
+    EXPECT_EQ(reused_grid.counts, fresh_grid.counts) << "frame " << frame_no;
+    EXPECT_EQ(reused.mask, fresh.mask) << "frame " << frame_no;
+    EXPECT_EQ(reused.marked, fresh.marked) << "frame " << frame_no;
+    EXPECT_GT(fresh.marked_cells, 0);
+    long ones = 0;
+    for (std::size_t i = 0; i < fresh.mask.size(); ++i) {
+      if (!fresh.mask[i]) continue;
+      ++ones;
+      EXPECT_TRUE(std::binary_search(fresh.marked.begin(), fresh.marked.end(), static_cast<long>(i)));
+    }
+    EXPECT_EQ(ones, fresh.marked_cells);
+  }
+}
 
 TEST(Voxelise, HeightAndRangeLimits) {
   Eigen::Vector4d plane(0, -1, 0, 0.7);

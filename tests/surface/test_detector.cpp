@@ -223,3 +223,48 @@ TEST(DetectorCloud, SeeThroughCountsMatchReference) {
   EXPECT_NEAR(st.rays, rays, 2);  // float rounding at the window edges
   EXPECT_NEAR(st.beyond, behind, 2);
 }
+
+// Algorithm 1 step 7 (the blocked, vectorised pass) against a plain loop in double precision: the points
+// within the range limits and higher than epsilon above the fitted plane, in cloud order; the in-range
+// count. Points within 1e-4 m of a limit may go either way (float against double) and are not compared.
+TEST(DetectorCloud, AboveSurfaceMatchesPlainFilter) {
+  const auto cam = test_camera();
+  auto detector = make_detector(cam);
+  const tt::RayScene scene = random_scene(21, cam);
+  ts::PointCloud cloud;
+  cloud.points = tt::ray_cast(scene, cam, {}).points;
+  // Add scattered points (near, far, high) so that every test of the pass is exercised, over many blocks.
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> u(-25.0f, 25.0f), z(0.2f, 30.0f);
+  for (int i = 0; i < 30000; ++i) cloud.points.emplace_back(u(rng) * 0.5f, u(rng) * 0.1f, z(rng));
+  const auto r = detector.detect_cloud(cloud, ts::ImuAttitude{scene.roll_rad, scene.pitch_rad, 0.0});
+  const Eigen::Vector3d n = r.plane.normal();
+  const double d = r.plane.offset(), eps = ts::SurfaceConfig{}.above.epsilon_m;
+  const double rmin = ts::SurfaceConfig{}.range.min_range_m, rmax = ts::SurfaceConfig{}.range.max_range_m;
+  std::vector<ts::Point3f> expected, ambiguous;
+  long in_range = 0, ambiguous_range = 0;
+  for (const auto& p : cloud.points) {
+    const Eigen::Vector3d q = p.cast<double>();
+    const double range = q.norm(), h = n.dot(q) + d;
+    const bool range_edge = std::abs(range - rmin) < 1e-4 || std::abs(range - rmax) < 1e-4;
+    ambiguous_range += range_edge;
+    const bool inside = range >= rmin && range <= rmax;
+    in_range += inside;
+    if (range_edge || (inside && std::abs(h - eps) < 1e-4)) {
+      ambiguous.push_back(p);
+    } else if (inside && h > eps) {
+      expected.push_back(p);
+    }
+  }
+  ASSERT_GT(expected.size(), 1000u);
+  EXPECT_NEAR(static_cast<double>(r.cloud_points), static_cast<double>(in_range), static_cast<double>(ambiguous_range));
+  // Remove the ambiguous points from the result, then it must equal the expected list, in order.
+  std::vector<ts::Point3f> got;
+  for (const auto& p : r.above_water.points) {
+    bool amb = false;
+    for (const auto& a : ambiguous) amb |= a == p;
+    if (!amb) got.push_back(p);
+  }
+  ASSERT_EQ(got.size(), expected.size());
+  for (std::size_t i = 0; i < got.size(); ++i) ASSERT_EQ(got[i], expected[i]) << "point " << i;
+}

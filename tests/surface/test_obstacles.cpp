@@ -70,17 +70,25 @@ TEST_P(FloodFillGrid, MatchesBfsOverSets) {
           marked.insert({x, y, z});
         }
   const auto ref = reference_components(marked, connectivity);
-  const auto got = ts::flood_fill(mask, dims, connectivity);
   int ref_count = 0;
   for (const auto& kv : ref) ref_count = std::max(ref_count, kv.second);
-  EXPECT_EQ(got.count, ref_count);
-  for (int z = 0; z < dims[2]; ++z)
-    for (int y = 0; y < dims[1]; ++y)
-      for (int x = 0; x < dims[0]; ++x) {
-        const auto l = got.label_of((z * dims[1] + y) * dims[0] + x);
-        const auto it = ref.find({x, y, z});
-        EXPECT_EQ(static_cast<int>(l), it == ref.end() ? 0 : it->second) << x << "," << y << "," << z;
-      }
+  // Scanning the mask, and from the list of marked cells (as threshold_density gives it).
+  std::vector<long> list;
+  for (std::size_t i = 0; i < mask.size(); ++i)
+    if (mask[i]) list.push_back(static_cast<long>(i));
+  ts::FloodFillResult from_list;
+  ts::flood_fill(mask, dims, connectivity, from_list, &list);
+  const ts::FloodFillResult scanned = ts::flood_fill(mask, dims, connectivity);
+  for (const ts::FloodFillResult* got : std::vector<const ts::FloodFillResult*>{&scanned, &from_list}) {
+    EXPECT_EQ(got->count, ref_count);
+    for (int z = 0; z < dims[2]; ++z)
+      for (int y = 0; y < dims[1]; ++y)
+        for (int x = 0; x < dims[0]; ++x) {
+          const auto l = got->label_of((z * dims[1] + y) * dims[0] + x);
+          const auto it = ref.find({x, y, z});
+          EXPECT_EQ(static_cast<int>(l), it == ref.end() ? 0 : it->second) << x << "," << y << "," << z;
+        }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Grid, FloodFillGrid,

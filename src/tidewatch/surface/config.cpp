@@ -40,7 +40,7 @@ void SurfaceConfig::describe(ParamList& list) {
     list.add("min_iterations", &plane.min_iterations, 1, 100000, "1", "iterations before the adaptive stop");
     list.add("confidence", &plane.confidence, 0.5, 0.999999, "1",
              "p of the stopping rule N = log(1-p)/log(1-w^3)");
-    list.add("sample_points", &plane.sample_points, 100, 10000000, "points", "random subset RANSAC scores");
+    list.add("sample_points", &plane.sample_points, 100, 10000000, "points", "subset RANSAC scores (every k-th in-range point from a seeded start)");
     list.add("inlier_threshold_m", &plane.inlier_threshold_m, 0.005, 2.0, "m", "point-to-plane inlier distance");
     list.add("max_normal_angle_deg", &plane.max_normal_angle_deg, 0.1, 90.0, "deg",
              "candidates farther from the IMU normal are discarded (roll/pitch check)");

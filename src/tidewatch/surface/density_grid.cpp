@@ -104,6 +104,10 @@ void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const
   validate(options);
   const double v = options.voxel_size_m;
   grid.voxel_size_m = v;
+  // Clear the cells the previous call counted (the buffer is otherwise all zero).
+  for (const std::int32_t c : grid.point_cell) {
+    if (c >= 0 && static_cast<std::size_t>(c) < grid.counts.size()) grid.counts[static_cast<std::size_t>(c)] = 0;
+  }
   grid.point_cell.assign(points.size(), -1);
   const Eigen::Matrix3f rot = frame.rotation.cast<float>();
   const Eigen::Vector3f org = frame.origin.cast<float>();
@@ -122,9 +126,10 @@ void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const
     hi = hi.cwiseMax(q);
     ++inside;
   }
-  grid.counts.clear();
   if (inside == 0) {
     grid.dims = {0, 0, 0};
+    grid.counts.clear();
+    grid.row_spans.clear();
     return;
   }
   grid.origin = lo.cast<double>();
@@ -140,8 +145,8 @@ void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const
                                 "; raise density.voxel_size_m or lower the range/height limits");
   }
   grid.dims = dims;
-  grid.counts.assign(static_cast<std::size_t>(cells), 0);
-  grid.row_occupied.assign(static_cast<std::size_t>(dims[1]) * static_cast<std::size_t>(dims[2]), 0);
+  grid.counts.resize(static_cast<std::size_t>(cells), 0);  // all zero: cleared cell by cell above
+  grid.row_spans.assign(static_cast<std::size_t>(dims[1]) * static_cast<std::size_t>(dims[2]), RowSpan{});
   const float inv = static_cast<float>(1.0 / v);
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector3f& q = grid.plane_points[i];
@@ -150,7 +155,13 @@ void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const
     const int iy = std::min(dims[1] - 1, static_cast<int>((q.y() - lo.y()) * inv));
     const int iz = std::min(dims[2] - 1, static_cast<int>((q.z() - lo.z()) * inv));
     const long idx = grid.index(ix, iy, iz);
-    grid.row_occupied[static_cast<std::size_t>(iz) * static_cast<std::size_t>(dims[1]) + static_cast<std::size_t>(iy)] = 1;
+    RowSpan& span = grid.row_spans[static_cast<std::size_t>(iz) * static_cast<std::size_t>(dims[1]) + static_cast<std::size_t>(iy)];
+    if (span.empty()) {
+      span = {ix, ix + 1};
+    } else {
+      span.begin = std::min(span.begin, ix);
+      span.end = std::max(span.end, ix + 1);
+    }
     grid.point_cell[i] = static_cast<std::int32_t>(idx);
     std::uint16_t& c = grid.counts[static_cast<std::size_t>(idx)];
     if (c < 65535) ++c;
@@ -159,12 +170,6 @@ void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const
 
 void box_filter(const std::vector<std::uint16_t>& counts, const std::array<int, 3>& dims, int k,
                 std::vector<std::uint16_t>& out, std::vector<std::uint16_t>& tmp) {
-  box_filter(counts, dims, k, out, tmp, nullptr);
-}
-
-void box_filter(const std::vector<std::uint16_t>& counts, const std::array<int, 3>& dims, int k,
-                std::vector<std::uint16_t>& out, std::vector<std::uint16_t>& tmp,
-                const std::vector<std::uint8_t>* row_occupied) {
   if (k < 1 || k % 2 == 0) throw std::invalid_argument("box_filter: k must be odd and >= 1, got " + std::to_string(k));
   const long nx = dims[0], ny = dims[1], nz = dims[2];
   const long cells = nx * ny * nz;
@@ -174,18 +179,8 @@ void box_filter(const std::vector<std::uint16_t>& counts, const std::array<int, 
   if (cells == 0) return;
   const int r = k / 2;
   std::vector<int> acc;
-  // x: along contiguous rows; rows known to be empty give zeros.
-  if (row_occupied && static_cast<long>(row_occupied->size()) == ny * nz) {
-    for (long l = 0; l < ny * nz; ++l) {
-      if ((*row_occupied)[static_cast<std::size_t>(l)]) {
-        running_sum_pass(counts.data(), tmp.data(), static_cast<int>(nx), 1, 1, [l, nx](long) { return l * nx; }, r);
-      } else {
-        std::fill_n(tmp.data() + l * nx, nx, std::uint16_t{0});
-      }
-    }
-  } else {
-    running_sum_pass(counts.data(), tmp.data(), static_cast<int>(nx), 1, ny * nz, [nx](long l) { return l * nx; }, r);
-  }
+  // x: along contiguous rows.
+  running_sum_pass(counts.data(), tmp.data(), static_cast<int>(nx), 1, ny * nz, [nx](long l) { return l * nx; }, r);
   // y: rows of nx cells, ny steps, nz blocks.
   running_sum_rows(tmp.data(), out.data(), nx, static_cast<int>(ny), nz, r, acc);
   // z: planes of nx*ny cells, nz steps, one block.
@@ -193,13 +188,118 @@ void box_filter(const std::vector<std::uint16_t>& counts, const std::array<int, 
   out.swap(tmp);
 }
 
+namespace {
+
+RowSpan span_union(RowSpan a, RowSpan b) {
+  if (a.empty()) return b;
+  if (b.empty()) return a;
+  return {std::min(a.begin, b.begin), std::max(a.end, b.end)};
+}
+
+// One running sum along y (stride = nx) or z (stride = nx * ny) over the rows' spans only. Rows are
+// addressed as (line, step): row index = base(line) + step * row_step, `steps` steps per line. acc holds,
+// per cell of one line's cross-section, the sum of the window's rows; a row adds and later subtracts
+// exactly its own span, so cells outside every span of the window stay 0 without being visited.
+template <class RowOf>
+void span_running_sum(const std::uint16_t* in, const std::vector<RowSpan>& in_spans, std::uint16_t* out,
+                      std::vector<RowSpan>& out_spans, long nx, int steps, long lines, long cross_rows,
+                      RowOf row_of, int r, std::vector<int>& acc) {
+  acc.assign(static_cast<std::size_t>(cross_rows * nx), 0);
+  for (long line = 0; line < lines; ++line) {
+    // cross_rows rows advance together (z pass: a plane's ny rows; y pass: one row).
+    const auto add = [&](int step, int sign) {
+      for (long c = 0; c < cross_rows; ++c) {
+        const long row = row_of(line, step, c);
+        const RowSpan s = in_spans[static_cast<std::size_t>(row)];
+        const std::uint16_t* src = in + row * nx;
+        int* a = acc.data() + c * nx;
+        if (sign > 0) {
+          for (int x = s.begin; x < s.end; ++x) a[x] += src[x];
+        } else {
+          for (int x = s.begin; x < s.end; ++x) a[x] -= src[x];
+        }
+      }
+    };
+    for (int i = 0; i < std::min(r, steps); ++i) add(i, +1);
+    for (int i = 0; i < steps; ++i) {
+      if (i + r < steps) add(i + r, +1);
+      if (i - r - 1 >= 0) add(i - r - 1, -1);
+      for (long c = 0; c < cross_rows; ++c) {
+        RowSpan s{};
+        for (int j = std::max(0, i - r); j <= std::min(steps - 1, i + r); ++j) {
+          s = span_union(s, in_spans[static_cast<std::size_t>(row_of(line, j, c))]);
+        }
+        const long row = row_of(line, i, c);
+        out_spans[static_cast<std::size_t>(row)] = s;
+        std::uint16_t* dst = out + row * nx;
+        const int* a = acc.data() + c * nx;
+        for (int x = s.begin; x < s.end; ++x) dst[x] = sat16(a[x]);
+      }
+    }
+    // The window is empty again only after its last rows are subtracted; clear for the next line.
+    for (int i = std::max(0, steps - r - 1); i < steps; ++i) add(i, -1);
+  }
+}
+
+}  // namespace
+
+void box_filter_spans(const std::vector<std::uint16_t>& counts, const std::array<int, 3>& dims, int k,
+                      const std::vector<RowSpan>& spans, std::vector<std::uint16_t>& out,
+                      std::vector<RowSpan>& out_spans, std::vector<std::uint16_t>& tmp) {
+  if (k < 1 || k % 2 == 0) throw std::invalid_argument("box_filter: k must be odd and >= 1, got " + std::to_string(k));
+  const long nx = dims[0], ny = dims[1], nz = dims[2];
+  const long cells = nx * ny * nz, rows = ny * nz;
+  if (static_cast<long>(counts.size()) != cells) throw std::invalid_argument("box_filter: counts size != dims");
+  if (static_cast<long>(spans.size()) != rows) throw std::invalid_argument("box_filter: spans size != rows");
+  out.resize(static_cast<std::size_t>(cells));
+  tmp.resize(static_cast<std::size_t>(cells));
+  out_spans.assign(static_cast<std::size_t>(rows), RowSpan{});
+  if (cells == 0) return;
+  const int r = k / 2;
+  // x: each row's span grown by r (counts is dense and exact, so reading it past the span is fine).
+  std::vector<RowSpan> x_spans(static_cast<std::size_t>(rows));
+  for (long row = 0; row < rows; ++row) {
+    const RowSpan s = spans[static_cast<std::size_t>(row)];
+    if (s.empty()) continue;
+    if (s.begin < 0 || s.end > nx) throw std::invalid_argument("box_filter: a row span lies outside the grid");
+    const RowSpan g{std::max(0, s.begin - r), static_cast<int>(std::min<long>(nx, s.end + r))};
+    x_spans[static_cast<std::size_t>(row)] = g;
+    const std::uint16_t* src = counts.data() + row * nx;
+    std::uint16_t* dst = tmp.data() + row * nx;
+    int acc = 0;
+    for (int x = g.begin; x < std::min(g.begin + r, static_cast<int>(nx)); ++x) acc += src[x];
+    for (int x = g.begin; x < g.end; ++x) {
+      if (x + r < nx) acc += src[x + r];
+      if (x - r - 1 >= 0) acc -= src[x - r - 1];
+      dst[x] = sat16(acc);
+    }
+  }
+  std::vector<int> acc;
+  // y: per plane z, rows y step by one.
+  std::vector<RowSpan> y_spans(static_cast<std::size_t>(rows));
+  span_running_sum(tmp.data(), x_spans, out.data(), y_spans, nx, static_cast<int>(ny), nz, 1,
+                   [ny](long z, int y, long) { return z * ny + y; }, r, acc);
+  // z: whole planes step by one; the ny rows of a plane advance together.
+  span_running_sum(out.data(), y_spans, tmp.data(), out_spans, nx, static_cast<int>(nz), 1, ny,
+                   [ny](long, int z, long y) { return z * ny + y; }, r, acc);
+  out.swap(tmp);
+}
+
 void threshold_density(const VoxelGrid& grid, const PlaneFrame& frame, const DensityOptions& options,
                        double point_fraction, DensityResult& result, std::vector<std::uint16_t>& tmp) {
   validate(options);
   result.box_voxels = box_size_voxels(options);
-  box_filter(grid.counts, grid.dims, result.box_voxels, result.density, tmp, &grid.row_occupied);
   const long cells = grid.cells();
-  result.mask.assign(static_cast<std::size_t>(cells), 0);
+  if (static_cast<long>(grid.counts.size()) != cells || static_cast<long>(grid.row_spans.size()) != grid.dims[1] * static_cast<long>(grid.dims[2])) {
+    throw std::invalid_argument("threshold_density: the grid's counts / row spans do not match its dims (not from voxelise)");
+  }
+  box_filter_spans(grid.counts, grid.dims, result.box_voxels, grid.row_spans, result.density, result.spans, tmp);
+  // The mask is all zero but where the previous call marked it.
+  for (const long c : result.marked) {
+    if (static_cast<std::size_t>(c) < result.mask.size()) result.mask[static_cast<std::size_t>(c)] = 0;
+  }
+  result.mask.resize(static_cast<std::size_t>(cells), 0);
+  result.marked.clear();
   result.marked_cells = 0;
   if (cells == 0) return;
   // required(Z) is at least the floor, so cells below it are skipped without computing their range.
@@ -209,18 +309,20 @@ void threshold_density(const VoxelGrid& grid, const PlaneFrame& frame, const Den
   std::uint8_t* m = result.mask.data();
   for (int z = 0; z < grid.dims[2]; ++z) {
     for (int y = 0; y < grid.dims[1]; ++y) {
+      const RowSpan span = result.spans[static_cast<std::size_t>(z) * static_cast<std::size_t>(grid.dims[1]) + static_cast<std::size_t>(y)];
       const long row = grid.index(0, y, z);
-      for (int x = 0; x < grid.dims[0]; ++x) {
+      for (int x = span.begin; x < span.end; ++x) {
         const int value = d[row + x];
         if (value < floor_int) continue;
         const double range = frame.to_camera(grid.cell_centre(x, y, z)).norm();
         if (value >= required_density(options, range, point_fraction)) {
           m[row + x] = 1;
-          ++result.marked_cells;
+          result.marked.push_back(row + x);
         }
       }
     }
   }
+  result.marked_cells = static_cast<long>(result.marked.size());
 }
 
 }  // namespace tidewatch::surface

@@ -47,6 +47,13 @@ int box_size_voxels(const DensityOptions& options);
 /// required(Z) of the header comment.
 double required_density(const DensityOptions& options, double range_m, double point_fraction = 1.0);
 
+/// A half-open x-range [begin, end) of one (y, z) row of a grid; begin >= end is an empty row.
+struct RowSpan {
+  int begin = 0;
+  int end = 0;
+  bool empty() const { return begin >= end; }
+};
+
 struct VoxelGrid {
   std::array<int, 3> dims{0, 0, 0};           ///< cells along lateral, forward, up
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< plane-frame position of cell (0,0,0)'s min corner
@@ -54,7 +61,8 @@ struct VoxelGrid {
   std::vector<std::uint16_t> counts;          ///< points per cell (saturating at 65535), x fastest
   std::vector<std::int32_t> point_cell;       ///< per input point: linear cell index, or -1 if outside
   std::vector<Eigen::Vector3f> plane_points;  ///< per input point: plane-frame coordinates (float)
-  std::vector<std::uint8_t> row_occupied;     ///< per (y, z) row: any count in it (x-pass skips empty rows)
+  /// Per (y, z) row (index z * dims[1] + y): the x-range holding every non-zero count of that row.
+  std::vector<RowSpan> row_spans;
 
   long cells() const { return static_cast<long>(dims[0]) * dims[1] * dims[2]; }
   long index(int x, int y, int z) const { return (static_cast<long>(z) * dims[1] + y) * dims[0] + x; }
@@ -64,7 +72,9 @@ struct VoxelGrid {
   }
 };
 
-/// Counts `points` (camera frame, all above the water) in the plane-frame grid. Reuses `grid`'s buffers.
+/// Counts `points` (camera frame, all above the water) in the plane-frame grid. Reuses `grid`'s buffers:
+/// the counts are cleared in the cells the previous call filled (not as a whole), so keep one grid per
+/// stream and do not edit `counts` between calls.
 void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const DensityOptions& options,
               VoxelGrid& grid);
 
@@ -72,14 +82,24 @@ void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const
 /// cell i, clipped at the grid border and saturated at 65535. `tmp` and `out` are reused buffers.
 void box_filter(const std::vector<std::uint16_t>& counts, const std::array<int, 3>& dims, int k,
                 std::vector<std::uint16_t>& out, std::vector<std::uint16_t>& tmp);
-/// Same; `row_occupied` (one flag per (y, z) row, VoxelGrid::row_occupied) lets the x pass skip empty rows.
-void box_filter(const std::vector<std::uint16_t>& counts, const std::array<int, 3>& dims, int k,
-                std::vector<std::uint16_t>& out, std::vector<std::uint16_t>& tmp,
-                const std::vector<std::uint8_t>* row_occupied);
 
+/// The same box sums, computed only where they can be non-zero. `spans` gives, per (y, z) row, an x-range
+/// holding every non-zero count (VoxelGrid::row_spans). The three running sums then touch only the rows'
+/// spans, grown by k / 2 along each axis in turn, so the cost follows the occupied part of the grid, not
+/// its bounding box (a 20 m scene with a few buoys fills well under 1 % of it). On return `out_spans`
+/// holds, per row, an x-range that contains every non-zero box sum of that row; `out` equals box_filter's
+/// result inside those ranges and is left unspecified (not cleared) outside them.
+void box_filter_spans(const std::vector<std::uint16_t>& counts, const std::array<int, 3>& dims, int k,
+                      const std::vector<RowSpan>& spans, std::vector<std::uint16_t>& out,
+                      std::vector<RowSpan>& out_spans, std::vector<std::uint16_t>& tmp);
+
+/// Reuse one DensityResult from frame to frame: the mask is cleared where the previous frame marked it,
+/// not as a whole.
 struct DensityResult {
-  std::vector<std::uint16_t> density;  ///< box sums per cell
-  std::vector<std::uint8_t> mask;      ///< 1 = dense enough (obstacle voxel), Algorithm 1 "3Dblobs"
+  std::vector<std::uint16_t> density;  ///< box sums per cell, meaningful inside `spans` only (see box_filter_spans)
+  std::vector<RowSpan> spans;          ///< per (y, z) row: the x-range outside which every box sum is 0
+  std::vector<std::uint8_t> mask;      ///< 1 = dense enough (obstacle voxel), Algorithm 1 "3Dblobs"; dense, exact
+  std::vector<long> marked;            ///< the cells with mask 1, in increasing index order
   int box_voxels = 0;                  ///< k
   long marked_cells = 0;
 };

@@ -1,10 +1,15 @@
 #include "tidewatch/surface/detector.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
+#include <cstring>
 #include <chrono>
 #include <limits>
 #include <random>
 #include <stdexcept>
+
+#include "tidewatch/core/cpu_dispatch.hpp"
 
 namespace tidewatch::surface {
 namespace {
@@ -12,6 +17,27 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+struct AboveTest {
+  float nx, ny, nz, d, eps;  // plane n . p + d, height threshold epsilon
+  float lo2, hi2;            // squared range limits
+};
+
+// Per point of xyz (n packed x, y, z floats): bit 0 = in range, bit 1 = in range and above epsilon.
+// Returns the number in range. Branch-free so that it vectorises; built for SSE2 and AVX2.
+TIDEWATCH_CLONE_AVX2
+int mark_above_surface(const float* xyz, std::size_t n, AboveTest t, std::uint8_t* marked) {
+  int in_range = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    const float x = xyz[3 * j], y = xyz[3 * j + 1], z = xyz[3 * j + 2];
+    const float r2 = x * x + y * y + z * z;
+    const int ok = static_cast<int>(r2 >= t.lo2) & static_cast<int>(r2 <= t.hi2);
+    const int up = static_cast<int>(t.nx * x + t.ny * y + t.nz * z + t.d > t.eps);
+    in_range += ok;
+    marked[j] = static_cast<std::uint8_t>(ok | ((ok & up) << 1));
+  }
+  return in_range;
 }
 
 }  // namespace
@@ -65,8 +91,11 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     const float r2 = p.squaredNorm();
     return r2 >= rmin2 && r2 <= rmax2;
   };
-  // The points RANSAC scores: up to plane.sample_points in-range points drawn with the plane seed (the
-  // whole cloud is never copied).
+  // The points RANSAC scores: about plane.sample_points in-range points, every step-th point from a
+  // start drawn with the plane seed. A strided subset is spread evenly over the cloud (a stereo cloud
+  // is in pixel order: evenly over the image) and is read in memory order, where random picks from a
+  // million points cost a cache miss each. When part of the cloud is out of range, a second pass with
+  // the step shortened by the in-range share keeps about sample_points. The whole cloud is never copied.
   auto t0 = Clock::now();
   plane_sample_.clear();
   const auto n_sample = static_cast<std::size_t>(config_.plane.sample_points);
@@ -75,10 +104,17 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
       if (in_range(p)) plane_sample_.push_back(p);
   } else {
     std::mt19937 rng(static_cast<std::uint32_t>(config_.plane.seed) ^ 0x9e3779b9u);
-    std::uniform_int_distribution<std::size_t> pick(0, cloud.size() - 1);
-    for (std::size_t tries = 0; tries < 20 * n_sample && plane_sample_.size() < n_sample; ++tries) {
-      const Point3f& p = cloud[pick(rng)];
-      if (in_range(p)) plane_sample_.push_back(p);
+    std::size_t step = cloud.size() / n_sample;
+    for (int pass = 0; pass < 2; ++pass) {
+      plane_sample_.clear();
+      const std::size_t start = std::uniform_int_distribution<std::size_t>(0, step - 1)(rng);
+      std::size_t visited = 0;
+      for (std::size_t i = start; i < cloud.size(); i += step, ++visited) {
+        if (in_range(cloud[i])) plane_sample_.push_back(cloud[i]);
+      }
+      if (step == 1 || plane_sample_.size() >= n_sample * 9 / 10) break;
+      const double share = static_cast<double>(plane_sample_.size()) / static_cast<double>(std::max<std::size_t>(1, visited));
+      step = std::max<std::size_t>(1, static_cast<std::size_t>(static_cast<double>(step) * std::max(share, 0.05)));
     }
   }
   result.times.range_ms = ms_since(t0);
@@ -107,14 +143,37 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     const std::size_t stride = std::max<std::size_t>(1, cloud.size() / kSupportSamples);
     const Eigen::Matrix3f rot = result.frame.rotation.cast<float>();
     const Eigen::Vector3f origin = result.frame.origin.cast<float>();
+    // Blocks of points: a branch-free pass the compiler vectorises marks the in-range points (bit 0) and
+    // those of them above the surface (bit 1) and counts the in-range ones; a second pass copies the
+    // points above, skipping 8 unmarked at a time. Same tests, same order as a plain loop over the points.
+    static_assert(sizeof(Point3f) == 3 * sizeof(float), "Point3f must be three packed floats");
+    constexpr std::size_t kBlock = 4096;
+    std::array<std::uint8_t, kBlock> marked{};
+    const float nx = n.x(), ny = n.y(), nz = n.z();
+    // Without range limits every (finite) point passes the two comparisons.
+    const float lo2 = apply_range ? rmin2 : -1.0f;
+    const float hi2 = apply_range ? rmax2 : std::numeric_limits<float>::infinity();
     long kept = 0;
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
-      const Point3f& p = cloud[i];
-      if (!in_range(p)) continue;
-      ++kept;
-      if (n.dot(p) + d > eps) above_buffer_.push_back(p);
-      if (support && i % stride == 0) {
-        const Eigen::Vector3f q = rot * (p - origin);
+    std::size_t next_support = 0;  // the support sample: points 0, stride, 2 stride, ... that are in range
+    for (std::size_t b0 = 0; b0 < cloud.size(); b0 += kBlock) {
+      const std::size_t nb = std::min(kBlock, cloud.size() - b0);
+      kept += mark_above_surface(cloud[b0].data(), nb, {nx, ny, nz, d, eps, lo2, hi2}, marked.data());
+      for (std::size_t j = 0; j < nb;) {
+        if (j + 8 <= nb) {
+          std::uint64_t word;
+          std::memcpy(&word, marked.data() + j, sizeof word);
+          if ((word & 0x0202020202020202ull) == 0) {  // none of the 8 above the surface
+            j += 8;
+            continue;
+          }
+        }
+        if (marked[j] & 2) above_buffer_.push_back(cloud[b0 + j]);
+        ++j;
+      }
+      // The support sample from the block just read (still in cache).
+      for (; support && next_support < b0 + nb; next_support += stride) {
+        if (!(marked[next_support - b0] & 1)) continue;
+        const Eigen::Vector3f q = rot * (cloud[next_support] - origin);
         if (q.y() > 0.05f) support_sample_.push_back(q);
       }
     }

@@ -15,7 +15,7 @@ FloodFillResult flood_fill(const std::vector<std::uint8_t>& mask, const std::arr
 }
 
 void flood_fill(const std::vector<std::uint8_t>& mask, const std::array<int, 3>& dims, int connectivity,
-                FloodFillResult& result) {
+                FloodFillResult& result, const std::vector<long>* marked) {
   if (connectivity != 6 && connectivity != 26) {
     throw std::invalid_argument("flood_fill: connectivity must be 6 or 26, got " + std::to_string(connectivity));
   }
@@ -29,8 +29,12 @@ void flood_fill(const std::vector<std::uint8_t>& mask, const std::array<int, 3>&
   if (result.dense.size() < static_cast<std::size_t>(cells)) result.dense.resize(static_cast<std::size_t>(cells), 0);
   result.cells.clear();
   const std::uint8_t* m = mask.data();
-  for (long c = 0; c < cells; ++c)
-    if (m[c]) result.cells.push_back(c);
+  if (marked != nullptr) {
+    result.cells = *marked;
+  } else {
+    for (long c = 0; c < cells; ++c)
+      if (m[c]) result.cells.push_back(c);
+  }
   result.cell_labels.assign(result.cells.size(), 0);
   result.count = 0;
   // Neighbour offsets (dx, dy, dz) and their linear form.
@@ -47,27 +51,29 @@ void flood_fill(const std::vector<std::uint8_t>& mask, const std::array<int, 3>&
         offsets.push_back({dx, dy, dz, (dz * ny + dy) * nx + dx});
       }
   std::uint32_t* labels = result.dense.data();
-  std::vector<long> stack;
+  // The stack carries each cell's coordinates with its index, so no cell is divided back into them.
+  struct Cell {
+    long index;
+    int x, y, z;
+  };
+  std::vector<Cell> stack;
   for (long seed : result.cells) {
     if (labels[seed]) continue;
     const auto label = static_cast<std::uint32_t>(++result.count);
     labels[seed] = label;
     stack.clear();
-    stack.push_back(seed);
+    stack.push_back({seed, static_cast<int>(seed % nx), static_cast<int>((seed / nx) % ny), static_cast<int>(seed / (nx * ny))});
     while (!stack.empty()) {
-      const long c = stack.back();
+      const Cell c = stack.back();
       stack.pop_back();
-      const long x = c % nx, y = (c / nx) % ny, z = c / (nx * ny);
-      const bool interior = x > 0 && x < nx - 1 && y > 0 && y < ny - 1 && z > 0 && z < nz - 1;
+      const bool interior = c.x > 0 && c.x < nx - 1 && c.y > 0 && c.y < ny - 1 && c.z > 0 && c.z < nz - 1;
       for (const Offset& o : offsets) {
-        if (!interior) {
-          const long xx = x + o.dx, yy = y + o.dy, zz = z + o.dz;
-          if (xx < 0 || xx >= nx || yy < 0 || yy >= ny || zz < 0 || zz >= nz) continue;
-        }
-        const long n = c + o.linear;
+        const int xx = c.x + o.dx, yy = c.y + o.dy, zz = c.z + o.dz;
+        if (!interior && (xx < 0 || xx >= nx || yy < 0 || yy >= ny || zz < 0 || zz >= nz)) continue;
+        const long n = c.index + o.linear;
         if (m[n] && !labels[n]) {
           labels[n] = label;
-          stack.push_back(n);
+          stack.push_back({n, xx, yy, zz});
         }
       }
     }
@@ -108,7 +114,10 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
   ObstacleResult result;
   FloodFillResult local;
   FloodFillResult& ff = workspace ? *workspace : local;
-  flood_fill(density.mask, grid.dims, options.connectivity, ff);
+  // The marked-cell list of threshold_density when it describes this mask (a hand-made DensityResult
+  // may carry only the mask).
+  const bool have_list = density.marked_cells > 0 && static_cast<long>(density.marked.size()) == density.marked_cells;
+  flood_fill(density.mask, grid.dims, options.connectivity, ff, have_list ? &density.marked : nullptr);
   const bool have_plane_points = grid.plane_points.size() == points.size();
   result.components = ff.count;
   if (ff.count == 0) return result;
@@ -173,6 +182,7 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
       return k;
     };
     const float gap = static_cast<float>(options.merge_gap_m);
+    std::vector<std::uint8_t> grew(objects.size(), 0);  // received another component's members
     bool merged = true;
     while (merged) {
       merged = false;
@@ -183,6 +193,7 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
           const bool near = ((lo[b] - hi[a]).array() <= gap).all() && ((lo[a] - hi[b]).array() <= gap).all();
           if (!near) continue;
           parent[b] = a;
+          grew[a] = 1;
           objects[a].members.insert(objects[a].members.end(), objects[b].members.begin(), objects[b].members.end());
           objects[b].members.clear();
           cells_per[a] += cells_per[b];
@@ -195,7 +206,9 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
         }
       }
     }
-    for (auto& o : objects) std::sort(o.members.begin(), o.members.end());
+    // Members stay in point order (the others were filled in that order already).
+    for (std::size_t k = 0; k < objects.size(); ++k)
+      if (grew[k]) std::sort(objects[k].members.begin(), objects[k].members.end());
   }
   const double inf = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < objects.size(); ++k) {

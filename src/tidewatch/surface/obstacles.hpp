@@ -32,9 +32,10 @@ struct FloodFillResult {
 /// Connected components of `mask` (1 = marked) with 6 (faces) or 26 (faces, edges, corners) connectivity.
 /// Throws std::invalid_argument for another connectivity or a size mismatch.
 FloodFillResult flood_fill(const std::vector<std::uint8_t>& mask, const std::array<int, 3>& dims, int connectivity);
-/// Same, reusing `out`'s buffers.
+/// Same, reusing `out`'s buffers. `marked`, when given, lists exactly the cells with mask 1 in ascending
+/// order (DensityResult::marked), which saves scanning the whole mask for them.
 void flood_fill(const std::vector<std::uint8_t>& mask, const std::array<int, 3>& dims, int connectivity,
-                FloodFillResult& out);
+                FloodFillResult& out, const std::vector<long>* marked = nullptr);
 
 struct ObstacleOptions {
   int connectivity = 26;  ///< flood-fill neighbourhood: 6 or 26
