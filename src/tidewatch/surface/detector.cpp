@@ -137,6 +137,7 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     const float eps = static_cast<float>(config_.above.epsilon_m);
     above_buffer_.clear();
     support_sample_.clear();
+    support_tangent_.clear();
     const bool support = config_.objects.max_see_through < 1.0;
     // Every stride-th point (about kSupportSamples in all) for the support test, in the plane frame.
     constexpr std::size_t kSupportSamples = 60000;
@@ -174,7 +175,10 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
       for (; support && next_support < b0 + nb; next_support += stride) {
         if (!(marked[next_support - b0] & 1)) continue;
         const Eigen::Vector3f q = rot * (cloud[next_support] - origin);
-        if (q.y() > 0.05f) support_sample_.push_back(q);
+        if (q.y() > 0.05f) {
+          support_sample_.push_back(q);
+          support_tangent_.push_back(q.x() / q.y());
+        }
       }
     }
     result.cloud_points = kept;
@@ -198,8 +202,7 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     SupportInput& support = support_;
     constexpr std::size_t kBins = 256;
     float tmin = std::numeric_limits<float>::infinity(), tmax = -tmin;
-    for (const auto& q : support_sample_) {
-      const float t = q.x() / q.y();
+    for (const float t : support_tangent_) {
       tmin = std::min(tmin, t);
       tmax = std::max(tmax, t);
     }
@@ -208,13 +211,15 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     if (!support_sample_.empty()) {
       support.tangent_min = tmin;
       support.bin_width = std::max(1e-6f, (tmax - tmin) / static_cast<float>(kBins)) * 1.0001f;
-      const auto bin_of = [&](const Eigen::Vector3f& q) {
-        return std::min<std::size_t>(kBins - 1, static_cast<std::size_t>((q.x() / q.y() - tmin) / support.bin_width));
-      };
-      for (const auto& q : support_sample_) ++support.bin_start[bin_of(q) + 1];
+      support_bin_.resize(support_sample_.size());
+      for (std::size_t i = 0; i < support_tangent_.size(); ++i) {
+        const auto b = std::min<std::size_t>(kBins - 1, static_cast<std::size_t>((support_tangent_[i] - tmin) / support.bin_width));
+        support_bin_[i] = static_cast<std::uint8_t>(b);
+        ++support.bin_start[b + 1];
+      }
       for (std::size_t b = 0; b < kBins; ++b) support.bin_start[b + 1] += support.bin_start[b];
       std::vector<std::uint32_t> fill(support.bin_start.begin(), support.bin_start.end() - 1);
-      for (const auto& q : support_sample_) binned_support_[fill[bin_of(q)]++] = q;
+      for (std::size_t i = 0; i < support_sample_.size(); ++i) binned_support_[fill[support_bin_[i]]++] = support_sample_[i];
     }
     support.plane_points = &binned_support_;
     support.camera_height_m = result.plane.offset();

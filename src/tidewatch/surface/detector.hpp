@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include <cstdint>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -79,6 +80,8 @@ class SurfaceDetector {
   std::vector<Point3f> plane_sample_;
   std::vector<Point3f> above_buffer_;
   std::vector<Eigen::Vector3f> support_sample_;  ///< plane-frame subsample of the whole cloud (support test)
+  std::vector<float> support_tangent_;            ///< lateral / forward of each support_sample_ point
+  std::vector<std::uint8_t> support_bin_;         ///< its bearing bin (256 bins)
   std::vector<Eigen::Vector3f> binned_support_;  ///< support_sample_ grouped by bearing bin
   SupportInput support_;                         ///< bins of binned_support_
   FloodFillResult labels_;

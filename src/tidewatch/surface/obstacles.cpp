@@ -31,6 +31,9 @@ void flood_fill(const std::vector<std::uint8_t>& mask, const std::array<int, 3>&
   const std::uint8_t* m = mask.data();
   if (marked != nullptr) {
     result.cells = *marked;
+    for (long c : result.cells) {
+      if (c < 0 || c >= cells) throw std::invalid_argument("flood_fill: a marked cell lies outside the grid");
+    }
   } else {
     for (long c = 0; c < cells; ++c)
       if (m[c]) result.cells.push_back(c);
@@ -51,6 +54,9 @@ void flood_fill(const std::vector<std::uint8_t>& mask, const std::array<int, 3>&
         offsets.push_back({dx, dy, dz, (dz * ny + dy) * nx + dx});
       }
   std::uint32_t* labels = result.dense.data();
+  // Marked cells not yet labelled hold kUnlabelled, so one load per neighbour tells whether to take it.
+  constexpr std::uint32_t kUnlabelled = 0xffffffffu;
+  for (long c : result.cells) labels[c] = kUnlabelled;
   // The stack carries each cell's coordinates with its index, so no cell is divided back into them.
   struct Cell {
     long index;
@@ -58,7 +64,7 @@ void flood_fill(const std::vector<std::uint8_t>& mask, const std::array<int, 3>&
   };
   std::vector<Cell> stack;
   for (long seed : result.cells) {
-    if (labels[seed]) continue;
+    if (labels[seed] != kUnlabelled) continue;
     const auto label = static_cast<std::uint32_t>(++result.count);
     labels[seed] = label;
     stack.clear();
@@ -71,7 +77,7 @@ void flood_fill(const std::vector<std::uint8_t>& mask, const std::array<int, 3>&
         const int xx = c.x + o.dx, yy = c.y + o.dy, zz = c.z + o.dz;
         if (!interior && (xx < 0 || xx >= nx || yy < 0 || yy >= ny || zz < 0 || zz >= nz)) continue;
         const long n = c.index + o.linear;
-        if (m[n] && !labels[n]) {
+        if (labels[n] == kUnlabelled) {
           labels[n] = label;
           stack.push_back({n, xx, yy, zz});
         }
@@ -182,7 +188,6 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
       return k;
     };
     const float gap = static_cast<float>(options.merge_gap_m);
-    std::vector<std::uint8_t> grew(objects.size(), 0);  // received another component's members
     bool merged = true;
     while (merged) {
       merged = false;
@@ -193,8 +198,11 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
           const bool near = ((lo[b] - hi[a]).array() <= gap).all() && ((lo[a] - hi[b]).array() <= gap).all();
           if (!near) continue;
           parent[b] = a;
-          grew[a] = 1;
-          objects[a].members.insert(objects[a].members.end(), objects[b].members.begin(), objects[b].members.end());
+          // Both member lists are in point order; merging keeps the union in point order.
+          auto& into = objects[a].members;
+          const auto old_size = static_cast<std::ptrdiff_t>(into.size());
+          into.insert(into.end(), objects[b].members.begin(), objects[b].members.end());
+          std::inplace_merge(into.begin(), into.begin() + old_size, into.end());
           objects[b].members.clear();
           cells_per[a] += cells_per[b];
           support_of[a].rays += support_of[b].rays;
@@ -206,9 +214,6 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
         }
       }
     }
-    // Members stay in point order (the others were filled in that order already).
-    for (std::size_t k = 0; k < objects.size(); ++k)
-      if (grew[k]) std::sort(objects[k].members.begin(), objects[k].members.end());
   }
   const double inf = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < objects.size(); ++k) {
@@ -221,24 +226,29 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
       ++result.rejected_small;
       continue;
     }
-    o.member_points.reserve(o.members.size());
+    o.member_points.resize(o.members.size());
+    // Accumulated in locals (not in the object's members, which would chain every iteration through memory).
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    o.min_camera = o.min_plane = Eigen::Vector3d::Constant(inf);
-    o.max_camera = o.max_plane = Eigen::Vector3d::Constant(-inf);
+    Eigen::Vector3d min_camera = Eigen::Vector3d::Constant(inf), max_camera = Eigen::Vector3d::Constant(-inf);
+    Eigen::Vector3d min_plane = min_camera, max_plane = max_camera;
     double nearest2 = inf;
-    for (int idx : o.members) {
-      const Point3f& pf = points[static_cast<std::size_t>(idx)];
-      o.member_points.push_back(pf);
+    for (std::size_t m = 0; m < o.members.size(); ++m) {
+      const auto idx = static_cast<std::size_t>(o.members[m]);
+      const Point3f& pf = points[idx];
+      o.member_points[m] = pf;
       const Eigen::Vector3d p = pf.cast<double>();
-      const Eigen::Vector3d q = have_plane_points ? grid.plane_points[static_cast<std::size_t>(idx)].cast<double>()
-                                                  : frame.to_plane(p);
+      const Eigen::Vector3d q = have_plane_points ? grid.plane_points[idx].cast<double>() : frame.to_plane(p);
       sum += p;
-      o.min_camera = o.min_camera.cwiseMin(p);
-      o.max_camera = o.max_camera.cwiseMax(p);
-      o.min_plane = o.min_plane.cwiseMin(q);
-      o.max_plane = o.max_plane.cwiseMax(q);
+      min_camera = min_camera.cwiseMin(p);
+      max_camera = max_camera.cwiseMax(p);
+      min_plane = min_plane.cwiseMin(q);
+      max_plane = max_plane.cwiseMax(q);
       nearest2 = std::min(nearest2, p.squaredNorm());
     }
+    o.min_camera = min_camera;
+    o.max_camera = max_camera;
+    o.min_plane = min_plane;
+    o.max_plane = max_plane;
     if (options.max_base_height_m > 0.0 && o.min_plane.z() > options.max_base_height_m) {
       ++result.rejected_floating;
       continue;
@@ -247,15 +257,16 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     const Eigen::Vector3d c_plane = frame.to_plane(o.centre);
     o.view_bearing_rad = std::atan2(c_plane.x(), c_plane.y());
     const Eigen::Matrix3d to_view = view_from_plane(o.view_bearing_rad);
-    o.min_view = Eigen::Vector3d::Constant(inf);
-    o.max_view = Eigen::Vector3d::Constant(-inf);
+    Eigen::Vector3d min_view = Eigen::Vector3d::Constant(inf), max_view = Eigen::Vector3d::Constant(-inf);
     for (int idx : o.members) {
       const Eigen::Vector3d q = have_plane_points ? grid.plane_points[static_cast<std::size_t>(idx)].cast<double>()
                                                   : frame.to_plane(points[static_cast<std::size_t>(idx)].cast<double>());
       const Eigen::Vector3d v = to_view * q;
-      o.min_view = o.min_view.cwiseMin(v);
-      o.max_view = o.max_view.cwiseMax(v);
+      min_view = min_view.cwiseMin(v);
+      max_view = max_view.cwiseMax(v);
     }
+    o.min_view = min_view;
+    o.max_view = max_view;
     o.range_m = std::sqrt(nearest2);
     o.centre_range_m = o.centre.norm();
     result.obstacles.push_back(std::move(o));

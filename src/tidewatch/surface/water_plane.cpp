@@ -7,6 +7,8 @@
 #include <random>
 #include <stdexcept>
 
+#include "tidewatch/core/cpu_dispatch.hpp"
+
 namespace tidewatch::surface {
 namespace {
 
@@ -33,10 +35,22 @@ struct Candidate {
   double d = 0.0;
 };
 
-int count_inliers(const std::vector<Eigen::Vector3d>& pts, const Candidate& c, double thr) {
+// The RANSAC scoring loop (most of the plane fit's time): branch-free over the packed coordinates so that
+// it vectorises, built for SSE2 and AVX2 (same results).
+TIDEWATCH_CLONE_AVX2
+int count_inliers_packed(const double* xyz, std::size_t n, double nx, double ny, double nz, double d, double thr) {
   int count = 0;
-  for (const auto& p : pts) count += std::abs(c.n.dot(p) + c.d) < thr ? 1 : 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dist = nx * xyz[3 * i] + ny * xyz[3 * i + 1] + nz * xyz[3 * i + 2] + d;
+    count += static_cast<int>(std::abs(dist) < thr);
+  }
   return count;
+}
+
+int count_inliers(const std::vector<Eigen::Vector3d>& pts, const Candidate& c, double thr) {
+  static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double), "Vector3d must be three packed doubles");
+  if (pts.empty()) return 0;
+  return count_inliers_packed(pts[0].data(), pts.size(), c.n.x(), c.n.y(), c.n.z(), c.d, thr);
 }
 
 // Least-squares plane (total least squares: smallest principal axis) through the inliers of `c`.
