@@ -3,8 +3,10 @@
 // ground truth exists, and a side-by-side video.
 //
 // Ground truth: `synthetic[:seed]` (the renderer's free-space truth) or labelled images (a directory with
-// images/ and masks/ as SUIM, or INPUT with --masks). Without --model the baseline is trained on the first
-// half of the labelled frames and both methods are tested on the second half.
+// images/ and masks/ as SUIM, or INPUT with --masks). Without --model the baseline is evaluated by k-fold
+// cross-validation over contiguous blocks (default 2: trained on the first half and tested on the second,
+// then trained on the second and tested on the first), so every labelled frame is tested once by a model
+// that did not see it; `--folds 1` keeps the single split (first half trains, second half tests).
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -15,6 +17,8 @@
 #include <iostream>
 #include <numeric>
 #include <sstream>
+#include <tuple>
+#include <utility>
 
 #include "cli.hpp"
 #include "inputs.hpp"
@@ -38,6 +42,7 @@ struct CompareOptions {
   std::string out = "out/compare";
   ConfigOptions config;
   int frames = 120;
+  int folds = 2;
   bool overwrite = false;
   bool no_video = false;
 };
@@ -131,69 +136,122 @@ int run_compare(const CompareOptions& o) {
   if (frames.empty()) throw UserError(kExitInput, o.input + ": no frames");
   prepare_output_dir(o.out, o.overwrite);
 
-  // Training: a given model, or the first half of the labelled frames (the test set is the second half).
-  std::size_t test_begin = 0;
-  baseline::WaterModel model;
-  std::string training_note;
+  // Folds: contiguous blocks [begin, end) of test frames, each with the baseline model used on it. A given
+  // model tests every frame; otherwise block k is tested by a model trained on the frames outside it
+  // (--folds 1: the first half trains, the second half tests).
+  struct Fold {
+    std::size_t begin = 0, end = 0;
+    baseline::WaterModel model;
+    std::string note;
+  };
+  std::vector<Fold> folds;
+  const auto range_text = [](std::size_t a, std::size_t b) {  // frames [a, b)
+    return b - a == 1 ? "frame " + std::to_string(a) : "frames " + std::to_string(a) + "-" + std::to_string(b - 1);
+  };
   if (!o.model.empty()) {
+    Fold f;
+    f.end = frames.size();
     try {
-      model = baseline::load_model(o.model);
+      f.model = baseline::load_model(o.model);
     } catch (const baseline::ModelError& e) {
       throw UserError(kExitInput, e.what());
     }
-    training_note = "baseline model " + o.model + "; all frames tested";
+    f.note = "baseline model " + o.model + "; all frames tested";
+    folds.push_back(std::move(f));
   } else {
     if (frames.front().truth.empty()) throw UserError(kExitUsage, "compare: no ground truth to train the baseline on; pass --model FILE");
     if (frames.size() < 2) throw UserError(kExitInput, "compare: need at least 2 labelled frames (train on half, test on half)");
-    test_begin = frames.size() / 2;
-    std::vector<baseline::TrainingSample> samples;
-    for (std::size_t i = 0; i < test_begin; ++i) samples.push_back({frames[i].bgr, frames[i].truth, std::to_string(frames[i].index)});
-    try {
-      model = baseline::train_water_model(samples, sp).model;
-    } catch (const std::exception& e) {
-      throw UserError(kExitInput, std::string("compare: training the baseline failed: ") + e.what());
+    const std::size_t k = static_cast<std::size_t>(o.folds);
+    if (k > frames.size()) {
+      throw UserError(kExitUsage, "compare: --folds " + std::to_string(k) + " needs at least as many labelled frames, have " +
+                                      std::to_string(frames.size()));
     }
-    training_note = "baseline trained on frames 0-" + std::to_string(test_begin - 1) + " (first half), both methods tested on frames " +
-                    std::to_string(test_begin) + "-" + std::to_string(frames.size() - 1) + " (second half)";
+    const auto train = [&](std::size_t test_begin, std::size_t test_end) {
+      std::vector<baseline::TrainingSample> samples;
+      for (std::size_t i = 0; i < frames.size(); ++i) {
+        if (i >= test_begin && i < test_end) continue;
+        samples.push_back({frames[i].bgr, frames[i].truth, std::to_string(frames[i].index)});
+      }
+      try {
+        return baseline::train_water_model(samples, sp).model;
+      } catch (const std::exception& e) {
+        throw UserError(kExitInput, std::string("compare: training the baseline failed: ") + e.what());
+      }
+    };
+    if (k == 1) {
+      Fold f;
+      f.begin = frames.size() / 2;
+      f.end = frames.size();
+      f.model = train(f.begin, f.end);
+      f.note = "baseline trained on " + range_text(0, f.begin) + " (first half), both methods tested on " +
+               range_text(f.begin, f.end) + " (second half)";
+      folds.push_back(std::move(f));
+    } else {
+      for (std::size_t i = 0; i < k; ++i) {
+        Fold f;
+        f.begin = frames.size() * i / k;
+        f.end = frames.size() * (i + 1) / k;
+        f.model = train(f.begin, f.end);
+        std::string trained;
+        if (f.begin > 0) trained += range_text(0, f.begin);
+        if (f.end < frames.size()) trained += (trained.empty() ? "" : " and ") + range_text(f.end, frames.size());
+        f.note = "trained on " + trained + ", tested on " + range_text(f.begin, f.end);
+        folds.push_back(std::move(f));
+      }
+    }
+  }
+  std::string training_note;
+  if (folds.size() == 1) {
+    training_note = folds.front().note;
+  } else {
+    training_note = std::to_string(folds.size()) + "-fold cross-validation over contiguous blocks, so every frame is tested once by a baseline model that was not trained on it: ";
+    for (std::size_t i = 0; i < folds.size(); ++i) training_note += (i ? "; " : "") + folds[i].note;
   }
 
   // Both methods on the same frames, one core, alternating per frame so load changes hit both alike.
   cv::setNumThreads(1);
-  auto udcp = make_udcp_method(config);
-  auto superpixel = make_superpixel_method(sp, model, config);
-  // Warm-up on the first test frame (buffers, lazy initialisation), not timed.
-  udcp->process(frames[test_begin].bgr, 0, 0.0, false);
-  superpixel->process(frames[test_begin].bgr, 0, 0.0, false);
-  udcp->reset();
-  superpixel->reset();
   Stats su, ss;
+  std::vector<std::pair<Stats, Stats>> per_fold;  // (UDCP, baseline) of each fold
   PartialVideo video((fs::path(o.out) / "compare.mp4").string(), 15.0);
-  for (std::size_t i = test_begin; i < frames.size(); ++i) {
-    const Labelled& f = frames[i];
-    if (independent) {
-      udcp->reset();
-      superpixel->reset();
-    }
-    const auto a = udcp->process(f.bgr, f.index, f.time_s, !o.no_video);
-    const auto b = superpixel->process(f.bgr, f.index, f.time_s, !o.no_video);
-    for (auto [r, s] : {std::pair{&a, &su}, std::pair{&b, &ss}}) {
-      ++s->frames;
-      s->ms.push_back(r->total_ms);
-      s->no_escape += r->control.source != underwater::EscapeSource::kRoi;
-      if (!f.truth.empty() && r->processed) {
-        const auto score = baseline::score_frame(r->frame, f.truth);
-        ++s->scored;
-        s->safe += score.safe_escape;
-        s->balanced_accuracy += score.balanced_accuracy;
+  for (const Fold& fold : folds) {
+    auto udcp = make_udcp_method(config);
+    auto superpixel = make_superpixel_method(sp, fold.model, config);
+    // Warm-up on the first test frame (buffers, lazy initialisation), not timed.
+    udcp->process(frames[fold.begin].bgr, 0, 0.0, false);
+    superpixel->process(frames[fold.begin].bgr, 0, 0.0, false);
+    udcp->reset();
+    superpixel->reset();
+    Stats fu, fs_;
+    for (std::size_t i = fold.begin; i < fold.end; ++i) {
+      const Labelled& f = frames[i];
+      if (independent) {
+        udcp->reset();
+        superpixel->reset();
+      }
+      const auto a = udcp->process(f.bgr, f.index, f.time_s, !o.no_video);
+      const auto b = superpixel->process(f.bgr, f.index, f.time_s, !o.no_video);
+      for (auto [r, s, fold_stats] : {std::tuple{&a, &su, &fu}, std::tuple{&b, &ss, &fs_}}) {
+        for (Stats* st : {s, fold_stats}) {
+          ++st->frames;
+          st->ms.push_back(r->total_ms);
+          st->no_escape += r->control.source != underwater::EscapeSource::kRoi;
+          if (!f.truth.empty() && r->processed) {
+            const auto score = baseline::score_frame(r->frame, f.truth);
+            ++st->scored;
+            st->safe += score.safe_escape;
+            st->balanced_accuracy += score.balanced_accuracy;
+          }
+        }
+      }
+      if (!o.no_video) {
+        cv::Mat right = b.view;
+        if (right.rows != a.view.rows) cv::resize(right, right, cv::Size(right.cols * a.view.rows / right.rows, a.view.rows));
+        cv::Mat side;
+        cv::hconcat(a.view, right, side);
+        video.write(side);
       }
     }
-    if (!o.no_video) {
-      cv::Mat right = b.view;
-      if (right.rows != a.view.rows) cv::resize(right, right, cv::Size(right.cols * a.view.rows / right.rows, a.view.rows));
-      cv::Mat side;
-      cv::hconcat(a.view, right, side);
-      video.write(side);
-    }
+    per_fold.emplace_back(fu, fs_);
   }
   video.commit();
   cv::setNumThreads(-1);
@@ -214,6 +272,15 @@ int run_compare(const CompareOptions& o) {
          << fmt("%.3f", s->balanced_accuracy / s->scored) << " |\n";
     }
     md << "\n";
+    if (per_fold.size() > 1) {
+      md << "Safe escapes per fold (baseline / UDCP):";
+      for (std::size_t i = 0; i < per_fold.size(); ++i) {
+        const auto& [fu, fb] = per_fold[i];
+        md << (i ? ";" : "") << " " << range_text(folds[i].begin, folds[i].end) << ": " << fb.safe << "/" << fb.scored << " / "
+           << fu.safe << "/" << fu.scored;
+      }
+      md << ".\n\n";
+    }
   }
   std::cout << md.str();
   write_file_atomic((fs::path(o.out) / "compare.md").string(), md.str());
@@ -227,7 +294,11 @@ const bool kRegistered = register_command([](CLI::App& app) {
   sub->add_option("--masks", o->masks, "ground-truth masks (files, directories or globs), paired with the images by file stem");
   sub->add_option("--mask-kind", o->mask_kind, "suim (colour classes, BW = free) or binary (255 = free)")
       ->check(CLI::IsMember({"suim", "binary"}));
-  sub->add_option("--model", o->model, "baseline water model; default: train on the first half of the labelled frames");
+  sub->add_option("--model", o->model, "baseline water model (all frames tested); default: trained per fold on the labelled frames");
+  sub->add_option("--folds", o->folds,
+                  "cross-validation folds over contiguous blocks of the labelled frames (2: train on one half, test on the "
+                  "other, both ways); 1 = first half trains, second half tests")
+      ->check(CLI::Range(1, 10));
   sub->add_option("--baseline-config", o->baseline_config, "YAML config of the superpixel baseline");
   sub->add_option("--frames", o->frames, "frames of a stream (synthetic default 120)")->check(CLI::PositiveNumber);
   sub->add_option("-o,--out", o->out, "output directory (compare.md, compare.mp4)");

@@ -32,9 +32,30 @@ TEST(CompareCli, ShortSyntheticClipHasBothRowsAndQuality) {
   EXPECT_NE(r.output.find("| our method (UDCP) | "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("faster than the baseline"), std::string::npos);
   EXPECT_NE(r.output.find("safe escape"), std::string::npos);
-  EXPECT_NE(r.output.find("first half"), std::string::npos) << "the note says which frames trained the baseline";
+  // Default: 2-fold cross-validation, and the note says which frames trained and tested each fold.
+  EXPECT_NE(r.output.find("2-fold cross-validation"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("trained on frames 6-11, tested on frames 0-5"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("trained on frames 0-5, tested on frames 6-11"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("| 12 |"), std::string::npos) << "every frame is tested once\n" << r.output;
+  EXPECT_NE(r.output.find("Safe escapes per fold"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(d / "out/compare.md"));
   EXPECT_TRUE(fs::exists(d / "out/compare.mp4"));
+  fs::remove_all(d);
+}
+
+TEST(CompareCli, SingleSplitAndFoldLimits) {
+  const fs::path d = temp_dir("folds");
+  auto r = run("compare synthetic:2 --frames 6 --folds 1 --no-video -o " + (d / "one").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("baseline trained on frames 0-2 (first half), both methods tested on frames 3-5 (second half)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("| 3 |"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("per fold"), std::string::npos) << r.output;
+  // More folds than labelled frames is a usage error naming the option.
+  r = run("compare synthetic:2 --frames 3 --folds 4 --no-video -o " + (d / "many").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--folds 4"), std::string::npos) << r.output;
   fs::remove_all(d);
 }
 
