@@ -73,9 +73,19 @@ void flood_fill(const std::vector<std::uint8_t>& mask, const std::array<int, 3>&
       const Cell c = stack.back();
       stack.pop_back();
       const bool interior = c.x > 0 && c.x < nx - 1 && c.y > 0 && c.y < ny - 1 && c.z > 0 && c.z < nz - 1;
+      if (interior) {  // every neighbour exists: one load and compare each
+        for (const Offset& o : offsets) {
+          const long n = c.index + o.linear;
+          if (labels[n] == kUnlabelled) {
+            labels[n] = label;
+            stack.push_back({n, c.x + o.dx, c.y + o.dy, c.z + o.dz});
+          }
+        }
+        continue;
+      }
       for (const Offset& o : offsets) {
         const int xx = c.x + o.dx, yy = c.y + o.dy, zz = c.z + o.dz;
-        if (!interior && (xx < 0 || xx >= nx || yy < 0 || yy >= ny || zz < 0 || zz >= nz)) continue;
+        if (xx < 0 || xx >= nx || yy < 0 || yy >= ny || zz < 0 || zz >= nz) continue;
         const long n = c.index + o.linear;
         if (labels[n] == kUnlabelled) {
           labels[n] = label;
