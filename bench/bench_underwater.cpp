@@ -16,6 +16,7 @@
 
 #include "reference/underwater_reference.hpp"
 #include "tidewatch/image/disk_erosion.hpp"
+#include "tidewatch/image/gaussian_u8.hpp"
 #include "tidewatch/image/min_filter.hpp"
 #include "tidewatch/underwater/pipeline.hpp"
 #include "underwater/scene_helpers.hpp"
@@ -134,15 +135,37 @@ void BM_Filter_Code(benchmark::State& st) {
   const int g = 15 * w / 640 | 1;
   const auto t = underwater::make_udcp_tables(cv::Vec3f(190, 160, 60), 0.1);
   cv::Mat code, pc, med, d8, sm, depth;
+  image::GaussianBuffers gb;
   underwater::normalised_code(frame_for(w), t, code);
   image::min_filter_square(code, pc, g);
   const cv::Mat lut(1, 256, CV_8UC1, const_cast<uchar*>(t.depth_u8.data()));
   for (auto _ : st) {
     cv::medianBlur(pc, med, 5);
     cv::LUT(med, lut, d8);
-    cv::GaussianBlur(d8, sm, cv::Size(g, g), 0, 0);
+    image::gaussian_blur_u8(d8, sm, g, &gb);
     sm.convertTo(depth, CV_32F, t.depth_scale);
   }
+}
+// The 8-bit Gaussian of the patch size: this project's fixed-point one (image/gaussian_u8) against
+// cv::GaussianBlur on the same 8-bit depth code, both single-threaded.
+void BM_Gaussian_Q8(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0));
+  const int g = 15 * w / 640 | 1;
+  const auto t = underwater::make_udcp_tables(cv::Vec3f(190, 160, 60), 0.1);
+  cv::Mat code, pc, out;
+  underwater::normalised_code(frame_for(w), t, code);
+  image::min_filter_square(code, pc, g);
+  image::GaussianBuffers gb;
+  for (auto _ : st) image::gaussian_blur_u8(pc, out, g, &gb);
+}
+void BM_Gaussian_CvGaussianBlur(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0));
+  const int g = 15 * w / 640 | 1;
+  const auto t = underwater::make_udcp_tables(cv::Vec3f(190, 160, 60), 0.1);
+  cv::Mat code, pc, out;
+  underwater::normalised_code(frame_for(w), t, code);
+  image::min_filter_square(code, pc, g);
+  for (auto _ : st) cv::GaussianBlur(pc, out, cv::Size(g, g), 0, 0);
 }
 void BM_Filter_Float(benchmark::State& st) {
   const int w = static_cast<int>(st.range(0));
@@ -212,6 +235,8 @@ BENCHMARK(BM_DiskErosion_Meijster)->Apply(ArgsR);
 BENCHMARK(BM_DiskErosion_CvErode)->Apply(ArgsR);
 BENCHMARK(BM_Filter_Code)->Apply(Args);
 BENCHMARK(BM_Filter_Float)->Apply(Args);
+BENCHMARK(BM_Gaussian_Q8)->Apply(Args);
+BENCHMARK(BM_Gaussian_CvGaussianBlur)->Apply(Args);
 BENCHMARK(BM_Depth_Lut)->Apply(Args);
 BENCHMARK(BM_Depth_FloatLog)->Apply(Args);
 
@@ -267,7 +292,8 @@ int main(int argc, char** argv) {
       {"BM_PatchMin_VanHerk", "BM_PatchMin_CvErode"},
       {"BM_DiskErosion_Meijster", "BM_DiskErosion_CvErode"},
       {"BM_Depth_Lut", "BM_Depth_FloatLog"},
-      {"BM_Filter_Code", "BM_Filter_Float"}};
+      {"BM_Filter_Code", "BM_Filter_Float"},
+      {"BM_Gaussian_Q8", "BM_Gaussian_CvGaussianBlur"}};
   for (const auto& [fast, slow] : pairs) {
     for (const auto& [name, ms] : reporter.median_ms) {
       if (name.rfind(fast + "/", 0) != 0) continue;

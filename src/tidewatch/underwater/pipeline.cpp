@@ -156,7 +156,7 @@ void UnderwaterPipeline::process(const cv::Mat& frame, UnderwaterFrameResult& r,
   cv::LUT(*median_code, cv::Mat(1, 256, CV_8UC1, const_cast<uchar*>(tables.depth_u8.data())), ws_.depth_u8);
   const int g = r.sizes.analysis_gaussian_px;
   if (g > 1) {
-    cv::GaussianBlur(ws_.depth_u8, ws_.smooth_u8, cv::Size(g, g), 0, 0);
+    image::gaussian_blur_u8(ws_.depth_u8, ws_.smooth_u8, g, &ws_.gaussian);
   } else {
     ws_.depth_u8.copyTo(ws_.smooth_u8);
   }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "tidewatch/image/disk_erosion.hpp"
+#include "tidewatch/image/gaussian_u8.hpp"
 #include "tidewatch/image/min_filter.hpp"
 #include "tidewatch/underwater/config.hpp"
 #include "tidewatch/underwater/control.hpp"
@@ -95,6 +96,7 @@ class UnderwaterPipeline {
   struct Workspace {
     cv::Mat gb, code, patch_code, coarse_code, median_code, depth_u8, smooth_u8;
     image::MinFilterBuffers min_filter;
+    image::GaussianBuffers gaussian;
     image::DiskErosionBuffers erosion;
   };
   UnderwaterConfig config_;
