@@ -17,6 +17,7 @@
 #include "reference/underwater_reference.hpp"
 #include "tidewatch/image/disk_erosion.hpp"
 #include "tidewatch/image/gaussian_u8.hpp"
+#include "tidewatch/image/median5_u8.hpp"
 #include "tidewatch/image/min_filter.hpp"
 #include "tidewatch/underwater/pipeline.hpp"
 #include "underwater/scene_helpers.hpp"
@@ -136,11 +137,12 @@ void BM_Filter_Code(benchmark::State& st) {
   const auto t = underwater::make_udcp_tables(cv::Vec3f(190, 160, 60), 0.1);
   cv::Mat code, pc, med, d8, sm, depth;
   image::GaussianBuffers gb;
+  image::Median5Buffers mb;
   underwater::normalised_code(frame_for(w), t, code);
   image::min_filter_square(code, pc, g);
   const cv::Mat lut(1, 256, CV_8UC1, const_cast<uchar*>(t.depth_u8.data()));
   for (auto _ : st) {
-    cv::medianBlur(pc, med, 5);
+    image::median_5x5_u8(pc, med, &mb);
     cv::LUT(med, lut, d8);
     image::gaussian_blur_u8(d8, sm, g, &gb);
     sm.convertTo(depth, CV_32F, t.depth_scale);
@@ -157,6 +159,25 @@ void BM_Gaussian_Q8(benchmark::State& st) {
   image::min_filter_square(code, pc, g);
   image::GaussianBuffers gb;
   for (auto _ : st) image::gaussian_blur_u8(pc, out, g, &gb);
+}
+// The 5x5 median on the 8-bit code: this project's comparator network (image/median5_u8, same output)
+// against cv::medianBlur.
+void BM_Median_Network(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0));
+  const auto t = underwater::make_udcp_tables(cv::Vec3f(190, 160, 60), 0.1);
+  cv::Mat code, pc, out;
+  underwater::normalised_code(frame_for(w), t, code);
+  image::min_filter_square(code, pc, 15 * w / 640 | 1);
+  image::Median5Buffers mb;
+  for (auto _ : st) image::median_5x5_u8(pc, out, &mb);
+}
+void BM_Median_CvMedianBlur(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0));
+  const auto t = underwater::make_udcp_tables(cv::Vec3f(190, 160, 60), 0.1);
+  cv::Mat code, pc, out;
+  underwater::normalised_code(frame_for(w), t, code);
+  image::min_filter_square(code, pc, 15 * w / 640 | 1);
+  for (auto _ : st) cv::medianBlur(pc, out, 5);
 }
 void BM_Gaussian_CvGaussianBlur(benchmark::State& st) {
   const int w = static_cast<int>(st.range(0));
@@ -236,6 +257,8 @@ BENCHMARK(BM_DiskErosion_CvErode)->Apply(ArgsR);
 BENCHMARK(BM_Filter_Code)->Apply(Args);
 BENCHMARK(BM_Filter_Float)->Apply(Args);
 BENCHMARK(BM_Gaussian_Q8)->Apply(Args);
+BENCHMARK(BM_Median_Network)->Apply(Args);
+BENCHMARK(BM_Median_CvMedianBlur)->Apply(Args);
 BENCHMARK(BM_Gaussian_CvGaussianBlur)->Apply(Args);
 BENCHMARK(BM_Depth_Lut)->Apply(Args);
 BENCHMARK(BM_Depth_FloatLog)->Apply(Args);
@@ -293,7 +316,8 @@ int main(int argc, char** argv) {
       {"BM_DiskErosion_Meijster", "BM_DiskErosion_CvErode"},
       {"BM_Depth_Lut", "BM_Depth_FloatLog"},
       {"BM_Filter_Code", "BM_Filter_Float"},
-      {"BM_Gaussian_Q8", "BM_Gaussian_CvGaussianBlur"}};
+      {"BM_Gaussian_Q8", "BM_Gaussian_CvGaussianBlur"},
+      {"BM_Median_Network", "BM_Median_CvMedianBlur"}};
   for (const auto& [fast, slow] : pairs) {
     for (const auto& [name, ms] : reporter.median_ms) {
       if (name.rfind(fast + "/", 0) != 0) continue;

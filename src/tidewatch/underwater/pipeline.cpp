@@ -150,7 +150,11 @@ void UnderwaterPipeline::process(const cv::Mat& frame, UnderwaterFrameResult& r,
   // 5. Median (on the code: it commutes with the monotone map to D), then the Gaussian of the patch size.
   const cv::Mat* median_code = analysis_code;
   if (r.sizes.analysis_median_px > 1) {
-    cv::medianBlur(*analysis_code, ws_.median_code, r.sizes.analysis_median_px);
+    if (r.sizes.analysis_median_px == 5) {
+      image::median_5x5_u8(*analysis_code, ws_.median_code, &ws_.median);  // equals cv::medianBlur, faster
+    } else {
+      cv::medianBlur(*analysis_code, ws_.median_code, r.sizes.analysis_median_px);
+    }
     median_code = &ws_.median_code;
   }
   cv::LUT(*median_code, cv::Mat(1, 256, CV_8UC1, const_cast<uchar*>(tables.depth_u8.data())), ws_.depth_u8);

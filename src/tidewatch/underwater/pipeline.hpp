@@ -9,6 +9,7 @@
 
 #include "tidewatch/image/disk_erosion.hpp"
 #include "tidewatch/image/gaussian_u8.hpp"
+#include "tidewatch/image/median5_u8.hpp"
 #include "tidewatch/image/min_filter.hpp"
 #include "tidewatch/underwater/config.hpp"
 #include "tidewatch/underwater/control.hpp"
@@ -97,6 +98,7 @@ class UnderwaterPipeline {
     cv::Mat gb, code, patch_code, coarse_code, median_code, depth_u8, smooth_u8;
     image::MinFilterBuffers min_filter;
     image::GaussianBuffers gaussian;
+    image::Median5Buffers median;
     image::DiskErosionBuffers erosion;
   };
   UnderwaterConfig config_;
