@@ -69,5 +69,25 @@ TEST(MinFilter, RejectsBadArguments) {
   EXPECT_THROW(min_filter_square(f, dst, 3), std::invalid_argument);
 }
 
+
+TEST(Transpose, EqualsOpenCVOnEverySizeAroundTheBlock) {
+  cv::RNG rng(3);
+  for (int rows : {1, 2, 15, 16, 17, 31, 33, 360})
+    for (int cols : {1, 7, 16, 18, 47, 640}) {
+      cv::Mat src(rows, cols, CV_8UC1), ours, ref;
+      rng.fill(src, cv::RNG::UNIFORM, 0, 256);
+      transpose_u8(src, ours);
+      cv::transpose(src, ref);
+      ASSERT_EQ(ours.size(), ref.size());
+      EXPECT_EQ(cv::norm(ours, ref, cv::NORM_INF), 0.0) << rows << "x" << cols;
+    }
+  // A view into a larger image (row stride != width).
+  cv::Mat big(50, 70, CV_8UC1), ours, ref;
+  rng.fill(big, cv::RNG::UNIFORM, 0, 256);
+  transpose_u8(big(cv::Rect(3, 5, 33, 40)), ours);
+  cv::transpose(big(cv::Rect(3, 5, 33, 40)), ref);
+  EXPECT_EQ(cv::norm(ours, ref, cv::NORM_INF), 0.0);
+}
+
 }  // namespace
 }  // namespace tidewatch::image

@@ -5,12 +5,51 @@
 #include <string>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+#include "tidewatch/core/cpu_dispatch.hpp"
+
 namespace tidewatch::image {
 namespace {
 
-inline void min_rows(const uchar* a, const uchar* b, uchar* out, int n) {
+TIDEWATCH_CLONE_AVX2
+void min_rows(const uchar* a, const uchar* b, uchar* out, int n) {
   for (int i = 0; i < n; ++i) out[i] = a[i] < b[i] ? a[i] : b[i];
 }
+
+#if defined(__SSE2__)
+// 16 x 16 bytes: rows of src (stride ss) become columns of dst (stride ds), by four rounds of unpacks.
+inline void transpose16x16(const uchar* src, std::size_t ss, uchar* dst, std::size_t ds) {
+  __m128i r[16];
+  for (int i = 0; i < 16; ++i) r[i] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + i * ss));
+  __m128i t[16];
+  for (int i = 0; i < 8; ++i) {  // bytes of row pairs
+    t[i] = _mm_unpacklo_epi8(r[2 * i], r[2 * i + 1]);
+    t[i + 8] = _mm_unpackhi_epi8(r[2 * i], r[2 * i + 1]);
+  }
+  for (int i = 0; i < 4; ++i) {  // 16-bit pairs
+    r[i] = _mm_unpacklo_epi16(t[2 * i], t[2 * i + 1]);
+    r[i + 4] = _mm_unpackhi_epi16(t[2 * i], t[2 * i + 1]);
+    r[i + 8] = _mm_unpacklo_epi16(t[8 + 2 * i], t[8 + 2 * i + 1]);
+    r[i + 12] = _mm_unpackhi_epi16(t[8 + 2 * i], t[8 + 2 * i + 1]);
+  }
+  for (int g = 0; g < 4; ++g) {  // 32-bit pairs
+    for (int i = 0; i < 2; ++i) {
+      t[4 * g + i] = _mm_unpacklo_epi32(r[4 * g + 2 * i], r[4 * g + 2 * i + 1]);
+      t[4 * g + i + 2] = _mm_unpackhi_epi32(r[4 * g + 2 * i], r[4 * g + 2 * i + 1]);
+    }
+  }
+  for (int g = 0; g < 4; ++g) {  // 64-bit halves
+    r[4 * g + 0] = _mm_unpacklo_epi64(t[4 * g + 0], t[4 * g + 1]);
+    r[4 * g + 1] = _mm_unpackhi_epi64(t[4 * g + 0], t[4 * g + 1]);
+    r[4 * g + 2] = _mm_unpacklo_epi64(t[4 * g + 2], t[4 * g + 3]);
+    r[4 * g + 3] = _mm_unpackhi_epi64(t[4 * g + 2], t[4 * g + 3]);
+  }
+  for (int i = 0; i < 16; ++i) _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + i * ds), r[i]);
+}
+#endif
 
 }  // namespace
 
@@ -48,6 +87,24 @@ void min_filter_vertical(const cv::Mat& src, cv::Mat& dst, int k, MinFilterBuffe
   for (int y = 0; y < rows; ++y) min_rows(b.h.ptr<uchar>(y), b.g.ptr<uchar>(y + k - 1), dst.ptr<uchar>(y), cols);
 }
 
+void transpose_u8(const cv::Mat& src, cv::Mat& dst) {
+  if (src.type() != CV_8UC1) throw std::invalid_argument("transpose_u8: expected CV_8UC1 input");
+#if !defined(__SSE2__)
+  cv::transpose(src, dst);
+#else
+  dst.create(src.cols, src.rows, CV_8UC1);
+  const int rows = src.rows, cols = src.cols;
+  const int rows16 = rows / 16 * 16, cols16 = cols / 16 * 16;
+  for (int y = 0; y < rows16; y += 16)
+    for (int x = 0; x < cols16; x += 16) transpose16x16(src.ptr<uchar>(y) + x, src.step, dst.ptr<uchar>(x) + y, dst.step);
+  // The ragged right and bottom strips, one byte at a time.
+  for (int y = 0; y < rows; ++y) {
+    const uchar* s = src.ptr<uchar>(y);
+    for (int x = y < rows16 ? cols16 : 0; x < cols; ++x) dst.at<uchar>(x, y) = s[x];
+  }
+#endif
+}
+
 void min_filter_square(const cv::Mat& src, cv::Mat& dst, int k, MinFilterBuffers* buffers) {
   if (src.type() != CV_8UC1) throw std::invalid_argument("min_filter_square: expected CV_8UC1 input");
   if (k < 1 || k % 2 == 0) {
@@ -60,9 +117,9 @@ void min_filter_square(const cv::Mat& src, cv::Mat& dst, int k, MinFilterBuffers
   MinFilterBuffers local;
   MinFilterBuffers& b = buffers ? *buffers : local;
   min_filter_vertical(src, b.vertical, k, &b);  // vertical pass
-  cv::transpose(b.vertical, b.transposed);
+  transpose_u8(b.vertical, b.transposed);
   min_filter_vertical(b.transposed, b.horizontal_t, k, &b);  // horizontal pass, on the transpose
-  cv::transpose(b.horizontal_t, dst);
+  transpose_u8(b.horizontal_t, dst);
 }
 
 }  // namespace tidewatch::image

@@ -15,6 +15,9 @@ struct MinFilterBuffers {
 /// ignored (as cv::erode with its default border). src: CV_8UC1; k: odd, >= 1. dst must not alias src.
 void min_filter_square(const cv::Mat& src, cv::Mat& dst, int k, MinFilterBuffers* buffers = nullptr);
 
+/// dst = the transpose of src (CV_8UC1), by 16 x 16 SSE2 blocks (cv::transpose is 3-5x slower on 8 bits).
+void transpose_u8(const cv::Mat& src, cv::Mat& dst);
+
 /// The vertical half: dst(x, y) = min of src(x, y - k/2 .. y + k/2).
 void min_filter_vertical(const cv::Mat& src, cv::Mat& dst, int k, MinFilterBuffers* buffers = nullptr);
 
