@@ -3,6 +3,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cstdint>
+#include <iostream>
 #include <random>
 
 #include "scene_helpers.hpp"
@@ -124,6 +126,46 @@ TEST(UdcpTables, CodePathMatchesFloatTransmissionAndDepth) {
       }
     EXPECT_FLOAT_EQ(t.depth[0], 0.0f);
     EXPECT_NEAR(t.depth[255], -std::log(t_min), 1e-5);
+  }
+}
+
+// The arithmetic code path against the two tables it replaces, for many global lights and t_min; and
+// the whole-image code against a per-pixel table lookup.
+TEST(UdcpTables, ArithmeticCodesEqualTheTables) {
+  int tried = 0, arithmetic = 0;
+  for (double t_min : {0.05, 0.1, 0.3})
+    for (double a = 1.0; a <= 255.0; a += 0.73) {
+      const auto t = make_udcp_tables(cv::Vec3f(static_cast<float>(a), static_cast<float>(256.0 - a), 100.0f), t_min);
+      ++tried;
+      if (!t.arithmetic) continue;
+      ++arithmetic;
+      for (std::uint32_t v = 0; v < 256; ++v) {
+        // Independently: the rounded code of I / (A (1 - t_min)) in 255 steps, clamped. Exact ties
+        // (within 2e-5 of k + 1/2) may go either way; all others must agree.
+        for (int c = 0; c < 2; ++c) {
+          const double exact = v / (c == 0 ? 256.0 - a : a) / (1.0 - t_min) * 255.0;
+          const int table = c == 0 ? t.code_green[v] : t.code_blue[v];
+          if (std::abs(exact - std::floor(exact) - 0.5) < 2e-5) continue;  // the multiplier is within 2^-25 relative
+          ASSERT_EQ(table, static_cast<int>(std::min(255.0, std::floor(exact + 0.5)))) << "A " << a << " v " << v << " c " << c;
+        }
+      }
+    }
+  std::cout << "[ arithmetic code path for " << arithmetic << " of " << tried << " global lights ]\n";
+  EXPECT_GT(arithmetic, tried * 9 / 10);
+  cv::Mat img(37, 71, CV_8UC3);
+  cv::RNG(2).fill(img, cv::RNG::UNIFORM, 0, 256);
+  for (const cv::Vec3f& A : {cv::Vec3f(190, 160, 60), cv::Vec3f(3.5f, 250, 10), cv::Vec3f(255, 1, 1)}) {
+    UdcpTables t = make_udcp_tables(A, 0.1);
+    cv::Mat fast, by_table;
+    normalised_code(img, t, fast);
+    t.arithmetic = false;
+    normalised_code(img, t, by_table);
+    EXPECT_EQ(cv::norm(fast, by_table, cv::NORM_INF), 0.0);
+    for (int y = 0; y < img.rows; ++y)
+      for (int x = 0; x < img.cols; ++x) {
+        const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
+        ASSERT_EQ(by_table.at<uchar>(y, x), std::min(t.code_blue[p[0]], t.code_green[p[1]]));
+      }
   }
 }
 

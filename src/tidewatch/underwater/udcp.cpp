@@ -5,18 +5,39 @@
 #include <cstdint>
 #include <stdexcept>
 
+#include "tidewatch/core/cpu_dispatch.hpp"
 #include "tidewatch/image/min_filter.hpp"
 
 namespace tidewatch::underwater {
+namespace {
+
+// normalised_code's row by arithmetic (branch-free, vectorised; SSE2 and AVX2 builds).
+TIDEWATCH_CLONE_AVX2
+void code_row_arithmetic(const uchar* p, int n, std::uint32_t mul_g, std::uint32_t clamp_g, std::uint32_t mul_b,
+                         std::uint32_t clamp_b, uchar* out) {
+  for (int x = 0; x < n; ++x) {
+    const std::uint32_t b = p[3 * x], g = p[3 * x + 1];
+    // Below the clamp I * mul < 255 * 2^24, so the 32-bit product is exact there.
+    const std::uint32_t cb = b >= clamp_b ? 255u : (b * mul_b + (1u << 23)) >> 24;
+    const std::uint32_t cg = g >= clamp_g ? 255u : (g * mul_g + (1u << 23)) >> 24;
+    out[x] = static_cast<uchar>(cb < cg ? cb : cg);
+  }
+}
+
+TIDEWATCH_CLONE_AVX2
+void min_green_blue_row(const uchar* p, int n, uchar* out) {
+  for (int x = 0; x < n; ++x) {
+    const uchar b = p[3 * x], g = p[3 * x + 1];
+    out[x] = b < g ? b : g;
+  }
+}
+
+}  // namespace
 
 void min_green_blue(const cv::Mat& bgr, cv::Mat& out) {
   if (bgr.type() != CV_8UC3) throw std::invalid_argument("min_green_blue: expected CV_8UC3 BGR");
   out.create(bgr.size(), CV_8UC1);
-  for (int y = 0; y < bgr.rows; ++y) {
-    const uchar* p = bgr.ptr<uchar>(y);
-    uchar* o = out.ptr<uchar>(y);
-    for (int x = 0; x < bgr.cols; ++x) o[x] = std::min(p[3 * x], p[3 * x + 1]);
-  }
+  for (int y = 0; y < bgr.rows; ++y) min_green_blue_row(bgr.ptr<uchar>(y), bgr.cols, out.ptr<uchar>(y));
 }
 
 void udcp_dark_channel(const cv::Mat& bgr, int patch_px, cv::Mat& dark) {
@@ -113,9 +134,29 @@ UdcpTables make_udcp_tables(const cv::Vec3f& A, double t_min) {
   };
   const double ag = std::max(1e-6f, A[1]);
   const double ab = std::max(1e-6f, A[0]);
+  // The code of I / A in steps of n_max / 255, rounded: code = (I * mul + 2^23) >> 24 with
+  // mul = 2^24 * 255 / (A n_max), 255 from the clamp on (I >= clamp). normalised_code computes exactly
+  // this per pixel (vectorised); the tables hold the same values. For A n_max below about 1 the
+  // multiplier would not fit in 32 bits: then the tables are made from the division and used as they are.
+  const auto channel = [&](double a, std::array<uchar, 256>& table, std::uint32_t& mul, std::uint32_t& clamp) {
+    const double ideal = 16777216.0 * 255.0 / (a * n_max);
+    if (!(ideal < 4.2e9)) {
+      for (int v = 0; v < 256; ++v) table[static_cast<std::size_t>(v)] = code_of(v / a);
+      return false;
+    }
+    mul = static_cast<std::uint32_t>(std::llround(ideal));
+    clamp = 256;
+    for (std::uint32_t v = 0; v < 256; ++v) {
+      const std::uint64_t code = (std::uint64_t{v} * mul + (1u << 23)) >> 24;
+      if (code >= 255 && clamp == 256) clamp = v;
+      table[v] = static_cast<uchar>(v >= clamp ? 255 : code);
+    }
+    return true;
+  };
+  const bool green_arith = channel(ag, t.code_green, t.mul_green, t.clamp_green);
+  const bool blue_arith = channel(ab, t.code_blue, t.mul_blue, t.clamp_blue);
+  t.arithmetic = green_arith && blue_arith;
   for (int v = 0; v < 256; ++v) {
-    t.code_green[v] = code_of(v / ag);
-    t.code_blue[v] = code_of(v / ab);
     const double transmission = std::max(t_min, 1.0 - v * n_max / 255.0);
     const double d = -std::log(transmission);
     t.depth[v] = static_cast<float>(d);
@@ -127,6 +168,13 @@ UdcpTables make_udcp_tables(const cv::Vec3f& A, double t_min) {
 void normalised_code(const cv::Mat& bgr, const UdcpTables& tables, cv::Mat& code) {
   if (bgr.type() != CV_8UC3) throw std::invalid_argument("normalised_code: expected CV_8UC3 BGR");
   code.create(bgr.size(), CV_8UC1);
+  if (tables.arithmetic) {
+    for (int y = 0; y < bgr.rows; ++y) {
+      code_row_arithmetic(bgr.ptr<uchar>(y), bgr.cols, tables.mul_green, tables.clamp_green, tables.mul_blue,
+                          tables.clamp_blue, code.ptr<uchar>(y));
+    }
+    return;
+  }
   const uchar* lg = tables.code_green.data();
   const uchar* lb = tables.code_blue.data();
   for (int y = 0; y < bgr.rows; ++y) {

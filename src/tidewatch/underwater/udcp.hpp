@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 
 #include <array>
+#include <cstdint>
 #include <string>
 
 #include "tidewatch/underwater/config.hpp"
@@ -42,6 +43,11 @@ struct UdcpTables {
   std::array<uchar, 256> depth_u8{};    ///< code -> D in units of depth_scale (for the u8 Gaussian)
   float depth_scale = 0;                ///< D per u8 step: -log(t_min) / 255
   float code_step = 0;                  ///< I/A per code step: (1 - t_min) / 255
+  /// The codes by arithmetic: code = I >= clamp ? 255 : (I * mul + 2^23) >> 24 (the tables hold the same
+  /// values); false when A n_max is below about 1 and the tables come from the division instead.
+  bool arithmetic = false;
+  std::uint32_t mul_green = 0, mul_blue = 0;
+  std::uint32_t clamp_green = 256, clamp_blue = 256;
 };
 UdcpTables make_udcp_tables(const cv::Vec3f& A, double t_min);
 
