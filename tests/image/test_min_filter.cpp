@@ -81,6 +81,15 @@ TEST(Transpose, EqualsOpenCVOnEverySizeAroundTheBlock) {
       ASSERT_EQ(ours.size(), ref.size());
       EXPECT_EQ(cv::norm(ours, ref, cv::NORM_INF), 0.0) << rows << "x" << cols;
     }
+  for (int rows : {1, 7, 8, 9, 23, 360})
+    for (int cols : {1, 8, 13, 640}) {
+      cv::Mat src(rows, cols, CV_16SC1), ours, ref;
+      rng.fill(src, cv::RNG::UNIFORM, -30000, 30000);
+      transpose_16(src, ours);
+      cv::transpose(src, ref);
+      ASSERT_EQ(ours.size(), ref.size());
+      EXPECT_EQ(cv::norm(ours, ref, cv::NORM_INF), 0.0) << "16-bit " << rows << "x" << cols;
+    }
   // A view into a larger image (row stride != width).
   cv::Mat big(50, 70, CV_8UC1), ours, ref;
   rng.fill(big, cv::RNG::UNIFORM, 0, 256);

@@ -6,7 +6,48 @@
 #include <stdexcept>
 #include <vector>
 
+#include "tidewatch/core/cpu_dispatch.hpp"
+#include "tidewatch/image/min_filter.hpp"
+
 namespace tidewatch::image {
+namespace {
+
+// The row kernels of the two passes, branch-free so that they vectorise (SSE2 and AVX2 builds).
+TIDEWATCH_CLONE_AVX2
+void down_row(const uchar* m, short* v, short* run, int w, short cap) {
+  for (int x = 0; x < w; ++x) {
+    const short d = m[x] ? run[x] : short{0};
+    v[x] = d;
+    run[x] = static_cast<short>(d < cap ? d + 1 : cap);
+  }
+}
+TIDEWATCH_CLONE_AVX2
+void up_row(short* v, short* run, int w, short cap) {
+  for (int x = 0; x < w; ++x) {
+    const short d = v[x] < run[x] ? v[x] : run[x];
+    v[x] = d;
+    run[x] = static_cast<short>(d < cap ? d + 1 : cap);
+  }
+}
+TIDEWATCH_CLONE_AVX2
+void forward_row(const short* r, short* rem, uchar* o, int n) {
+  for (int y = 0; y < n; ++y) {
+    const short cur = r[y] > rem[y] ? r[y] : rem[y];
+    o[y] = cur >= 0 ? 0 : 255;
+    rem[y] = static_cast<short>(cur - 1);
+  }
+}
+TIDEWATCH_CLONE_AVX2
+void backward_row(const short* r, short* rem, uchar* o, int n) {
+  for (int y = 0; y < n; ++y) {
+    const short cur = r[y] > rem[y] ? r[y] : rem[y];
+    o[y] = cur >= 0 ? 0 : o[y];
+    rem[y] = static_cast<short>(cur - 1);
+  }
+}
+
+}  // namespace
+
 void erode_disk(const cv::Mat& mask, cv::Mat& dst, double radius_px, const DiskErosionOptions& options,
                 DiskErosionBuffers* buffers) {
   if (mask.type() != CV_8UC1) throw std::invalid_argument("erode_disk: expected CV_8UC1");
@@ -36,24 +77,9 @@ void erode_disk(const cv::Mat& mask, cv::Mat& dst, double radius_px, const DiskE
   b.vertical.create(h, w, CV_16SC1);
   {
     std::vector<short> run(w, static_cast<short>(outside_bg ? 1 : cap));
-    for (int y = 0; y < h; ++y) {
-      const uchar* m = mask.ptr<uchar>(y);
-      short* v = b.vertical.ptr<short>(y);
-      for (int x = 0; x < w; ++x) {
-        const short d = m[x] ? run[x] : short{0};
-        v[x] = d;
-        run[x] = static_cast<short>(d < cap ? d + 1 : cap);
-      }
-    }
+    for (int y = 0; y < h; ++y) down_row(mask.ptr<uchar>(y), b.vertical.ptr<short>(y), run.data(), w, static_cast<short>(cap));
     std::fill(run.begin(), run.end(), static_cast<short>(outside_bg ? 1 : cap));
-    for (int y = h - 1; y >= 0; --y) {
-      short* v = b.vertical.ptr<short>(y);
-      for (int x = 0; x < w; ++x) {
-        const short d = v[x] < run[x] ? v[x] : run[x];
-        v[x] = d;
-        run[x] = static_cast<short>(d < cap ? d + 1 : cap);
-      }
-    }
+    for (int y = h - 1; y >= 0; --y) up_row(b.vertical.ptr<short>(y), run.data(), w, static_cast<short>(cap));
   }
   // Each pixel's blocked half-width along its row.
   b.reach.create(h, w, CV_16SC1);
@@ -67,32 +93,16 @@ void erode_disk(const cv::Mat& mask, cv::Mat& dst, double radius_px, const DiskE
   // an interval reaches it from the left or from the right. `rem` = how far the longest interval
   // started so far still reaches; the border columns -1 and w block with half-width R when outside
   // is background.
-  cv::transpose(b.reach, b.reach_t);  // w x h
+  transpose_16(b.reach, b.reach_t);  // w x h
   b.out_t.create(w, h, CV_8UC1);
   const short start = static_cast<short>(outside_bg ? R - 1 : -1);
   {
     std::vector<short> rem(h, start);
-    for (int x = 0; x < w; ++x) {
-      const short* r = b.reach_t.ptr<short>(x);
-      uchar* o = b.out_t.ptr<uchar>(x);
-      for (int y = 0; y < h; ++y) {
-        const short cur = r[y] > rem[y] ? r[y] : rem[y];
-        o[y] = cur >= 0 ? 0 : 255;
-        rem[y] = static_cast<short>(cur - 1);
-      }
-    }
+    for (int x = 0; x < w; ++x) forward_row(b.reach_t.ptr<short>(x), rem.data(), b.out_t.ptr<uchar>(x), h);
     std::fill(rem.begin(), rem.end(), start);
-    for (int x = w - 1; x >= 0; --x) {
-      const short* r = b.reach_t.ptr<short>(x);
-      uchar* o = b.out_t.ptr<uchar>(x);
-      for (int y = 0; y < h; ++y) {
-        const short cur = r[y] > rem[y] ? r[y] : rem[y];
-        o[y] = cur >= 0 ? 0 : o[y];
-        rem[y] = static_cast<short>(cur - 1);
-      }
-    }
+    for (int x = w - 1; x >= 0; --x) backward_row(b.reach_t.ptr<short>(x), rem.data(), b.out_t.ptr<uchar>(x), h);
   }
-  cv::transpose(b.out_t, dst);
+  transpose_u8(b.out_t, dst);
 }
 
 }  // namespace tidewatch::image

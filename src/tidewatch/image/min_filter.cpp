@@ -1,6 +1,7 @@
 #include "tidewatch/image/min_filter.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -48,6 +49,29 @@ inline void transpose16x16(const uchar* src, std::size_t ss, uchar* dst, std::si
     r[4 * g + 3] = _mm_unpackhi_epi64(t[4 * g + 2], t[4 * g + 3]);
   }
   for (int i = 0; i < 16; ++i) _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + i * ds), r[i]);
+}
+
+// 8 x 8 16-bit values, strides in bytes: three rounds of unpacks.
+inline void transpose8x8_16(const uchar* src, std::size_t ss, uchar* dst, std::size_t ds) {
+  __m128i r[8], t[8];
+  for (int i = 0; i < 8; ++i) r[i] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + i * ss));
+  for (int i = 0; i < 4; ++i) {
+    t[i] = _mm_unpacklo_epi16(r[2 * i], r[2 * i + 1]);
+    t[i + 4] = _mm_unpackhi_epi16(r[2 * i], r[2 * i + 1]);
+  }
+  for (int g = 0; g < 2; ++g) {
+    for (int i = 0; i < 2; ++i) {
+      r[4 * g + i] = _mm_unpacklo_epi32(t[4 * g + 2 * i], t[4 * g + 2 * i + 1]);
+      r[4 * g + i + 2] = _mm_unpackhi_epi32(t[4 * g + 2 * i], t[4 * g + 2 * i + 1]);
+    }
+  }
+  for (int g = 0; g < 2; ++g) {
+    t[4 * g + 0] = _mm_unpacklo_epi64(r[4 * g + 0], r[4 * g + 1]);
+    t[4 * g + 1] = _mm_unpackhi_epi64(r[4 * g + 0], r[4 * g + 1]);
+    t[4 * g + 2] = _mm_unpacklo_epi64(r[4 * g + 2], r[4 * g + 3]);
+    t[4 * g + 3] = _mm_unpackhi_epi64(r[4 * g + 2], r[4 * g + 3]);
+  }
+  for (int i = 0; i < 8; ++i) _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + i * ds), t[i]);
 }
 #endif
 
@@ -101,6 +125,23 @@ void transpose_u8(const cv::Mat& src, cv::Mat& dst) {
   for (int y = 0; y < rows; ++y) {
     const uchar* s = src.ptr<uchar>(y);
     for (int x = y < rows16 ? cols16 : 0; x < cols; ++x) dst.at<uchar>(x, y) = s[x];
+  }
+#endif
+}
+
+void transpose_16(const cv::Mat& src, cv::Mat& dst) {
+  if (src.elemSize() != 2 || src.channels() != 1) throw std::invalid_argument("transpose_16: expected a 16-bit one-channel image");
+#if !defined(__SSE2__)
+  cv::transpose(src, dst);
+#else
+  dst.create(src.cols, src.rows, src.type());
+  const int rows = src.rows, cols = src.cols;
+  const int rows8 = rows / 8 * 8, cols8 = cols / 8 * 8;
+  for (int y = 0; y < rows8; y += 8)
+    for (int x = 0; x < cols8; x += 8) transpose8x8_16(src.ptr<uchar>(y) + 2 * x, src.step, dst.ptr<uchar>(x) + 2 * y, dst.step);
+  for (int y = 0; y < rows; ++y) {
+    const std::uint16_t* s = src.ptr<std::uint16_t>(y);
+    for (int x = y < rows8 ? cols8 : 0; x < cols; ++x) dst.ptr<std::uint16_t>(x)[y] = s[x];
   }
 #endif
 }

@@ -18,6 +18,9 @@ void min_filter_square(const cv::Mat& src, cv::Mat& dst, int k, MinFilterBuffers
 /// dst = the transpose of src (CV_8UC1), by 16 x 16 SSE2 blocks (cv::transpose is 3-5x slower on 8 bits).
 void transpose_u8(const cv::Mat& src, cv::Mat& dst);
 
+/// The same for 16-bit one-channel images (CV_16U / CV_16S), by 8 x 8 SSE2 blocks.
+void transpose_16(const cv::Mat& src, cv::Mat& dst);
+
 /// The vertical half: dst(x, y) = min of src(x, y - k/2 .. y + k/2).
 void min_filter_vertical(const cv::Mat& src, cv::Mat& dst, int k, MinFilterBuffers* buffers = nullptr);
 
