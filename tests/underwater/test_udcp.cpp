@@ -94,6 +94,47 @@ TEST(GlobalLight, RobustAveragesTopFractionWithoutSaturated) {
   EXPECT_LT(robust.A[0], 250);
 }
 
+// The robust rule over images and fractions that take each path: the threshold within the top 8 dark
+// levels (a vectorised count) and the full histogram (a gradient whose top fraction spans many levels),
+// against sorting the usable pixels by dark value.
+TEST(GlobalLight, RobustMatchesSortingOnEveryPath) {
+  cv::Mat gradient(120, 256, CV_8UC3);
+  for (int y = 0; y < gradient.rows; ++y)
+    for (int x = 0; x < gradient.cols; ++x) gradient.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(x), static_cast<uchar>(x), 90);
+  gradient(cv::Rect(200, 0, 20, 20)).setTo(cv::Scalar(255, 255, 255));  // saturated: never counted
+  cv::Mat noise = random_image({160, 90}, 7);
+  const cv::Mat hazy = testing::hazy_scene({200, 100}, 2, 3);
+  for (const cv::Mat* img : std::vector<const cv::Mat*>{&gradient, &noise, &hazy})
+    for (double fraction : {1e-3, 0.01, 0.1}) {
+      cv::Mat dark;
+      udcp_dark_channel(*img, 5, dark);
+      UdcpOptions o;
+      o.global_light = "robust";
+      o.robust_top_fraction = fraction;
+      const GlobalLight got = estimate_global_light(*img, dark, o);
+      ASSERT_TRUE(got.valid);
+      std::vector<std::pair<int, cv::Vec3b>> px;
+      for (int y = 0; y < img->rows; ++y)
+        for (int x = 0; x < img->cols; ++x) {
+          const cv::Vec3b p = img->at<cv::Vec3b>(y, x);
+          if (p[0] >= o.saturation_level || p[1] >= o.saturation_level || p[2] >= o.saturation_level) continue;
+          px.emplace_back(dark.at<uchar>(y, x), p);
+        }
+      std::sort(px.begin(), px.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+      const auto wanted = static_cast<std::size_t>(std::max(1.0, std::ceil(fraction * static_cast<double>(px.size()))));
+      const int cut = px[wanted - 1].first;
+      double sum[3] = {0, 0, 0};
+      int n = 0;
+      for (const auto& [d, p] : px) {
+        if (d < cut) break;
+        for (int c = 0; c < 3; ++c) sum[c] += p[c];
+        ++n;
+      }
+      EXPECT_EQ(got.candidates, n) << "fraction " << fraction;
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(got.A[c], sum[c] / n, 1e-3) << "fraction " << fraction;
+    }
+}
+
 TEST(GlobalLight, BlackFrameIsInvalid) {
   cv::Mat img(40, 40, CV_8UC3, cv::Scalar(0, 0, 0)), dark;
   udcp_dark_channel(img, 15, dark);

@@ -1,6 +1,7 @@
 #include "tidewatch/underwater/udcp.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
@@ -32,6 +33,68 @@ void min_green_blue_row(const uchar* p, int n, uchar* out) {
   }
 }
 
+// Global light, robust rule, pass 1: per pixel "usable" = every channel below `sat`; returns the usable
+// count and, in max_dark, the largest dark value among them (0 if none).
+TIDEWATCH_CLONE_AVX2
+long usable_and_max(const uchar* p, const uchar* d, int n, int sat, int& max_dark) {
+  int usable = 0;
+  int m = 0;
+  for (int x = 0; x < n; ++x) {
+    const int hi = std::max(std::max(p[3 * x], p[3 * x + 1]), p[3 * x + 2]);
+    const int ok = hi < sat;
+    usable += ok;
+    m = std::max(m, d[x] * ok);
+  }
+  max_dark = m;
+  return usable;
+}
+
+// Pass 2: usable pixels whose dark value equals top - k, k = 0..7 (a histogram of the top 8 levels).
+TIDEWATCH_CLONE_AVX2
+void count_top_levels(const uchar* p, const uchar* d, int n, int sat, int top, long* counts) {
+  long c[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  for (int x = 0; x < n; ++x) {
+    const int hi = std::max(std::max(p[3 * x], p[3 * x + 1]), p[3 * x + 2]);
+    const int ok = hi < sat;
+    const int k = top - d[x];
+    for (int j = 0; j < 8; ++j) c[j] += ok & (k == j);
+  }
+  for (int j = 0; j < 8; ++j) counts[j] += c[j];
+}
+
+// Pass 3: sums of B, G, R over usable pixels with dark >= threshold, and their number.
+TIDEWATCH_CLONE_AVX2
+long sum_at_or_above(const uchar* p, const uchar* d, int n, int sat, int threshold, long* sum_bgr) {
+  long count = 0, sb = 0, sg = 0, sr = 0;
+  for (int x = 0; x < n; ++x) {
+    const int b = p[3 * x], g = p[3 * x + 1], r = p[3 * x + 2];
+    const int hi = std::max(std::max(b, g), r);
+    const int take = (hi < sat) & (d[x] >= threshold);
+    count += take;
+    sb += take ? b : 0;
+    sg += take ? g : 0;
+    sr += take ? r : 0;
+  }
+  sum_bgr[0] += sb;
+  sum_bgr[1] += sg;
+  sum_bgr[2] += sr;
+  return count;
+}
+
+// Brightest rule: the largest B + G + R among pixels whose dark value is `top` (-1 if none); `count`
+// gains their number.
+TIDEWATCH_CLONE_AVX2
+int best_sum_at(const uchar* p, const uchar* d, int n, int top, int& count) {
+  int best = -1, c = 0;
+  for (int x = 0; x < n; ++x) {
+    const int at_top = d[x] == top;
+    c += at_top;
+    best = std::max(best, (p[3 * x] + p[3 * x + 1] + p[3 * x + 2] + 1) * at_top - 1);
+  }
+  count += c;
+  return best;
+}
+
 }  // namespace
 
 void min_green_blue(const cv::Mat& bgr, cv::Mat& out) {
@@ -53,62 +116,78 @@ GlobalLight estimate_global_light(const cv::Mat& bgr, const cv::Mat& dark, const
     return out;
   }
   if (options.global_light == "robust") {
-    // Pass 1: histogram of the dark channel over unsaturated pixels (four interleaved copies, so runs of
-    // equal values do not serialise on one counter). The top fraction is a threshold on the value.
+    // The top fraction of the usable (unsaturated) pixels' dark values is a threshold on the value: the
+    // largest t with count(dark >= t) >= wanted. Usually within the top 8 levels (a vectorised count);
+    // otherwise from the full histogram.
     const int sat = options.saturation_level;
-    std::array<std::array<std::uint32_t, 257>, 4> hist{};
-    for (int y = 0; y < bgr.rows; ++y) {
-      const uchar* p = bgr.ptr<uchar>(y);
-      const uchar* d = dark.ptr<uchar>(y);
-      for (int x = 0; x < bgr.cols; ++x) {
-        const int hi = std::max({p[3 * x], p[3 * x + 1], p[3 * x + 2]});
-        ++hist[x & 3][hi >= sat ? 256 : d[x]];
-      }
-    }
-    std::array<long, 256> count{};
     long usable = 0;
-    for (int v = 0; v < 256; ++v) {
-      count[v] = static_cast<long>(hist[0][v]) + hist[1][v] + hist[2][v] + hist[3][v];
-      usable += count[v];
+    int top = 0;
+    for (int y = 0; y < bgr.rows; ++y) {
+      int m = 0;
+      usable += usable_and_max(bgr.ptr<uchar>(y), dark.ptr<uchar>(y), bgr.cols, sat, m);
+      top = std::max(top, m);
     }
     if (usable == 0) {
       out.reason = "every pixel saturated";
       return out;
     }
     const long wanted = std::max(1L, static_cast<long>(std::ceil(options.robust_top_fraction * usable)));
-    int threshold = 255;
-    for (long seen = 0; threshold > 0; --threshold) {
-      seen += count[threshold];
-      if (seen >= wanted) break;
-    }
-    // Pass 2: the mean colour of the unsaturated pixels at or above the threshold.
-    double total[3] = {0, 0, 0};
-    for (int y = 0; y < bgr.rows; ++y) {
-      const uchar* p = bgr.ptr<uchar>(y);
-      const uchar* d = dark.ptr<uchar>(y);
-      for (int x = 0; x < bgr.cols; ++x) {
-        if (d[x] < threshold) continue;
-        if (p[3 * x] >= sat || p[3 * x + 1] >= sat || p[3 * x + 2] >= sat) continue;
-        for (int c = 0; c < 3; ++c) total[c] += p[3 * x + c];
-        ++out.candidates;
+    long levels[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    for (int y = 0; y < bgr.rows; ++y) count_top_levels(bgr.ptr<uchar>(y), dark.ptr<uchar>(y), bgr.cols, sat, top, levels);
+    int threshold = -1;
+    long seen = 0;
+    for (int k = 0; k < 8 && top - k >= 0; ++k) {
+      seen += levels[k];
+      if (seen >= wanted) {
+        threshold = top - k;
+        break;
       }
     }
-    for (int c = 0; c < 3; ++c) out.A[c] = static_cast<float>(total[c] / out.candidates);
+    if (threshold < 0 && top - 8 < 0) threshold = 0;  // every usable pixel counted: all of them
+    if (threshold < 0) {
+      // Full histogram of the usable pixels' dark values (four interleaved copies, so runs of equal
+      // values do not serialise on one counter).
+      std::array<std::array<std::uint32_t, 257>, 4> hist{};
+      for (int y = 0; y < bgr.rows; ++y) {
+        const uchar* p = bgr.ptr<uchar>(y);
+        const uchar* d = dark.ptr<uchar>(y);
+        for (int x = 0; x < bgr.cols; ++x) {
+          const int hi = std::max({p[3 * x], p[3 * x + 1], p[3 * x + 2]});
+          ++hist[x & 3][hi >= sat ? 256 : d[x]];
+        }
+      }
+      threshold = 255;
+      for (long acc = 0; threshold > 0; --threshold) {
+        acc += static_cast<long>(hist[0][threshold]) + hist[1][threshold] + hist[2][threshold] + hist[3][threshold];
+        if (acc >= wanted) break;
+      }
+    }
+    // The mean colour of the usable pixels at or above the threshold.
+    long total[3] = {0, 0, 0};
+    long n = 0;
+    for (int y = 0; y < bgr.rows; ++y) n += sum_at_or_above(bgr.ptr<uchar>(y), dark.ptr<uchar>(y), bgr.cols, sat, threshold, total);
+    out.candidates = static_cast<int>(n);
+    for (int c = 0; c < 3; ++c) out.A[c] = static_cast<float>(static_cast<double>(total[c]) / static_cast<double>(n));
   } else {
+    // Brightest: among the pixels at the largest dark value, the first (row-major) with the largest
+    // B + G + R.
     double max_value = -1;
     cv::minMaxLoc(dark, nullptr, &max_value);
-    const auto top = static_cast<uchar>(max_value);
-    int best_sum = -1;
+    const int top = static_cast<int>(max_value);
+    int best_sum = -1, candidates = 0;
     for (int y = 0; y < bgr.rows; ++y) {
+      best_sum = std::max(best_sum, best_sum_at(bgr.ptr<uchar>(y), dark.ptr<uchar>(y), bgr.cols, top, candidates));
+    }
+    out.candidates = candidates;
+    bool found = false;
+    for (int y = 0; y < bgr.rows && !found; ++y) {
       const uchar* p = bgr.ptr<uchar>(y);
       const uchar* d = dark.ptr<uchar>(y);
       for (int x = 0; x < bgr.cols; ++x) {
-        if (d[x] != top) continue;
-        ++out.candidates;
-        const int s = p[3 * x] + p[3 * x + 1] + p[3 * x + 2];
-        if (s > best_sum) {
-          best_sum = s;
+        if (d[x] == top && p[3 * x] + p[3 * x + 1] + p[3 * x + 2] == best_sum) {
           out.location = {x, y};
+          found = true;
+          break;
         }
       }
     }
