@@ -77,13 +77,11 @@ inline void transpose8x8_16(const uchar* src, std::size_t ss, uchar* dst, std::s
 
 }  // namespace
 
-void min_filter_vertical(const cv::Mat& src, cv::Mat& dst, int k, MinFilterBuffers* buffers) {
-  if (src.type() != CV_8UC1) throw std::invalid_argument("min_filter_vertical: expected CV_8UC1 input");
-  if (k < 1 || k % 2 == 0) {
-    throw std::invalid_argument("min_filter: k must be odd and >= 1, got " + std::to_string(k));
-  }
-  MinFilterBuffers local;
-  MinFilterBuffers& b = buffers ? *buffers : local;
+namespace {
+
+// The vertical pass with its running-minimum buffers g and h (kept per image shape by the callers, so
+// that a video loop reallocates nothing).
+void vertical_pass(const cv::Mat& src, cv::Mat& dst, int k, cv::Mat& g, cv::Mat& h) {
   const int rows = src.rows, cols = src.cols, half = k / 2;
   dst.create(rows, cols, CV_8UC1);
   if (k == 1 || src.empty()) {
@@ -98,17 +96,36 @@ void min_filter_vertical(const cv::Mat& src, cv::Mat& dst, int k, MinFilterBuffe
     const int y = i - half;
     line[i] = (y >= 0 && y < rows) ? src.ptr<uchar>(y) : pad.data();
   }
-  b.g.create(n, cols, CV_8UC1);
-  b.h.create(n, cols, CV_8UC1);
+  g.create(n, cols, CV_8UC1);
+  h.create(n, cols, CV_8UC1);
   // g: running minimum from each block start; h: from each block end.
   for (int blk = 0; blk < n; blk += k) {
-    std::copy(line[blk], line[blk] + cols, b.g.ptr<uchar>(blk));
-    for (int i = blk + 1; i < blk + k; ++i) min_rows(b.g.ptr<uchar>(i - 1), line[i], b.g.ptr<uchar>(i), cols);
-    std::copy(line[blk + k - 1], line[blk + k - 1] + cols, b.h.ptr<uchar>(blk + k - 1));
-    for (int i = blk + k - 2; i >= blk; --i) min_rows(b.h.ptr<uchar>(i + 1), line[i], b.h.ptr<uchar>(i), cols);
+    std::copy(line[blk], line[blk] + cols, g.ptr<uchar>(blk));
+    for (int i = blk + 1; i < blk + k; ++i) min_rows(g.ptr<uchar>(i - 1), line[i], g.ptr<uchar>(i), cols);
+    std::copy(line[blk + k - 1], line[blk + k - 1] + cols, h.ptr<uchar>(blk + k - 1));
+    for (int i = blk + k - 2; i >= blk; --i) min_rows(h.ptr<uchar>(i + 1), line[i], h.ptr<uchar>(i), cols);
   }
   // Output row y covers padded rows [y, y + k - 1]: at most two blocks.
-  for (int y = 0; y < rows; ++y) min_rows(b.h.ptr<uchar>(y), b.g.ptr<uchar>(y + k - 1), dst.ptr<uchar>(y), cols);
+  for (int y = 0; y < rows; ++y) min_rows(h.ptr<uchar>(y), g.ptr<uchar>(y + k - 1), dst.ptr<uchar>(y), cols);
+}
+
+void check_k(int k) {
+  if (k < 1 || k % 2 == 0) throw std::invalid_argument("min_filter: k must be odd and >= 1, got " + std::to_string(k));
+}
+
+}  // namespace
+
+void min_filter_vertical(const cv::Mat& src, cv::Mat& dst, int k, MinFilterBuffers* buffers) {
+  if (src.type() != CV_8UC1) throw std::invalid_argument("min_filter_vertical: expected CV_8UC1 input");
+  check_k(k);
+  MinFilterBuffers local;
+  MinFilterBuffers& b = buffers ? *buffers : local;
+  dst.create(src.rows, src.cols, CV_8UC1);
+  if (k == 1 || src.empty()) {
+    src.copyTo(dst);
+    return;
+  }
+  vertical_pass(src, dst, k, b.g, b.h);
 }
 
 void transpose_u8(const cv::Mat& src, cv::Mat& dst) {
@@ -157,9 +174,9 @@ void min_filter_square(const cv::Mat& src, cv::Mat& dst, int k, MinFilterBuffers
   }
   MinFilterBuffers local;
   MinFilterBuffers& b = buffers ? *buffers : local;
-  min_filter_vertical(src, b.vertical, k, &b);  // vertical pass
+  vertical_pass(src, b.vertical, k, b.g, b.h);  // vertical pass
   transpose_u8(b.vertical, b.transposed);
-  min_filter_vertical(b.transposed, b.horizontal_t, k, &b);  // horizontal pass, on the transpose
+  vertical_pass(b.transposed, b.horizontal_t, k, b.g_t, b.h_t);  // horizontal pass, on the transpose
   transpose_u8(b.horizontal_t, dst);
 }
 

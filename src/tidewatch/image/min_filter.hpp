@@ -8,7 +8,9 @@ namespace tidewatch::image {
 
 /// Scratch memory reused across calls (keeps a video loop free of allocations).
 struct MinFilterBuffers {
-  cv::Mat g, h, transposed, vertical, horizontal_t;
+  cv::Mat g, h;      ///< running minima of the vertical pass
+  cv::Mat g_t, h_t;  ///< the same for the pass on the transpose (another shape: kept apart, not reallocated)
+  cv::Mat transposed, vertical, horizontal_t;
 };
 
 /// dst(x, y) = min of src over the k x k window centred at (x, y); pixels outside the image are
