@@ -8,16 +8,14 @@
 #include <stdexcept>
 #include <string>
 
-#include "tidewatch/core/cpu_dispatch.hpp"
-
 namespace tidewatch::image {
 namespace {
 
 // acc[x] = sum_i w[i] * rows[i][x] over symmetric pairs (rows i and k-1-i share a weight), then
 // out[x] = (acc[x] + 128) >> 8. The largest sum is 255 * 256, so 16 bits hold it.
-TIDEWATCH_CLONE_AVX2
-void weighted_rows(const std::uint8_t* const* rows, const std::uint16_t* w, int k, int n, std::uint16_t* acc,
-                   std::uint8_t* out) {
+__attribute__((always_inline)) inline void weighted_rows_body(const std::uint8_t* const* rows, const std::uint16_t* w, int k,
+                                                            int n, std::uint16_t* acc,
+                                                            std::uint8_t* out) {
   const int h = k / 2;
   const std::uint8_t* mid = rows[h];
   const std::uint16_t wm = w[h];
@@ -29,6 +27,37 @@ void weighted_rows(const std::uint8_t* const* rows, const std::uint16_t* w, int 
     for (int x = 0; x < n; ++x) acc[x] = static_cast<std::uint16_t>(acc[x] + wi * (a[x] + b[x]));
   }
   for (int x = 0; x < n; ++x) out[x] = static_cast<std::uint8_t>((acc[x] + 128) >> 8);
+}
+
+using RowsFn = void (*)(const std::uint8_t* const*, const std::uint16_t*, int, int, std::uint16_t*, std::uint8_t*);
+void weighted_rows_sse2(const std::uint8_t* const* rows, const std::uint16_t* w, int k, int n, std::uint16_t* acc,
+                        std::uint8_t* out) {
+  weighted_rows_body(rows, w, k, n, acc, out);
+}
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+__attribute__((target("avx2"))) void weighted_rows_avx2(const std::uint8_t* const* rows, const std::uint16_t* w, int k,
+                                                        int n, std::uint16_t* acc, std::uint8_t* out) {
+  weighted_rows_body(rows, w, k, n, acc, out);
+}
+__attribute__((target("avx512bw,avx512vl"))) void weighted_rows_avx512(const std::uint8_t* const* rows,
+                                                                      const std::uint16_t* w, int k, int n,
+                                                                      std::uint16_t* acc, std::uint8_t* out) {
+  weighted_rows_body(rows, w, k, n, acc, out);
+}
+#endif
+// The widest vector unit of this CPU, chosen once (as median5_u8.cpp).
+RowsFn weighted_rows_for_cpu() {
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl")) return weighted_rows_avx512;
+  if (__builtin_cpu_supports("avx2")) return weighted_rows_avx2;
+#endif
+  return weighted_rows_sse2;
+}
+void weighted_rows(const std::uint8_t* const* rows, const std::uint16_t* w, int k, int n, std::uint16_t* acc,
+                   std::uint8_t* out) {
+  static const RowsFn fn = weighted_rows_for_cpu();
+  fn(rows, w, k, n, acc, out);
 }
 
 int reflect101(int i, int n) {

@@ -4,7 +4,7 @@
 // a vertical then a horizontal pass in 16-bit lanes, each rounded to 8 bits. Border: reflect-101
 // (OpenCV's default). Each output is within 1 of the real-valued separable blur with those integer
 // weights (two roundings of at most 1/2 each); the weights are within 1/256 of OpenCV's kernel. Built for
-// SSE2 and AVX2 (same results). cv::GaussianBlur on 8 bits is also fixed point, with its own rounding.
+// SSE2, AVX2 and AVX-512BW, the widest the CPU has chosen at run time (same results). cv::GaussianBlur on 8 bits is also fixed point, with its own rounding.
 #include <opencv2/core.hpp>
 
 #include <cstdint>

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
+#include <vector>
 
 #include "tidewatch/core/cpu_dispatch.hpp"
 #include "tidewatch/image/min_filter.hpp"
@@ -12,12 +13,22 @@
 namespace tidewatch::underwater {
 namespace {
 
+// B and G of a BGR row into two contiguous rows (the arithmetic below then widens contiguous bytes,
+// which is far cheaper for the vector units than picking every third byte into 32-bit lanes).
+TIDEWATCH_CLONE_AVX2
+void split_blue_green(const uchar* p, int n, uchar* blue, uchar* green) {
+  for (int x = 0; x < n; ++x) {
+    blue[x] = p[3 * x];
+    green[x] = p[3 * x + 1];
+  }
+}
+
 // normalised_code's row by arithmetic (branch-free, vectorised; SSE2 and AVX2 builds).
 TIDEWATCH_CLONE_AVX2
-void code_row_arithmetic(const uchar* p, int n, std::uint32_t mul_g, std::uint32_t clamp_g, std::uint32_t mul_b,
-                         std::uint32_t clamp_b, uchar* out) {
+void code_row_arithmetic(const uchar* blue, const uchar* green, int n, std::uint32_t mul_g, std::uint32_t clamp_g,
+                         std::uint32_t mul_b, std::uint32_t clamp_b, uchar* out) {
   for (int x = 0; x < n; ++x) {
-    const std::uint32_t b = p[3 * x], g = p[3 * x + 1];
+    const std::uint32_t b = blue[x], g = green[x];
     // Below the clamp I * mul < 255 * 2^24, so the 32-bit product is exact there.
     const std::uint32_t cb = b >= clamp_b ? 255u : (b * mul_b + (1u << 23)) >> 24;
     const std::uint32_t cg = g >= clamp_g ? 255u : (g * mul_g + (1u << 23)) >> 24;
@@ -248,8 +259,10 @@ void normalised_code(const cv::Mat& bgr, const UdcpTables& tables, cv::Mat& code
   if (bgr.type() != CV_8UC3) throw std::invalid_argument("normalised_code: expected CV_8UC3 BGR");
   code.create(bgr.size(), CV_8UC1);
   if (tables.arithmetic) {
+    std::vector<uchar> blue(static_cast<std::size_t>(bgr.cols)), green(static_cast<std::size_t>(bgr.cols));
     for (int y = 0; y < bgr.rows; ++y) {
-      code_row_arithmetic(bgr.ptr<uchar>(y), bgr.cols, tables.mul_green, tables.clamp_green, tables.mul_blue,
+      split_blue_green(bgr.ptr<uchar>(y), bgr.cols, blue.data(), green.data());
+      code_row_arithmetic(blue.data(), green.data(), bgr.cols, tables.mul_green, tables.clamp_green, tables.mul_blue,
                           tables.clamp_blue, code.ptr<uchar>(y));
     }
     return;
