@@ -196,12 +196,15 @@ TEST(UdcpTables, ArithmeticCodesEqualTheTables) {
   cv::Mat img(37, 71, CV_8UC3);
   cv::RNG(2).fill(img, cv::RNG::UNIFORM, 0, 256);
   for (const cv::Vec3f& A : {cv::Vec3f(190, 160, 60), cv::Vec3f(3.5f, 250, 10), cv::Vec3f(255, 1, 1)}) {
-    UdcpTables t = make_udcp_tables(A, 0.1);
-    cv::Mat fast, by_table;
+    const UdcpTables t = make_udcp_tables(A, 0.1);
+    cv::Mat fast, permutes, by_arithmetic, by_table;
     normalised_code(img, t, fast);
-    t.arithmetic = false;
-    normalised_code(img, t, by_table);
+    normalised_code(img, t, permutes, CodePath::kPermutes);
+    normalised_code(img, t, by_arithmetic, CodePath::kArithmetic);
+    normalised_code(img, t, by_table, CodePath::kTable);
     EXPECT_EQ(cv::norm(fast, by_table, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(permutes, by_table, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(by_arithmetic, by_table, cv::NORM_INF), 0.0);
     for (int y = 0; y < img.rows; ++y)
       for (int x = 0; x < img.cols; ++x) {
         const cv::Vec3b p = img.at<cv::Vec3b>(y, x);

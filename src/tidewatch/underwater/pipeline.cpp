@@ -157,7 +157,10 @@ void UnderwaterPipeline::process(const cv::Mat& frame, UnderwaterFrameResult& r,
     }
     median_code = &ws_.median_code;
   }
-  cv::LUT(*median_code, cv::Mat(1, 256, CV_8UC1, const_cast<uchar*>(tables.depth_u8.data())), ws_.depth_u8);
+  ws_.depth_u8.create(median_code->size(), CV_8UC1);
+  for (int y = 0; y < median_code->rows; ++y) {
+    image::lut_u8(median_code->ptr<uchar>(y), median_code->cols, tables.depth_u8.data(), ws_.depth_u8.ptr<uchar>(y));
+  }
   const int g = r.sizes.analysis_gaussian_px;
   if (g > 1) {
     image::gaussian_blur_u8(ws_.depth_u8, ws_.smooth_u8, g, &ws_.gaussian);

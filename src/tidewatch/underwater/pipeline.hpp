@@ -9,6 +9,7 @@
 
 #include "tidewatch/image/disk_erosion.hpp"
 #include "tidewatch/image/gaussian_u8.hpp"
+#include "tidewatch/image/lut_u8.hpp"
 #include "tidewatch/image/median5_u8.hpp"
 #include "tidewatch/image/min_filter.hpp"
 #include "tidewatch/underwater/config.hpp"

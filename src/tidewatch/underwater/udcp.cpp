@@ -5,9 +5,11 @@
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "tidewatch/core/cpu_dispatch.hpp"
+#include "tidewatch/image/lut_u8.hpp"
 #include "tidewatch/image/min_filter.hpp"
 
 namespace tidewatch::underwater {
@@ -255,15 +257,25 @@ UdcpTables make_udcp_tables(const cv::Vec3f& A, double t_min) {
   return t;
 }
 
-void normalised_code(const cv::Mat& bgr, const UdcpTables& tables, cv::Mat& code) {
+void normalised_code(const cv::Mat& bgr, const UdcpTables& tables, cv::Mat& code, CodePath path) {
   if (bgr.type() != CV_8UC3) throw std::invalid_argument("normalised_code: expected CV_8UC3 BGR");
   code.create(bgr.size(), CV_8UC1);
-  if (tables.arithmetic) {
+  // Fastest first: two table lookups by vector permutes (AVX-512 VBMI), else the arithmetic form (any
+  // vector unit), else the tables one pixel at a time. All three give the same codes.
+  const bool can_permute = std::string(image::lut_u8_isa()) != "scalar";
+  const bool permutes = can_permute && (path == CodePath::kFastest || path == CodePath::kPermutes);
+  const bool arithmetic = !permutes && tables.arithmetic && (path == CodePath::kFastest || path == CodePath::kArithmetic);
+  if (permutes || arithmetic) {
     std::vector<uchar> blue(static_cast<std::size_t>(bgr.cols)), green(static_cast<std::size_t>(bgr.cols));
     for (int y = 0; y < bgr.rows; ++y) {
       split_blue_green(bgr.ptr<uchar>(y), bgr.cols, blue.data(), green.data());
-      code_row_arithmetic(blue.data(), green.data(), bgr.cols, tables.mul_green, tables.clamp_green, tables.mul_blue,
-                          tables.clamp_blue, code.ptr<uchar>(y));
+      if (permutes) {
+        image::lut_min2_u8(blue.data(), green.data(), bgr.cols, tables.code_blue.data(), tables.code_green.data(),
+                           code.ptr<uchar>(y));
+      } else {
+        code_row_arithmetic(blue.data(), green.data(), bgr.cols, tables.mul_green, tables.clamp_green,
+                            tables.mul_blue, tables.clamp_blue, code.ptr<uchar>(y));
+      }
     }
     return;
   }

@@ -51,8 +51,13 @@ struct UdcpTables {
 };
 UdcpTables make_udcp_tables(const cv::Vec3f& A, double t_min);
 
-/// Per-pixel code of min_{c in G,B} I_c / A_c (CV_8UC1).
-void normalised_code(const cv::Mat& bgr, const UdcpTables& tables, cv::Mat& code);
+/// How normalised_code computes: the fastest this CPU has (vector permutes with AVX-512 VBMI, else the
+/// arithmetic form when the tables allow it, else table lookups), or one of them (tests). Same codes.
+enum class CodePath { kFastest, kPermutes, kArithmetic, kTable };
+
+/// Per-pixel code of min_{c in G,B} I_c / A_c (CV_8UC1). A path the CPU or tables cannot take falls back
+/// to kTable.
+void normalised_code(const cv::Mat& bgr, const UdcpTables& tables, cv::Mat& code, CodePath path = CodePath::kFastest);
 
 /// Transmission t_r (Eq. 6) from a patch-minimum code image (CV_32FC1), for viewers and tests.
 void transmission_from_code(const cv::Mat& code, const UdcpTables& tables, cv::Mat& transmission);
