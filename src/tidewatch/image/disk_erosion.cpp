@@ -6,6 +6,10 @@
 #include <stdexcept>
 #include <vector>
 
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
 #include "tidewatch/core/cpu_dispatch.hpp"
 #include "tidewatch/image/min_filter.hpp"
 
@@ -46,6 +50,38 @@ void backward_row(const short* r, short* rem, uchar* o, int n) {
   }
 }
 
+// r[x] = table[v[x]] for a table of at most 64 int16 entries (v in [0, size)): 32 lookups per
+// two-register permute with AVX-512BW (checked at run time); a plain loop otherwise or for larger tables.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+__attribute__((target("avx512f,avx512bw"))) void lookup16_avx512(const short* v, short* r, int n, const short* table64) {
+  const __m512i t0 = _mm512_loadu_si512(table64), t1 = _mm512_loadu_si512(table64 + 32);
+  int x = 0;
+  for (; x + 32 <= n; x += 32) {
+    _mm512_storeu_si512(r + x, _mm512_permutex2var_epi16(t0, _mm512_loadu_si512(v + x), t1));
+  }
+  for (; x < n; ++x) r[x] = table64[v[x]];
+}
+bool have_avx512bw() {
+  static const bool yes = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw");
+  }();
+  return yes;
+}
+#endif
+
+void lookup16(const short* v, short* r, int n, const std::vector<short>& table) {
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+  if (table.size() <= 64 && have_avx512bw()) {
+    short t64[64];
+    for (int i = 0; i < 64; ++i) t64[i] = table[std::min<std::size_t>(static_cast<std::size_t>(i), table.size() - 1)];
+    lookup16_avx512(v, r, n, t64);
+    return;
+  }
+#endif
+  for (int x = 0; x < n; ++x) r[x] = table[static_cast<std::size_t>(v[x])];
+}
+
 }  // namespace
 
 void erode_disk(const cv::Mat& mask, cv::Mat& dst, double radius_px, const DiskErosionOptions& options,
@@ -83,12 +119,7 @@ void erode_disk(const cv::Mat& mask, cv::Mat& dst, double radius_px, const DiskE
   }
   // Each pixel's blocked half-width along its row.
   b.reach.create(h, w, CV_16SC1);
-  const short* hw_table = half_width.data();
-  for (int y = 0; y < h; ++y) {
-    const short* v = b.vertical.ptr<short>(y);
-    short* r = b.reach.ptr<short>(y);
-    for (int x = 0; x < w; ++x) r[x] = hw_table[v[x]];
-  }
+  for (int y = 0; y < h; ++y) lookup16(b.vertical.ptr<short>(y), b.reach.ptr<short>(y), w, half_width);
   // Pass 2, along the rows (on the transpose, so again rows are vectors): a pixel is blocked when
   // an interval reaches it from the left or from the right. `rem` = how far the longest interval
   // started so far still reaches; the border columns -1 and w block with half-width R when outside

@@ -95,7 +95,7 @@ long sum_at_or_above(const uchar* p, const uchar* d, int n, int sat, int thresho
 }
 
 // Brightest rule: the largest B + G + R among pixels whose dark value is `top` (-1 if none); `count`
-// gains their number.
+// gains their number. (Branch-free: the patch minimum makes plateaus, so such pixels come in blocks.)
 TIDEWATCH_CLONE_AVX2
 int best_sum_at(const uchar* p, const uchar* d, int n, int top, int& count) {
   int best = -1, c = 0;
