@@ -307,15 +307,30 @@ void threshold_density(const VoxelGrid& grid, const PlaneFrame& frame, const Den
   const int floor_int = static_cast<int>(std::ceil(floor_points - 1e-9));
   const std::uint16_t* d = result.density.data();
   std::uint8_t* m = result.mask.data();
+  // required(Z) of the header, in terms of Z^2 (no root, no pow): the range of a plane-frame point c is
+  // |R^T c + o| = |c + R o| for the frame's rotation R and origin o.
+  const Eigen::Vector3d shift = frame.rotation * frame.origin;
+  const double fs2 = std::pow(options.focal_px * options.min_obstacle_size_m, 2.0);
+  const double box_depth = box_size_voxels(options) * options.voxel_size_m;
+  const double spread_per_z2 = options.disparity_noise_px / (options.focal_px * options.baseline_m);
+  const double scale = options.required_fraction * point_fraction;
+  const auto required_at = [&](double z2) {
+    z2 = std::max(z2, 1e-6);
+    const double dz = z2 * spread_per_z2;
+    const double depth_share = dz > 0.0 ? std::min(1.0, box_depth / (2.0 * dz)) : 1.0;
+    return std::max(static_cast<double>(options.min_required_points), scale * (fs2 / z2) * depth_share);
+  };
   for (int z = 0; z < grid.dims[2]; ++z) {
     for (int y = 0; y < grid.dims[1]; ++y) {
       const RowSpan span = result.spans[static_cast<std::size_t>(z) * static_cast<std::size_t>(grid.dims[1]) + static_cast<std::size_t>(y)];
       const long row = grid.index(0, y, z);
+      const Eigen::Vector3d c0 = grid.cell_centre(0, y, z) + shift;  // x varies along the row
       for (int x = span.begin; x < span.end; ++x) {
         const int value = d[row + x];
         if (value < floor_int) continue;
-        const double range = frame.to_camera(grid.cell_centre(x, y, z)).norm();
-        if (value >= required_density(options, range, point_fraction)) {
+        const double cx = c0.x() + grid.voxel_size_m * x;
+        const double z2 = cx * cx + c0.y() * c0.y() + c0.z() * c0.z();
+        if (value >= required_at(z2)) {
           m[row + x] = 1;
           result.marked.push_back(row + x);
         }
