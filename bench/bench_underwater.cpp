@@ -148,44 +148,45 @@ void BM_Filter_Code(benchmark::State& st) {
     sm.convertTo(depth, CV_32F, t.depth_scale);
   }
 }
+// The patch-minimum code of the test frame (A = (190, 160, 60), t_min 0.1), the input of step 5.
+const cv::Mat& patch_code_for(int w) {
+  static std::map<int, cv::Mat> cache;
+  cv::Mat& pc = cache[w];
+  if (pc.empty()) {
+    const auto t = underwater::make_udcp_tables(cv::Vec3f(190, 160, 60), 0.1);
+    cv::Mat code;
+    underwater::normalised_code(frame_for(w), t, code);
+    image::min_filter_square(code, pc, 15 * w / 640 | 1);
+  }
+  return pc;
+}
 // The 8-bit Gaussian of the patch size: this project's fixed-point one (image/gaussian_u8) against
 // cv::GaussianBlur on the same 8-bit depth code, both single-threaded.
 void BM_Gaussian_Q8(benchmark::State& st) {
   const int w = static_cast<int>(st.range(0));
-  const int g = 15 * w / 640 | 1;
-  const auto t = underwater::make_udcp_tables(cv::Vec3f(190, 160, 60), 0.1);
-  cv::Mat code, pc, out;
-  underwater::normalised_code(frame_for(w), t, code);
-  image::min_filter_square(code, pc, g);
+  const cv::Mat& pc = patch_code_for(w);
+  cv::Mat out;
   image::GaussianBuffers gb;
-  for (auto _ : st) image::gaussian_blur_u8(pc, out, g, &gb);
+  for (auto _ : st) image::gaussian_blur_u8(pc, out, 15 * w / 640 | 1, &gb);
 }
 // The 5x5 median on the 8-bit code: this project's comparator network (image/median5_u8, same output)
 // against cv::medianBlur.
 void BM_Median_Network(benchmark::State& st) {
-  const int w = static_cast<int>(st.range(0));
-  const auto t = underwater::make_udcp_tables(cv::Vec3f(190, 160, 60), 0.1);
-  cv::Mat code, pc, out;
-  underwater::normalised_code(frame_for(w), t, code);
-  image::min_filter_square(code, pc, 15 * w / 640 | 1);
+  const cv::Mat& pc = patch_code_for(static_cast<int>(st.range(0)));
+  cv::Mat out;
   image::Median5Buffers mb;
   for (auto _ : st) image::median_5x5_u8(pc, out, &mb);
 }
 void BM_Median_CvMedianBlur(benchmark::State& st) {
-  const int w = static_cast<int>(st.range(0));
-  const auto t = underwater::make_udcp_tables(cv::Vec3f(190, 160, 60), 0.1);
-  cv::Mat code, pc, out;
-  underwater::normalised_code(frame_for(w), t, code);
-  image::min_filter_square(code, pc, 15 * w / 640 | 1);
+  const cv::Mat& pc = patch_code_for(static_cast<int>(st.range(0)));
+  cv::Mat out;
   for (auto _ : st) cv::medianBlur(pc, out, 5);
 }
 void BM_Gaussian_CvGaussianBlur(benchmark::State& st) {
   const int w = static_cast<int>(st.range(0));
   const int g = 15 * w / 640 | 1;
-  const auto t = underwater::make_udcp_tables(cv::Vec3f(190, 160, 60), 0.1);
-  cv::Mat code, pc, out;
-  underwater::normalised_code(frame_for(w), t, code);
-  image::min_filter_square(code, pc, g);
+  const cv::Mat& pc = patch_code_for(w);
+  cv::Mat out;
   for (auto _ : st) cv::GaussianBlur(pc, out, cv::Size(g, g), 0, 0);
 }
 void BM_Filter_Float(benchmark::State& st) {

@@ -20,6 +20,33 @@ cv::Mat random_image(cv::Size s, unsigned seed) {
   return img;
 }
 
+// Slow reference of the robust rule: sort the usable (unsaturated) pixels by dark value, take those at or
+// above the value at the top fraction, average their colour.
+struct RobustReference {
+  double A[3] = {0, 0, 0};
+  int candidates = 0;
+};
+RobustReference robust_by_sorting(const cv::Mat& img, const cv::Mat& dark, const UdcpOptions& o) {
+  std::vector<std::pair<int, cv::Vec3b>> px;
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) {
+      const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
+      if (p[0] >= o.saturation_level || p[1] >= o.saturation_level || p[2] >= o.saturation_level) continue;
+      px.emplace_back(dark.at<uchar>(y, x), p);
+    }
+  std::sort(px.begin(), px.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  const auto wanted = static_cast<std::size_t>(std::max(1.0, std::ceil(o.robust_top_fraction * static_cast<double>(px.size()))));
+  const int cut = px[wanted - 1].first;
+  RobustReference ref;
+  for (const auto& [d, p] : px) {
+    if (d < cut) break;
+    for (int c = 0; c < 3; ++c) ref.A[c] += p[c];
+    ++ref.candidates;
+  }
+  for (double& a : ref.A) a /= ref.candidates;
+  return ref;
+}
+
 TEST(DarkChannel, MatchesBruteForce) {
   const cv::Mat img = random_image({47, 31}, 3);
   for (int k : {1, 5, 15}) {
@@ -71,26 +98,9 @@ TEST(GlobalLight, RobustAveragesTopFractionWithoutSaturated) {
   o.robust_top_fraction = 0.01;
   const GlobalLight robust = estimate_global_light(img, dark, o);
   ASSERT_TRUE(robust.valid);
-  // Brute force: sort unsaturated pixels by dark value, take those >= the value at the top fraction.
-  std::vector<std::pair<int, cv::Vec3b>> px;
-  for (int y = 0; y < img.rows; ++y)
-    for (int x = 0; x < img.cols; ++x) {
-      const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
-      if (p[0] >= o.saturation_level || p[1] >= o.saturation_level || p[2] >= o.saturation_level) continue;
-      px.emplace_back(dark.at<uchar>(y, x), p);
-    }
-  std::sort(px.begin(), px.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
-  const std::size_t wanted = static_cast<std::size_t>(std::ceil(0.01 * px.size()));
-  const int cut = px[wanted - 1].first;
-  double sum[3] = {0, 0, 0};
-  int n = 0;
-  for (const auto& [d, p] : px) {
-    if (d < cut) break;
-    for (int c = 0; c < 3; ++c) sum[c] += p[c];
-    ++n;
-  }
-  EXPECT_EQ(robust.candidates, n);
-  for (int c = 0; c < 3; ++c) EXPECT_NEAR(robust.A[c], sum[c] / n, 1e-3);
+  const RobustReference ref = robust_by_sorting(img, dark, o);
+  EXPECT_EQ(robust.candidates, ref.candidates);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(robust.A[c], ref.A[c], 1e-3);
   EXPECT_LT(robust.A[0], 250);
 }
 
@@ -113,25 +123,9 @@ TEST(GlobalLight, RobustMatchesSortingOnEveryPath) {
       o.robust_top_fraction = fraction;
       const GlobalLight got = estimate_global_light(*img, dark, o);
       ASSERT_TRUE(got.valid);
-      std::vector<std::pair<int, cv::Vec3b>> px;
-      for (int y = 0; y < img->rows; ++y)
-        for (int x = 0; x < img->cols; ++x) {
-          const cv::Vec3b p = img->at<cv::Vec3b>(y, x);
-          if (p[0] >= o.saturation_level || p[1] >= o.saturation_level || p[2] >= o.saturation_level) continue;
-          px.emplace_back(dark.at<uchar>(y, x), p);
-        }
-      std::sort(px.begin(), px.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
-      const auto wanted = static_cast<std::size_t>(std::max(1.0, std::ceil(fraction * static_cast<double>(px.size()))));
-      const int cut = px[wanted - 1].first;
-      double sum[3] = {0, 0, 0};
-      int n = 0;
-      for (const auto& [d, p] : px) {
-        if (d < cut) break;
-        for (int c = 0; c < 3; ++c) sum[c] += p[c];
-        ++n;
-      }
-      EXPECT_EQ(got.candidates, n) << "fraction " << fraction;
-      for (int c = 0; c < 3; ++c) EXPECT_NEAR(got.A[c], sum[c] / n, 1e-3) << "fraction " << fraction;
+      const RobustReference ref = robust_by_sorting(*img, dark, o);
+      EXPECT_EQ(got.candidates, ref.candidates) << "fraction " << fraction;
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(got.A[c], ref.A[c], 1e-3) << "fraction " << fraction;
     }
 }
 
