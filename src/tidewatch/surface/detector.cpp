@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <cstring>
-#include <chrono>
 #include <limits>
 #include <random>
 #include <stdexcept>
