@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <cstring>
 
+#include "tidewatch/core/cpu_dispatch.hpp"
+
 namespace tidewatch::underwater {
 
 namespace {
@@ -126,14 +128,20 @@ std::vector<Roi> find_rois(const cv::Mat& safe_mask, const cv::Mat& depth, doubl
   return rois;
 }
 
+namespace {
+// 255 where the label is `label`, else 0 (branch-free; SSE2 and AVX2 builds).
+TIDEWATCH_CLONE_AVX2
+void label_mask_row(const int* l, int n, int label, uchar* out) {
+  for (int x = 0; x < n; ++x) out[x] = static_cast<uchar>(l[x] == label ? 255 : 0);
+}
+}  // namespace
+
 std::vector<cv::Point> roi_boundary(const cv::Mat& labels, const Roi& roi) {
   // One pixel of padding so regions touching the crop edge still get a closed contour.
   const cv::Rect box = roi.bbox;
   cv::Mat crop = cv::Mat::zeros(box.height + 2, box.width + 2, CV_8UC1);
   for (int y = 0; y < box.height; ++y) {
-    const int* l = labels.ptr<int>(box.y + y) + box.x;
-    uchar* c = crop.ptr<uchar>(y + 1) + 1;
-    for (int x = 0; x < box.width; ++x) c[x] = l[x] == roi.label ? 255 : 0;
+    label_mask_row(labels.ptr<int>(box.y + y) + box.x, box.width, roi.label, crop.ptr<uchar>(y + 1) + 1);
   }
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(crop, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
