@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <iostream>
 #include <queue>
 #include <random>
 
@@ -73,6 +75,83 @@ TEST(EllipseFit, RecoversKnownEllipse) {
   EXPECT_NEAR(std::max(e->size.width, e->size.height), 140, 2.0);
   EXPECT_NEAR(std::min(e->size.width, e->size.height), 60, 2.0);
   EXPECT_FALSE(fit_ellipse_direct({{0, 0}, {1, 1}, {2, 2}}));
+}
+
+// The direct fit is the conic minimising sum(F(x_i)^2) / (4ac - b^2) (Fitzgibbon's criterion). Checked
+// independently of the code: no random nearby conic scores lower, and OpenCV's cv::fitEllipseDirect (the
+// same estimator, computed differently) never scores lower either, on noisy arcs, noisy whole ellipses
+// and blob boundaries from findContours.
+namespace {
+using Conic = Eigen::Matrix<double, 6, 1>;
+Conic conic_of(const cv::RotatedRect& e) {
+  const double th = e.angle * CV_PI / 180.0, a = e.size.width / 2.0, b = e.size.height / 2.0;
+  const double c = std::cos(th), s = std::sin(th), x0 = e.center.x, y0 = e.center.y;
+  const double A = c * c / (a * a) + s * s / (b * b), B = 2 * c * s * (1 / (a * a) - 1 / (b * b));
+  const double C = s * s / (a * a) + c * c / (b * b);
+  Conic v;
+  v << A, B, C, -2 * A * x0 - B * y0, -B * x0 - 2 * C * y0, A * x0 * x0 + B * x0 * y0 + C * y0 * y0 - 1;
+  return v;
+}
+double fitzgibbon_criterion(const std::vector<cv::Point>& pts, const Conic& v) {
+  double sum = 0;
+  for (const auto& p : pts) {
+    const double x = p.x, y = p.y;
+    const double r = v(0) * x * x + v(1) * x * y + v(2) * y * y + v(3) * x + v(4) * y + v(5);
+    sum += r * r;
+  }
+  return sum / (4 * v(0) * v(2) - v(1) * v(1));
+}
+}  // namespace
+
+TEST(EllipseFit, MinimisesFitzgibbonsCriterion) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::normal_distribution<double> noise(0, 1);
+  int compared = 0, opencv_worse = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<cv::Point> pts;
+    if (trial % 3 == 2) {
+      cv::Mat m = cv::Mat::zeros(200, 300, CV_8UC1);
+      for (int k = 0; k < 4; ++k) {
+        cv::circle(m, cv::Point(100 + static_cast<int>(100 * u(rng)), 60 + static_cast<int>(80 * u(rng))),
+                   15 + static_cast<int>(40 * u(rng)), cv::Scalar(255), cv::FILLED);
+      }
+      std::vector<std::vector<cv::Point>> contours;
+      cv::findContours(m, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+      for (const auto& c : contours)
+        if (c.size() > pts.size()) pts = c;
+    } else {
+      const double cx = 50 + 500 * u(rng), cy = 50 + 300 * u(rng), a = 10 + 150 * u(rng), b = 5 + a * u(rng);
+      const double th = u(rng) * CV_PI, span = trial % 3 == 0 ? 2 * CV_PI : 0.8 + 3 * u(rng);
+      const int n = 20 + static_cast<int>(400 * u(rng));
+      for (int i = 0; i < n; ++i) {
+        const double t = span * i / n;
+        const double x = a * std::cos(t), y = b * std::sin(t);
+        pts.emplace_back(static_cast<int>(std::lround(cx + x * std::cos(th) - y * std::sin(th) + noise(rng))),
+                         static_cast<int>(std::lround(cy + x * std::sin(th) + y * std::cos(th) + noise(rng))));
+      }
+    }
+    const auto ours = fit_ellipse_direct(pts);
+    if (!ours) continue;
+    ++compared;
+    const Conic best = conic_of(*ours);
+    const double q = fitzgibbon_criterion(pts, best);
+    // Nearby conics (relative perturbations of each coefficient) never score lower.
+    for (int k = 0; k < 20; ++k) {
+      Conic v = best;
+      for (int j = 0; j < 6; ++j) v(j) *= 1.0 + 1e-3 * noise(rng);
+      if (4 * v(0) * v(2) - v(1) * v(1) <= 0) continue;
+      EXPECT_GE(fitzgibbon_criterion(pts, v), q * (1 - 1e-6)) << "trial " << trial;
+    }
+    const cv::RotatedRect ref = cv::fitEllipseDirect(pts);
+    if (std::isfinite(ref.size.width) && ref.size.width > 0 && ref.size.height > 0) {
+      const double qr = fitzgibbon_criterion(pts, conic_of(ref));
+      EXPECT_LE(q, qr * (1 + 1e-5)) << "trial " << trial;
+      opencv_worse += qr > q * (1 + 1e-5);
+    }
+  }
+  EXPECT_GT(compared, 280);
+  std::cout << "[ direct fit: cv::fitEllipseDirect scored worse on " << opencv_worse << " of " << compared << " point sets ]\n";
 }
 
 // Reference labelling: BFS with 8-connectivity.

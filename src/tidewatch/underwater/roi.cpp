@@ -1,5 +1,6 @@
 #include "tidewatch/underwater/roi.hpp"
 
+#include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -158,7 +159,60 @@ std::vector<cv::Point> roi_boundary(const cv::Mat& labels, const Roi& roi) {
 
 std::optional<cv::RotatedRect> fit_ellipse_direct(const std::vector<cv::Point>& points) {
   if (points.size() < 5) return std::nullopt;
-  const cv::RotatedRect e = cv::fitEllipseDirect(points);
+  // Fitzgibbon's direct least-squares fit in Halir and Flusser's numerically stable form: the conic
+  // a x^2 + b xy + c y^2 + d x + e y + f = 0 minimising the algebraic distance subject to 4ac - b^2 = 1,
+  // with the quadratic part (a, b, c) from a 3x3 eigenproblem and (d, e, f) from it. The points are
+  // centred and scaled first (the fit is covariant under similarity, so this only helps the numerics).
+  const double n = static_cast<double>(points.size());
+  double mx = 0, my = 0;
+  for (const auto& p : points) mx += p.x, my += p.y;
+  mx /= n;
+  my /= n;
+  double spread = 0;
+  for (const auto& p : points) spread += std::abs(p.x - mx) + std::abs(p.y - my);
+  const double scale = spread > 0 ? 2.0 * n / spread : 1.0;
+  Eigen::Matrix3d s1 = Eigen::Matrix3d::Zero(), s2 = Eigen::Matrix3d::Zero(), s3 = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) {
+    const double x = (p.x - mx) * scale, y = (p.y - my) * scale;
+    const Eigen::Vector3d q(x * x, x * y, y * y), l(x, y, 1.0);
+    s1 += q * q.transpose();
+    s2 += q * l.transpose();
+    s3 += l * l.transpose();
+  }
+  const Eigen::FullPivLU<Eigen::Matrix3d> s3_lu(s3);
+  if (!s3_lu.isInvertible()) return std::nullopt;
+  const Eigen::Matrix3d t = -s3_lu.inverse() * s2.transpose();
+  const Eigen::Matrix3d m = s1 + s2 * t;
+  Eigen::Matrix3d reduced;  // C1^-1 M with C1 = [[0, 0, 2], [0, -1, 0], [2, 0, 0]]
+  reduced.row(0) = m.row(2) / 2.0;
+  reduced.row(1) = -m.row(1);
+  reduced.row(2) = m.row(0) / 2.0;
+  const Eigen::EigenSolver<Eigen::Matrix3d> eig(reduced);
+  if (eig.info() != Eigen::Success) return std::nullopt;
+  int pick = -1;
+  double best = 0;
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Vector3d v = eig.eigenvectors().col(i).real();
+    const double cond = 4.0 * v(0) * v(2) - v(1) * v(1);
+    if (cond > best) best = cond, pick = i;
+  }
+  if (pick < 0) return std::nullopt;
+  const Eigen::Vector3d a1 = eig.eigenvectors().col(pick).real();
+  const Eigen::Vector3d a2 = t * a1;
+  // Conic -> centre, semi-axes and angle (in the normalised frame, then back).
+  const double A = a1(0), B = a1(1), C = a1(2), D = a2(0), E = a2(1), F = a2(2);
+  const double det = 4.0 * A * C - B * B;
+  if (!(det > 0)) return std::nullopt;
+  const double x0 = (B * E - 2.0 * C * D) / det, y0 = (B * D - 2.0 * A * E) / det;
+  const double f0 = A * x0 * x0 + B * x0 * y0 + C * y0 * y0 + D * x0 + E * y0 + F;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> quad((Eigen::Matrix2d() << A, B / 2.0, B / 2.0, C).finished());
+  const Eigen::Vector2d lambda = quad.eigenvalues();
+  if (!(lambda(0) * f0 < 0) || !(lambda(1) * f0 < 0)) return std::nullopt;
+  const double semi0 = std::sqrt(-f0 / lambda(0)) / scale, semi1 = std::sqrt(-f0 / lambda(1)) / scale;
+  const Eigen::Vector2d axis0 = quad.eigenvectors().col(0);
+  const cv::RotatedRect e(cv::Point2f(static_cast<float>(x0 / scale + mx), static_cast<float>(y0 / scale + my)),
+                          cv::Size2f(static_cast<float>(2.0 * semi0), static_cast<float>(2.0 * semi1)),
+                          static_cast<float>(std::atan2(axis0(1), axis0(0)) * 180.0 / CV_PI));
   if (!std::isfinite(e.center.x) || !std::isfinite(e.center.y) || !std::isfinite(e.size.width) ||
       !std::isfinite(e.size.height) || !std::isfinite(e.angle) || e.size.width <= 0 || e.size.height <= 0) {
     return std::nullopt;
