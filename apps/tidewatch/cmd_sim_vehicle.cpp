@@ -30,6 +30,7 @@
 #include "tidewatch/link/frame_transport.hpp"
 #include "tidewatch/link/mavlink.hpp"
 #include "tidewatch/link/udp.hpp"
+#include "tidewatch/sim/course_runner.hpp"
 #include "tidewatch/sim/rov_dynamics.hpp"
 #include "tidewatch/sim/underwater_renderer.hpp"
 #include "tidewatch/sim/underwater_world.hpp"
@@ -37,43 +38,10 @@
 namespace tidewatch::cli {
 namespace {
 
-/// Everything `tidewatch sim vehicle` reads from -c / --set (`tidewatch config --dump sim_vehicle`).
-struct SimVehicleConfig {
-  sim::SimulatedRovConfig vehicle;
-  sim::UnderwaterSimConfig render;  ///< camera, water and particles; its scene keys are not used here
-  sim::CourseOptions course;
-  sim::PoolOptions pool;
-  double frame_rate_hz = 10.0;     ///< camera frames per second of simulated time
-  double vehicle_radius_m = 0.25;  ///< collision sphere (OpenROV 2.8: about 30 x 20 x 15 cm)
-  double camera_forward_m = 0.15;  ///< camera ahead of the vehicle centre, on the body x axis
-  double goal_radius_m = 1.0;      ///< the run ends successfully within this distance of the goal
-
-  void describe(ParamList& list) {
-    {
-      ScopedPrefix s(list, "vehicle");
-      vehicle.describe(list);
-    }
-    {
-      ScopedPrefix s(list, "render");
-      render.describe(list);
-    }
-    {
-      ScopedPrefix s(list, "course");
-      course.describe(list);
-    }
-    {
-      ScopedPrefix s(list, "pool");
-      pool.describe(list);
-    }
-    list.add("frame_rate_hz", &frame_rate_hz, 0.5, 120.0, "Hz", "camera frames per second of simulated time");
-    list.add("vehicle_radius_m", &vehicle_radius_m, 0.01, 5.0, "m", "collision sphere radius");
-    list.add("camera_forward_m", &camera_forward_m, -1.0, 1.0, "m", "camera position ahead of the vehicle centre");
-    list.add("goal_radius_m", &goal_radius_m, 0.05, 100.0, "m", "reaching the goal within this ends the run");
-  }
-  void validate() const {
-    vehicle.validate();
-    render.validate();
-  }
+/// Everything `tidewatch sim vehicle` reads from -c / --set (`tidewatch config --dump sim_vehicle`): the
+/// vehicle and scene keys `sim courses` has too.
+struct SimVehicleConfig : sim::SimulatedVehicleScene {
+  void describe(ParamList& list) { SimulatedVehicleScene::describe(list, "reaching the goal within this ends the run"); }
 };
 
 const bool kConfigRegistered =

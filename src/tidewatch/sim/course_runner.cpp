@@ -17,7 +17,7 @@
 
 namespace tidewatch::sim {
 
-void ClosedLoopConfig::describe(ParamList& list) {
+void SimulatedVehicleScene::describe(ParamList& list, const char* goal_help) {
   {
     ScopedPrefix s(list, "vehicle");
     vehicle.describe(list);
@@ -37,7 +37,16 @@ void ClosedLoopConfig::describe(ParamList& list) {
   list.add("frame_rate_hz", &frame_rate_hz, 0.5, 120.0, "Hz", "camera frames per second of simulated time");
   list.add("vehicle_radius_m", &vehicle_radius_m, 0.01, 5.0, "m", "collision sphere radius");
   list.add("camera_forward_m", &camera_forward_m, -1.0, 1.0, "m", "camera position ahead of the vehicle centre");
-  list.add("goal_radius_m", &goal_radius_m, 0.05, 100.0, "m", "reaching the goal within this ends the flight");
+  list.add("goal_radius_m", &goal_radius_m, 0.05, 100.0, "m", goal_help);
+}
+
+void SimulatedVehicleScene::validate() const {
+  vehicle.validate();
+  render.validate();
+}
+
+void ClosedLoopConfig::describe(ParamList& list) {
+  SimulatedVehicleScene::describe(list, "reaching the goal within this ends the flight");
   list.add("duration_s", &duration_s, 0.1, 1e5, "s", "simulated time limit of one flight (timeout)");
   list.add("goal_rule", &goal_rule, {"line", "horizontal", "sphere"},
            "goal reached: line = crossed the finish line goal_radius_m before the goal, horizontal / sphere = "
@@ -47,11 +56,6 @@ void ClosedLoopConfig::describe(ParamList& list) {
   list.add("pool_vehicle_radius_m", &pool_vehicle_radius_m, 0.01, 0.24, "m", "collision sphere in the pool");
   list.add("pool_goal_radius_m", &pool_goal_radius_m, 0.0, 10.0, "m", "goal radius in the pool (0 = no goal)");
   list.add("pool_duration_s", &pool_duration_s, 0.1, 1e5, "s", "simulated time in the pool");
-}
-
-void ClosedLoopConfig::validate() const {
-  vehicle.validate();
-  render.validate();
 }
 
 const char* to_string(FlightOutcome outcome) {

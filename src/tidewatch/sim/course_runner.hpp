@@ -33,7 +33,9 @@ namespace tidewatch::sim {
 
 /// Everything one closed-loop flight needs besides the scene and the controller. The keys are those of
 /// `tidewatch sim vehicle` (`tidewatch config --dump sim_vehicle`) plus duration_s.
-struct ClosedLoopConfig {
+/// The simulated vehicle and the world it flies in, as `sim vehicle` and `sim courses` both configure
+/// them (the same keys under vehicle., render., course., pool. and the four below).
+struct SimulatedVehicleScene {
   SimulatedRovConfig vehicle;
   UnderwaterSimConfig render;      ///< camera, water and particles; its scene keys are not used
   CourseOptions course;
@@ -41,7 +43,14 @@ struct ClosedLoopConfig {
   double frame_rate_hz = 10.0;     ///< camera frames (and controller steps) per second of simulated time
   double vehicle_radius_m = 0.25;  ///< collision sphere (OpenROV 2.8: about 30 x 20 x 15 cm)
   double camera_forward_m = 0.15;  ///< camera ahead of the vehicle centre, on the body x axis
-  double goal_radius_m = 1.0;      ///< the flight ends successfully within this distance of the goal
+  double goal_radius_m = 1.0;      ///< the run / flight ends successfully within this distance of the goal
+
+  /// Lists the keys above; `goal_help` is goal_radius_m's description.
+  void describe(ParamList& list, const char* goal_help);
+  void validate() const;
+};
+
+struct ClosedLoopConfig : SimulatedVehicleScene {
   double duration_s = 120.0;       ///< simulated time limit of one flight (then: timeout)
   /// When the goal counts as reached: "line" (default) = the vehicle crossed the finish line, the plane
   /// across the course goal_radius_m before the goal (perpendicular to start -> goal), anywhere across the
@@ -59,7 +68,6 @@ struct ClosedLoopConfig {
   double pool_duration_s = 60.0;
 
   void describe(ParamList& list);
-  void validate() const;
 };
 
 /// One step of a controller: the setpoints for the frame just seen.
