@@ -227,17 +227,6 @@ const char* status_name(sim::TruthStatus s) {
   return "?";
 }
 
-/// The kept image boxes of a result.
-std::vector<cv::Rect2d> kept_boxes(const surface::DetectionResult& r) {
-  std::vector<cv::Rect2d> out;
-  for (std::size_t i = 0; i < r.boxes.boxes.size(); ++i) {
-    if (!r.boxes.kept[i]) continue;
-    const auto& b = r.boxes.boxes[i];
-    out.emplace_back(b.x, b.y, b.width, b.height);
-  }
-  return out;
-}
-
 json score_json(const sim::MaritimeFrameTruth& truth, const sim::FrameScore& s) {
   json obs = json::array();
   for (std::size_t g = 0; g < truth.obstacles.size(); ++g) {
@@ -417,7 +406,7 @@ int run(const Options& opts) {
       if (truth) {
         sim::ScoreOptions so;
         if (opts.score_size == "height") so.size_rule = sim::ScoreOptions::SizeRule::kHeightAboveWater;
-        const sim::FrameScore fs = sim::score_frame(*truth, kept_boxes(r), so);
+        const sim::FrameScore fs = sim::score_frame(*truth, r.boxes.kept_rects(), so);
         sum.score.add(fs);
         for (std::size_t g = 0; g < truth->obstacles.size(); ++g) {
           const auto& kind_name = truth->obstacles[g].kind;

@@ -154,16 +154,6 @@ std::vector<cv::Rect2d> pcl_detect(const ts::PointCloud& cloud, const ts::ImuAtt
   return boxes;
 }
 
-std::vector<cv::Rect2d> our_boxes(const ts::DetectionResult& r) {
-  std::vector<cv::Rect2d> out;
-  for (std::size_t i = 0; i < r.boxes.boxes.size(); ++i) {
-    if (!r.boxes.kept[i]) continue;
-    const auto& b = r.boxes.boxes[i];
-    out.emplace_back(b.x, b.y, b.width, b.height);
-  }
-  return out;
-}
-
 struct Tally {
   tidewatch::sim::ScoreTotals score;
   double ms = 0;
@@ -205,7 +195,7 @@ void print_quality() {
     const auto pb = pcl_detect(f.cloud, f.imu, detector, PclOptions{});
     const auto t2 = std::chrono::steady_clock::now();
     // The scoring of `detect --score` (IoU >= 0.5, within 20 m, larger than 20 cm, visible >= 50 %).
-    ours.score.add(sim::score_frame(f.truth, our_boxes(r)));
+    ours.score.add(sim::score_frame(f.truth, r.boxes.kept_rects()));
     pcl.score.add(sim::score_frame(f.truth, pb));
     ours.ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
     pcl.ms += std::chrono::duration<double, std::milli>(t2 - t1).count();

@@ -108,3 +108,14 @@ TEST(ProjectObstacles, OverlapNeedsFootprintsToMeet) {
   o.overlap_3d_margin_m = -1.0;  // image-only (the filter as section 4 describes it)
   EXPECT_FALSE(ts::project_obstacles(obs, frame, p1, 640, 480, o).kept[1]);
 }
+
+TEST(BoxResult, KeptRectsAreTheKeptBoxesInOrder) {
+  ts::BoxResult r;
+  r.boxes = {{1, 2, 3, 4}, {5, 6, 7, 8}, {9, 10, 11, 12}};
+  r.kept = {true, false, true};
+  const auto rects = r.kept_rects();
+  ASSERT_EQ(rects.size(), 2u);
+  EXPECT_EQ(rects[0], cv::Rect2d(1, 2, 3, 4));
+  EXPECT_EQ(rects[1], cv::Rect2d(9, 10, 11, 12));
+  EXPECT_TRUE(ts::BoxResult{}.kept_rects().empty());
+}

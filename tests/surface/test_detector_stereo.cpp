@@ -23,13 +23,7 @@ using Score = sim::ScoreTotals;
 
 // Obstacles that count: within 20 m, larger than 20 cm and at least half visible (sim/maritime_score.hpp).
 void score(const sim::MaritimeFrameTruth& truth, const ts::DetectionResult& r, Score& s) {
-  std::vector<cv::Rect2d> det;
-  for (std::size_t i = 0; i < r.boxes.boxes.size(); ++i) {
-    if (!r.boxes.kept[i]) continue;
-    const auto& b = r.boxes.boxes[i];
-    det.emplace_back(b.x, b.y, b.width, b.height);
-  }
-  s.add(sim::score_frame(truth, det));
+  s.add(sim::score_frame(truth, r.boxes.kept_rects()));
 }
 
 ts::StereoGeometry geometry_of(const sim::MaritimeRenderer& renderer) {

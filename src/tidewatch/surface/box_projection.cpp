@@ -9,6 +9,14 @@
 
 namespace tidewatch::surface {
 
+std::vector<cv::Rect2d> BoxResult::kept_rects() const {
+  std::vector<cv::Rect2d> out;
+  for (std::size_t i = 0; i < boxes.size() && i < kept.size(); ++i) {
+    if (kept[i]) out.emplace_back(boxes[i].x, boxes[i].y, boxes[i].width, boxes[i].height);
+  }
+  return out;
+}
+
 ImageBox project_cuboid(const std::array<Eigen::Vector3d, 8>& corners, const Eigen::Matrix<double, 3, 4>& p1,
                         int image_width, int image_height, double min_depth_m) {
   double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;

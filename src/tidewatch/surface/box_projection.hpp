@@ -14,6 +14,7 @@
 //     a box overlapping in the image only because its obstacle is in front of a larger one (a boat before a
 //     pier) is a different obstacle, not a duplicate. A negative margin gives the image-only filter.
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
 
 #include <array>
 #include <vector>
@@ -47,6 +48,9 @@ struct BoxResult {
   std::vector<bool> kept;           ///< after the section-4 filter
   int dropped_small = 0;
   int dropped_overlap = 0;
+
+  /// The kept boxes, in order, as rectangles (what a scorer or a drawing takes).
+  std::vector<cv::Rect2d> kept_rects() const;
 };
 
 BoxResult project_obstacles(const std::vector<Obstacle>& obstacles, const PlaneFrame& frame,
