@@ -6,22 +6,17 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "eval/eval_fixtures.hpp"
 #include "tidewatch/eval/metrics.hpp"
 
 namespace tidewatch::eval {
 namespace {
 
-const cv::Rect2d kA(0, 100, 40, 40);
+using testing::frame;
+using testing::kA;
+using testing::kB;
+using testing::kC;
 const cv::Rect2d kHalfA(0, 100, 40, 20);  // IoU with kA exactly 0.5
-const cv::Rect2d kB(200, 100, 40, 40);
-const cv::Rect2d kC(400, 100, 40, 40);
-
-EvalFrame frame(std::vector<GroundTruthBox> g, std::vector<ReportedBox> r) {
-  EvalFrame f;
-  f.ground_truth = std::move(g);
-  f.reported = std::move(r);
-  return f;
-}
 
 HotaMetrics hota(const std::vector<EvalFrame>& frames) {
   std::vector<FrameEvaluation> e;

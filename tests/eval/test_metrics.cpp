@@ -5,21 +5,16 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "eval/eval_fixtures.hpp"
 #include "tidewatch/eval/metrics.hpp"
 
 namespace tidewatch::eval {
 namespace {
 
-const cv::Rect2d kA(0, 100, 40, 40);
-const cv::Rect2d kB(200, 100, 40, 40);
-const cv::Rect2d kC(400, 100, 40, 40);
-
-EvalFrame frame(std::vector<GroundTruthBox> g, std::vector<ReportedBox> r) {
-  EvalFrame f;
-  f.ground_truth = std::move(g);
-  f.reported = std::move(r);
-  return f;
-}
+using testing::frame;
+using testing::kA;
+using testing::kB;
+using testing::kC;
 
 SequenceMetrics evaluate(const std::vector<EvalFrame>& frames, const std::string& name = "seq") {
   std::vector<FrameEvaluation> e;
