@@ -104,9 +104,9 @@ TEST(GlobalLight, RobustAveragesTopFractionWithoutSaturated) {
   EXPECT_LT(robust.A[0], 250);
 }
 
-// The robust rule over images and fractions that take each path: the threshold within the top 8 dark
-// levels (a vectorised count) and the full histogram (a gradient whose top fraction spans many levels),
-// against sorting the usable pixels by dark value.
+// The robust rule over images and fractions whose threshold lies within the top few dark levels (noise,
+// the hazy scene), many levels down (a gradient) or at 0 (a frame whose dark channel is 0 but for a
+// small bright patch: every usable pixel counts), against sorting the usable pixels by dark value.
 TEST(GlobalLight, RobustMatchesSortingOnEveryPath) {
   cv::Mat gradient(120, 256, CV_8UC3);
   for (int y = 0; y < gradient.rows; ++y)
@@ -114,7 +114,10 @@ TEST(GlobalLight, RobustMatchesSortingOnEveryPath) {
   gradient(cv::Rect(200, 0, 20, 20)).setTo(cv::Scalar(255, 255, 255));  // saturated: never counted
   cv::Mat noise = random_image({160, 90}, 7);
   const cv::Mat hazy = testing::hazy_scene({200, 100}, 2, 3);
-  for (const cv::Mat* img : std::vector<const cv::Mat*>{&gradient, &noise, &hazy})
+  cv::Mat mostly_zero(100, 100, CV_8UC3, cv::Scalar(0, 120, 200));
+  mostly_zero(cv::Rect(40, 40, 12, 12)).setTo(cv::Scalar(180, 170, 60));
+  mostly_zero(cv::Rect(0, 0, 10, 10)).setTo(cv::Scalar(255, 255, 255));  // saturated
+  for (const cv::Mat* img : std::vector<const cv::Mat*>{&gradient, &noise, &hazy, &mostly_zero})
     for (double fraction : {1e-3, 0.01, 0.1}) {
       cv::Mat dark;
       udcp_dark_channel(*img, 5, dark);

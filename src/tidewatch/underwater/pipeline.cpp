@@ -103,7 +103,7 @@ void UnderwaterPipeline::process(const cv::Mat& frame, UnderwaterFrameResult& r,
   r.times.dark_channel_ms = clock.lap();
 
   // 3. Global light A.
-  r.global_light = estimate_global_light(r.bgr, r.dark_channel, config_.udcp);
+  r.global_light = estimate_global_light(r.bgr, r.dark_channel, config_.udcp, &ws_.usable_dark);
   r.times.global_light_ms = clock.lap();
   if (!r.global_light.valid) {
     r.failure = r.global_light.reason;

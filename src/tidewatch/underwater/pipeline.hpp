@@ -96,7 +96,7 @@ class UnderwaterPipeline {
  private:
   /// Scratch images reused from frame to frame.
   struct Workspace {
-    cv::Mat gb, code, patch_code, coarse_code, median_code, depth_u8, smooth_u8;
+    cv::Mat gb, usable_dark, code, patch_code, coarse_code, median_code, depth_u8, smooth_u8;
     image::MinFilterBuffers min_filter;
     image::GaussianBuffers gaussian;
     image::Median5Buffers median;

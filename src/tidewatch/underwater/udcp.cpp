@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -46,33 +47,50 @@ void min_green_blue_row(const uchar* p, int n, uchar* out) {
   }
 }
 
-// Global light, robust rule, pass 1: per pixel "usable" = every channel below `sat`; returns the usable
-// count and, in max_dark, the largest dark value among them (0 if none).
+// Global light, robust rule, pass 1: the usable dark values -- d where every channel is below `sat`, else
+// 0 -- into `out`; returns the usable count and, in max_dark, the largest usable dark value (0 if none).
 TIDEWATCH_CLONE_AVX2
-long usable_and_max(const uchar* p, const uchar* d, int n, int sat, int& max_dark) {
+long usable_dark_row(const uchar* p, const uchar* d, int n, int sat, uchar* out, int& max_dark) {
+  const uchar below = static_cast<uchar>(sat - 1);  // usable: max(B, G, R) <= sat - 1 (sat in 1..255)
   int usable = 0;
-  int m = 0;
+  uchar m = 0;
   for (int x = 0; x < n; ++x) {
-    const int hi = std::max(std::max(p[3 * x], p[3 * x + 1]), p[3 * x + 2]);
-    const int ok = hi < sat;
-    usable += ok;
-    m = std::max(m, d[x] * ok);
+    const uchar b = p[3 * x], g = p[3 * x + 1], r = p[3 * x + 2];
+    const uchar hi = std::max(std::max(b, g), r);
+    const uchar ok = hi <= below ? 0xFF : 0;
+    usable += ok & 1;
+    const uchar v = static_cast<uchar>(d[x] & ok);
+    out[x] = v;
+    m = std::max(m, v);
   }
   max_dark = m;
   return usable;
 }
 
-// Pass 2: usable pixels whose dark value equals top - k, k = 0..7 (a histogram of the top 8 levels).
+// Pass 2: how many usable dark values are >= t (t >= 1, so the zeros of unusable pixels never count).
+// Byte counters per lane, emptied every 255 blocks, so the vectoriser keeps 32 or 16 of them in a register.
 TIDEWATCH_CLONE_AVX2
-void count_top_levels(const uchar* p, const uchar* d, int n, int sat, int top, long* counts) {
-  long c[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-  for (int x = 0; x < n; ++x) {
-    const int hi = std::max(std::max(p[3 * x], p[3 * x + 1]), p[3 * x + 2]);
-    const int ok = hi < sat;
-    const int k = top - d[x];
-    for (int j = 0; j < 8; ++j) c[j] += ok & (k == j);
+long count_at_or_above(const uchar* v, std::size_t n, uchar t) {
+  constexpr std::size_t kLanes = 32;
+  long count = 0;
+  std::size_t i = 0;
+  while (i + kLanes <= n) {
+    uchar lane[kLanes] = {};
+    const std::size_t blocks = std::min<std::size_t>(255, (n - i) / kLanes);
+    for (std::size_t b = 0; b < blocks; ++b, i += kLanes) {
+      for (std::size_t j = 0; j < kLanes; ++j) lane[j] = static_cast<uchar>(lane[j] + (v[i + j] >= t));
+    }
+    for (std::size_t j = 0; j < kLanes; ++j) count += lane[j];
   }
-  for (int j = 0; j < 8; ++j) counts[j] += c[j];
+  for (; i < n; ++i) count += v[i] >= t;
+  return count;
+}
+
+TIDEWATCH_CLONE_AVX2
+uchar row_max(const uchar* v, int n) {
+  uchar m = 0;
+  for (int x = 0; x < n; ++x) m = std::max(m, v[x]);
+  return m;
 }
 
 // Pass 3: sums of B, G, R over usable pixels with dark >= threshold, and their number.
@@ -122,7 +140,7 @@ void udcp_dark_channel(const cv::Mat& bgr, int patch_px, cv::Mat& dark) {
   image::min_filter_square(gb, dark, patch_px);
 }
 
-GlobalLight estimate_global_light(const cv::Mat& bgr, const cv::Mat& dark, const UdcpOptions& options) {
+GlobalLight estimate_global_light(const cv::Mat& bgr, const cv::Mat& dark, const UdcpOptions& options, cv::Mat* workspace) {
   GlobalLight out;
   if (bgr.empty() || dark.empty()) {
     out.reason = "empty frame";
@@ -130,14 +148,18 @@ GlobalLight estimate_global_light(const cv::Mat& bgr, const cv::Mat& dark, const
   }
   if (options.global_light == "robust") {
     // The top fraction of the usable (unsaturated) pixels' dark values is a threshold on the value: the
-    // largest t with count(dark >= t) >= wanted. Usually within the top 8 levels (a vectorised count);
-    // otherwise from the full histogram.
+    // largest t with count(dark >= t) >= wanted, found by bisection over t with vectorised counts of
+    // the usable dark values (one byte per pixel, 0 where unusable).
     const int sat = options.saturation_level;
+    cv::Mat local;
+    cv::Mat& usable_dark = workspace ? *workspace : local;
+    if (!usable_dark.isContinuous()) usable_dark.release();
+    usable_dark.create(dark.size(), CV_8UC1);
     long usable = 0;
     int top = 0;
     for (int y = 0; y < bgr.rows; ++y) {
       int m = 0;
-      usable += usable_and_max(bgr.ptr<uchar>(y), dark.ptr<uchar>(y), bgr.cols, sat, m);
+      usable += usable_dark_row(bgr.ptr<uchar>(y), dark.ptr<uchar>(y), bgr.cols, sat, usable_dark.ptr<uchar>(y), m);
       top = std::max(top, m);
     }
     if (usable == 0) {
@@ -145,40 +167,30 @@ GlobalLight estimate_global_light(const cv::Mat& bgr, const cv::Mat& dark, const
       return out;
     }
     const long wanted = std::max(1L, static_cast<long>(std::ceil(options.robust_top_fraction * usable)));
-    long levels[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-    for (int y = 0; y < bgr.rows; ++y) count_top_levels(bgr.ptr<uchar>(y), dark.ptr<uchar>(y), bgr.cols, sat, top, levels);
-    int threshold = -1;
-    long seen = 0;
-    for (int k = 0; k < 8 && top - k >= 0; ++k) {
-      seen += levels[k];
-      if (seen >= wanted) {
-        threshold = top - k;
-        break;
-      }
-    }
-    if (threshold < 0 && top - 8 < 0) threshold = 0;  // every usable pixel counted: all of them
-    if (threshold < 0) {
-      // Full histogram of the usable pixels' dark values (four interleaved copies, so runs of equal
-      // values do not serialise on one counter).
-      std::array<std::array<std::uint32_t, 257>, 4> hist{};
-      for (int y = 0; y < bgr.rows; ++y) {
-        const uchar* p = bgr.ptr<uchar>(y);
-        const uchar* d = dark.ptr<uchar>(y);
-        for (int x = 0; x < bgr.cols; ++x) {
-          const int hi = std::max({p[3 * x], p[3 * x + 1], p[3 * x + 2]});
-          ++hist[x & 3][hi >= sat ? 256 : d[x]];
+    const auto count = [&](int t) {  // usable_dark is continuous: one run over all its bytes
+      return count_at_or_above(usable_dark.ptr<uchar>(0), usable_dark.total(), static_cast<uchar>(t));
+    };
+    int threshold = 0;  // 0: every usable pixel (fewer than `wanted` have a dark value >= 1)
+    if (top >= 1 && count(1) >= wanted) {
+      int lo = 1, hi = top;  // invariant: count(lo) >= wanted; the answer is in [lo, hi]
+      while (lo < hi) {
+        const int mid = (lo + hi + 1) / 2;
+        if (count(mid) >= wanted) {
+          lo = mid;
+        } else {
+          hi = mid - 1;
         }
       }
-      threshold = 255;
-      for (long acc = 0; threshold > 0; --threshold) {
-        acc += static_cast<long>(hist[0][threshold]) + hist[1][threshold] + hist[2][threshold] + hist[3][threshold];
-        if (acc >= wanted) break;
-      }
+      threshold = lo;
     }
-    // The mean colour of the usable pixels at or above the threshold.
+    // The mean colour of the usable pixels at or above the threshold (from t >= 1 only rows that hold
+    // such a pixel are read again).
     long total[3] = {0, 0, 0};
     long n = 0;
-    for (int y = 0; y < bgr.rows; ++y) n += sum_at_or_above(bgr.ptr<uchar>(y), dark.ptr<uchar>(y), bgr.cols, sat, threshold, total);
+    for (int y = 0; y < bgr.rows; ++y) {
+      if (threshold >= 1 && row_max(usable_dark.ptr<uchar>(y), bgr.cols) < threshold) continue;
+      n += sum_at_or_above(bgr.ptr<uchar>(y), dark.ptr<uchar>(y), bgr.cols, sat, threshold, total);
+    }
     out.candidates = static_cast<int>(n);
     for (int c = 0; c < 3; ++c) out.A[c] = static_cast<float>(static_cast<double>(total[c]) / static_cast<double>(n));
   } else {

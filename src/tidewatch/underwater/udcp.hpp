@@ -32,8 +32,10 @@ struct GlobalLight {
 
 /// "brightest" (paper): A = I at the brightest pixel of J^UDCP (ties broken by the larger B+G+R,
 /// then raster order). "robust": the mean colour of the brightest `top_fraction` of J^UDCP pixels,
-/// ignoring pixels with any channel >= saturation_level.
-GlobalLight estimate_global_light(const cv::Mat& bgr, const cv::Mat& dark, const UdcpOptions& options);
+/// ignoring pixels with any channel >= saturation_level. `workspace` (optional) keeps the robust rule's
+/// scratch image between calls.
+GlobalLight estimate_global_light(const cv::Mat& bgr, const cv::Mat& dark, const UdcpOptions& options,
+                                  cv::Mat* workspace = nullptr);
 
 /// Lookup tables of the 8-bit code path for one frame's A and t_min.
 struct UdcpTables {
