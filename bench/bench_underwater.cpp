@@ -88,6 +88,49 @@ void BM_Pipeline_FastStep4(benchmark::State& st) {
   const cv::Mat& f = frame_for(w);
   for (auto _ : st) p.process(f, r);
 }
+// Cold caches: 64 MB written between frames (untimed), as a frame meets the caches in `tidewatch
+// compare` after the baseline's frame, or on a robot after decoding and other work.
+void evict_caches() {
+  static std::vector<unsigned char> junk(64u << 20);
+  static unsigned char v = 0;
+  ++v;
+  for (std::size_t i = 0; i < junk.size(); i += 64) junk[i] = v;
+  benchmark::DoNotOptimize(junk.data());
+  benchmark::ClobberMemory();
+}
+void BM_Pipeline_FastCold(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0));
+  underwater::UnderwaterPipeline p(config_for(w));
+  underwater::UnderwaterFrameResult r;
+  const cv::Mat& f = frame_for(w);
+  std::map<std::string, std::vector<double>> stage;
+  for (auto _ : st) {
+    st.PauseTiming();
+    evict_caches();
+    st.ResumeTiming();
+    p.process(f, r);
+    stage["copy_ms"].push_back(r.times.resize_ms);
+    stage["dark_ms"].push_back(r.times.dark_channel_ms);
+    stage["A_ms"].push_back(r.times.global_light_ms);
+    stage["depth_ms"].push_back(r.times.depth_ms);
+    stage["filter_ms"].push_back(r.times.filter_ms);
+    stage["erosion_ms"].push_back(r.times.erosion_ms);
+    stage["rois_ms"].push_back(r.times.rois_ms);
+    stage["escape_ms"].push_back(r.times.escape_ms);
+  }
+  for (auto& [name, v] : stage) st.counters[name] = median_of(v);
+}
+void BM_Pipeline_OpenCVCold(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0));
+  const auto c = config_for(w);
+  const cv::Mat& f = frame_for(w);
+  for (auto _ : st) {
+    st.PauseTiming();
+    evict_caches();
+    st.ResumeTiming();
+    benchmark::DoNotOptimize(reference::reference_pipeline(f, c));
+  }
+}
 void BM_Pipeline_OpenCV(benchmark::State& st) {
   const int w = static_cast<int>(st.range(0));
   const auto c = config_for(w);
@@ -251,6 +294,8 @@ BENCHMARK(BM_Pipeline_Fast)->Apply(Args);
 BENCHMARK(BM_Pipeline_FastStep2)->Apply(Args);
 BENCHMARK(BM_Pipeline_FastStep4)->Apply(Args);
 BENCHMARK(BM_Pipeline_OpenCV)->Apply(Args);
+BENCHMARK(BM_Pipeline_FastCold)->Apply(Args);
+BENCHMARK(BM_Pipeline_OpenCVCold)->Apply(Args);
 BENCHMARK(BM_PatchMin_VanHerk)->Apply(ArgsK);
 BENCHMARK(BM_PatchMin_CvErode)->Apply(ArgsK);
 BENCHMARK(BM_DiskErosion_Meijster)->Apply(ArgsR);
@@ -313,6 +358,7 @@ int main(int argc, char** argv) {
       {"BM_Pipeline_Fast", "BM_Pipeline_OpenCV"},
       {"BM_Pipeline_FastStep2", "BM_Pipeline_OpenCV"},
       {"BM_Pipeline_FastStep4", "BM_Pipeline_OpenCV"},
+      {"BM_Pipeline_FastCold", "BM_Pipeline_OpenCVCold"},
       {"BM_PatchMin_VanHerk", "BM_PatchMin_CvErode"},
       {"BM_DiskErosion_Meijster", "BM_DiskErosion_CvErode"},
       {"BM_Depth_Lut", "BM_Depth_FloatLog"},

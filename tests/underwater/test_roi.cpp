@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <map>
 #include <queue>
 #include <random>
 
@@ -164,11 +165,13 @@ TEST(FindRois, AreasCentroidsAndDepthMatchBfs) {
   }
   cv::Mat depth(mask.size(), CV_32FC1);
   cv::randu(depth, 0.0, 2.0);
-  cv::Mat labels;
+  cv::Mat labels(mask.size(), CV_32SC1, cv::Scalar(77));  // stale values: every pixel must be rewritten
   const double min_area = 30;
   const auto rois = find_rois(mask, depth, min_area, labels);
 
   cv::Mat seen(mask.size(), CV_8UC1, cv::Scalar(0));
+  cv::Mat component(mask.size(), CV_32SC1, cv::Scalar(0));  // BFS component number, 1-based
+  int components = 0;
   std::vector<std::tuple<int, double, double, double>> ref;  // area, cx, cy, mean depth
   for (int y = 0; y < mask.rows; ++y)
     for (int x = 0; x < mask.cols; ++x) {
@@ -176,12 +179,14 @@ TEST(FindRois, AreasCentroidsAndDepthMatchBfs) {
       std::queue<cv::Point> q;
       q.push({x, y});
       seen.at<uchar>(y, x) = 1;
+      ++components;
       int area = 0;
       double sx = 0, sy = 0, sd = 0;
       while (!q.empty()) {
         const cv::Point p = q.front();
         q.pop();
         ++area;
+        component.at<int>(p) = components;
         sx += p.x;
         sy += p.y;
         sd += depth.at<float>(p);
@@ -216,6 +221,20 @@ TEST(FindRois, AreasCentroidsAndDepthMatchBfs) {
       }
     }
     EXPECT_TRUE(found) << "region at " << r.centroid_px;
+  }
+  // The label image: 0 exactly off the mask, one label per BFS component and a different one for each.
+  std::map<int, int> label_of_component, component_of_label;
+  for (int y = 0; y < mask.rows; ++y)
+    for (int x = 0; x < mask.cols; ++x) {
+      const int l = labels.at<int>(y, x), c = component.at<int>(y, x);
+      ASSERT_EQ(l == 0, c == 0) << x << "," << y;
+      if (c == 0) continue;
+      ASSERT_EQ(label_of_component.emplace(c, l).first->second, l) << x << "," << y;
+      ASSERT_EQ(component_of_label.emplace(l, c).first->second, c) << x << "," << y;
+    }
+  EXPECT_EQ(static_cast<int>(label_of_component.size()), components);
+  for (const auto& r : rois) {
+    EXPECT_EQ(cv::countNonZero(labels == r.label), r.area_px);
   }
 }
 

@@ -84,8 +84,14 @@ std::vector<Roi> find_rois(const cv::Mat& safe_mask, const cv::Mat& depth, doubl
   };
   std::vector<int> acc_of(runs.size(), -1);
   std::vector<Acc> acc;
+  // The label image in one pass: runs come row by row, left to right, so each row is its runs' labels
+  // with the gaps between them zeroed.
   labels.create(h, w, CV_32SC1);
-  labels.setTo(0);
+  int row = -1, filled_to = w;  // `row` is written up to column `filled_to`
+  const auto finish_rows_before = [&](int y) {
+    if (row >= 0) std::fill(labels.ptr<int>(row) + filled_to, labels.ptr<int>(row) + w, 0);
+    for (int r = row + 1; r < y; ++r) std::fill(labels.ptr<int>(r), labels.ptr<int>(r) + w, 0);
+  };
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const int root = find_root(runs, static_cast<int>(i));
     if (acc_of[root] < 0) {
@@ -109,9 +115,17 @@ std::vector<Roi> find_rois(const cv::Mat& safe_mask, const cv::Mat& depth, doubl
     a.x1 = std::max(a.x1, r.x1);
     a.y0 = std::min(a.y0, r.y);
     a.y1 = std::max(a.y1, r.y);
+    if (r.y != row) {
+      finish_rows_before(r.y);
+      row = r.y;
+      filled_to = 0;
+    }
     int* l = labels.ptr<int>(r.y);
+    std::fill(l + filled_to, l + r.x0, 0);
     std::fill(l + r.x0, l + r.x1, a.label);
+    filled_to = r.x1;
   }
+  finish_rows_before(h);
   std::vector<Roi> rois;
   for (const Acc& a : acc) {
     if (a.area < min_area_px) continue;
