@@ -211,9 +211,10 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     if (!support_sample_.empty()) {
       support.tangent_min = tmin;
       support.bin_width = std::max(1e-6f, (tmax - tmin) / static_cast<float>(kBins)) * 1.0001f;
+      support.bins_per_tangent = 1.0f / support.bin_width;
       support_bin_.resize(support_sample_.size());
       for (std::size_t i = 0; i < support_tangent_.size(); ++i) {
-        const auto b = std::min<std::size_t>(kBins - 1, static_cast<std::size_t>((support_tangent_[i] - tmin) / support.bin_width));
+        const std::size_t b = support.bin_of(support_tangent_[i]);
         support_bin_[i] = static_cast<std::uint8_t>(b);
         ++support.bin_start[b + 1];
       }

@@ -165,10 +165,6 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
   if (support != nullptr && support->plane_points != nullptr && options.max_see_through < 1.0) {
     const std::vector<Eigen::Vector3f>& pts = *support->plane_points;
     const std::size_t bins = support->bin_start.size() > 1 ? support->bin_start.size() - 1 : 0;
-    const auto bin_of = [&](float t) {
-      const float b = std::floor((t - support->tangent_min) / support->bin_width);
-      return static_cast<std::size_t>(std::clamp(b, 0.0f, static_cast<float>(bins - 1)));
-    };
     for (std::size_t k = 0; k < objects.size(); ++k) {
       // Components below min_points are dropped anyway.
       if (static_cast<int>(objects[k].members.size()) < options.min_points) continue;
@@ -177,8 +173,8 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
       const Eigen::Vector3f* first = pts.data();
       const Eigen::Vector3f* last = pts.data() + pts.size();
       if (bins > 0 && support->bin_start.back() == pts.size() && tan_lo[k] <= tan_hi[k]) {
-        first = pts.data() + support->bin_start[bin_of(tan_lo[k])];
-        last = pts.data() + support->bin_start[bin_of(tan_hi[k]) + 1];
+        first = pts.data() + support->bin_start[support->bin_of(tan_lo[k])];
+        last = pts.data() + support->bin_start[support->bin_of(tan_hi[k]) + 1];
       }
       support_of[k] = see_through(tan_lo[k], tan_hi[k], hi[k].y(), lo[k].z(), first, last,
                                   support->camera_height_m, beyond);

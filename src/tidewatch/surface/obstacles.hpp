@@ -132,6 +132,16 @@ struct SupportInput {
   const std::vector<Eigen::Vector3f>* plane_points = nullptr;
   std::vector<std::uint32_t> bin_start;
   float tangent_min = 0.0f, bin_width = 1.0f;
+  float bins_per_tangent = 1.0f;  ///< 1 / bin_width
+
+  /// The bin of a tangent, clamped to the bins (0 for NaN): the one rule that both the grouping and the
+  /// lookups use, so a point whose tangent lies in [t0, t1] is in the bins bin_of(t0)..bin_of(t1).
+  std::size_t bin_of(float tangent) const {
+    const std::size_t bins = bin_start.size() > 1 ? bin_start.size() - 1 : 1;
+    const float b = (tangent - tangent_min) * bins_per_tangent;
+    if (!(b > 0.0f)) return 0;
+    return b >= static_cast<float>(bins - 1) ? bins - 1 : static_cast<std::size_t>(b);
+  }
   double camera_height_m = 0.7;  ///< the plane's offset
   /// dz(Z) = depth_spread_per_m2 * Z^2 (sigma_d / (f b)); 0 for LIDAR.
   double depth_spread_per_m2 = 0.0;
