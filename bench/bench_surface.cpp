@@ -9,9 +9,13 @@
 #include <opencv2/core/eigen.hpp>
 
 #include <algorithm>
+#include <cstdint>
+#include <limits>
 #include <future>
 #include <map>
 #include <memory>
+#include <random>
+#include <vector>
 
 #include "../tests/surface/ray_scene.hpp"
 #include "tidewatch/io/stereo_calibration.hpp"
@@ -213,6 +217,69 @@ void BM_FullPipelineOverlapped(benchmark::State& state) {
   cv::setNumThreads(-1);
 }
 BENCHMARK(BM_FullPipelineOverlapped)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The support-test sample's grouping by bearing (60000 points in cloud order, where neighbours mostly
+// share a bin): ts::bin_support_sample (four interleaved counting sorts) against one counting sort with
+// one counter per bin, the obvious version, on the same input.
+struct BinningInput {
+  std::vector<Eigen::Vector3f> points;
+  std::vector<float> tangents;
+};
+const BinningInput& binning_input() {
+  static const BinningInput in = [] {
+    BinningInput b;
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> noise(-0.002f, 0.002f);
+    // Rows of a 1278-wide image: the tangent sweeps across each row, forward range grows by row.
+    for (int row = 0; b.points.size() < 60000; ++row) {
+      const float forward = 2.0f + 0.4f * static_cast<float>(row);
+      for (int col = 0; col < 1278 && b.points.size() < 60000; col += 21) {
+        const float t = -0.8f + 1.6f * static_cast<float>(col) / 1278.0f + noise(rng);
+        b.points.emplace_back(t * forward, forward, 0.01f * noise(rng));
+        b.tangents.push_back(t);
+      }
+    }
+    return b;
+  }();
+  return in;
+}
+void BM_SupportBinning_Interleaved(benchmark::State& state) {
+  const BinningInput& in = binning_input();
+  ts::SupportInput support;
+  std::vector<Eigen::Vector3f> binned;
+  std::vector<std::uint8_t> scratch;
+  for (auto _ : state) {
+    ts::bin_support_sample(in.points, in.tangents, 256, support, binned, scratch);
+    benchmark::DoNotOptimize(binned.data());
+  }
+}
+BENCHMARK(BM_SupportBinning_Interleaved)->Unit(benchmark::kMicrosecond)->Repetitions(7)->ReportAggregatesOnly(true);
+void BM_SupportBinning_OneCounter(benchmark::State& state) {
+  const BinningInput& in = binning_input();
+  ts::SupportInput support;
+  std::vector<Eigen::Vector3f> binned;
+  std::vector<std::uint8_t> bin;
+  constexpr std::size_t kBins = 256;
+  for (auto _ : state) {
+    float tmin = std::numeric_limits<float>::infinity(), tmax = -tmin;
+    for (const float t : in.tangents) tmin = std::min(tmin, t), tmax = std::max(tmax, t);
+    support.bin_start.assign(kBins + 1, 0);
+    support.tangent_min = tmin;
+    support.bin_width = std::max(1e-6f, (tmax - tmin) / static_cast<float>(kBins)) * 1.0001f;
+    support.bins_per_tangent = 1.0f / support.bin_width;
+    bin.resize(in.points.size());
+    binned.resize(in.points.size());
+    for (std::size_t i = 0; i < in.points.size(); ++i) {
+      bin[i] = static_cast<std::uint8_t>(support.bin_of(in.tangents[i]));
+      ++support.bin_start[bin[i] + 1u];
+    }
+    for (std::size_t b = 0; b < kBins; ++b) support.bin_start[b + 1] += support.bin_start[b];
+    std::vector<std::uint32_t> fill(support.bin_start.begin(), support.bin_start.end() - 1);
+    for (std::size_t i = 0; i < in.points.size(); ++i) binned[fill[bin[i]]++] = in.points[i];
+    benchmark::DoNotOptimize(binned.data());
+  }
+}
+BENCHMARK(BM_SupportBinning_OneCounter)->Unit(benchmark::kMicrosecond)->Repetitions(7)->ReportAggregatesOnly(true);
 
 }  // namespace
 

@@ -3,8 +3,13 @@
 // sequences is in test_detector_stereo.cpp.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <random>
+#include <stdexcept>
+#include <tuple>
+#include <vector>
 
 #include "surface/ray_scene.hpp"
 #include "tidewatch/surface/detector.hpp"
@@ -222,6 +227,63 @@ TEST(DetectorCloud, SeeThroughCountsMatchReference) {
   EXPECT_GT(rays, 20);
   EXPECT_NEAR(st.rays, rays, 2);  // float rounding at the window edges
   EXPECT_NEAR(st.beyond, behind, 2);
+}
+
+// bin_support_sample: the binned points are a permutation of the input; every bin holds exactly the
+// points whose bin_of is that bin; and for random tangent windows, the bins bin_of(t0)..bin_of(t1) hold
+// every point whose tangent lies in [t0, t1] (the property the support test relies on), checked against
+// a scan of all points. Runs of equal tangents (as neighbouring pixels give) and a single bin included.
+TEST(DetectorCloud, SupportBinsHoldEveryPointOfATangentWindow) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> ux(-8, 8), uy(0.1f, 20), uz(-0.2f, 0.5f);
+  for (std::size_t bins : {1u, 7u, 256u}) {
+    std::vector<Eigen::Vector3f> pts;
+    std::vector<float> tangents;
+    while (pts.size() < 5000) {
+      const Eigen::Vector3f p(ux(rng), uy(rng), uz(rng));
+      for (int k = 0; k < 1 + static_cast<int>(rng() % 6); ++k) {  // short runs of one point
+        pts.push_back(p);
+        tangents.push_back(p.x() / p.y());
+      }
+    }
+    ts::SupportInput support;
+    std::vector<Eigen::Vector3f> binned;
+    std::vector<std::uint8_t> scratch;
+    ts::bin_support_sample(pts, tangents, bins, support, binned, scratch);
+    ASSERT_EQ(support.bin_start.size(), bins + 1);
+    ASSERT_EQ(support.bin_start.back(), pts.size());
+    ASSERT_EQ(binned.size(), pts.size());
+    const auto key = [](const Eigen::Vector3f& p) { return std::make_tuple(p.x(), p.y(), p.z()); };
+    std::vector<std::tuple<float, float, float>> a, b;
+    for (const auto& p : pts) a.push_back(key(p));
+    for (const auto& p : binned) b.push_back(key(p));
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    EXPECT_EQ(a, b) << "bins " << bins;
+    for (std::size_t bin = 0; bin < bins; ++bin)
+      for (std::uint32_t i = support.bin_start[bin]; i < support.bin_start[bin + 1]; ++i) {
+        ASSERT_EQ(support.bin_of(binned[i].x() / binned[i].y()), bin) << "bins " << bins;
+      }
+    std::uniform_real_distribution<float> ut(-80, 80);
+    for (int trial = 0; trial < 200; ++trial) {
+      float t0 = ut(rng), t1 = ut(rng);
+      if (t0 > t1) std::swap(t0, t1);
+      std::size_t inside = 0, found = 0;
+      for (float t : tangents) inside += t >= t0 && t <= t1;
+      for (std::uint32_t i = support.bin_start[support.bin_of(t0)]; i < support.bin_start[support.bin_of(t1) + 1]; ++i) {
+        const float t = binned[i].x() / binned[i].y();
+        found += t >= t0 && t <= t1;
+      }
+      ASSERT_EQ(found, inside) << "bins " << bins << " window " << t0 << " " << t1;
+    }
+  }
+  ts::SupportInput empty;
+  std::vector<Eigen::Vector3f> none;
+  std::vector<std::uint8_t> scratch;
+  ts::bin_support_sample({}, {}, 16, empty, none, scratch);
+  EXPECT_EQ(empty.bin_start, std::vector<std::uint32_t>(17, 0));
+  EXPECT_THROW(ts::bin_support_sample({}, {}, 0, empty, none, scratch), std::invalid_argument);
+  EXPECT_THROW(ts::bin_support_sample({}, {}, 257, empty, none, scratch), std::invalid_argument);
 }
 
 // Algorithm 1 step 7 (the blocked, vectorised pass) against a plain loop in double precision: the points

@@ -1,7 +1,6 @@
 #include "tidewatch/surface/detector.hpp"
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cstdint>
 #include <cstring>
@@ -197,31 +196,9 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
   // 10-11: Objects <- FloodFill(3Dblobs); Obstacles <- MeanMinMax(Objects).
   t0 = Clock::now();
   {
-    // The support-test sample grouped by bearing (a counting sort into bins of lateral / forward), so
-    // that each component reads only its wedge.
+    // The support-test sample grouped by bearing, so that each component reads only its wedge.
     SupportInput& support = support_;
-    constexpr std::size_t kBins = 256;
-    float tmin = std::numeric_limits<float>::infinity(), tmax = -tmin;
-    for (const float t : support_tangent_) {
-      tmin = std::min(tmin, t);
-      tmax = std::max(tmax, t);
-    }
-    support.bin_start.assign(kBins + 1, 0);
-    binned_support_.resize(support_sample_.size());
-    if (!support_sample_.empty()) {
-      support.tangent_min = tmin;
-      support.bin_width = std::max(1e-6f, (tmax - tmin) / static_cast<float>(kBins)) * 1.0001f;
-      support.bins_per_tangent = 1.0f / support.bin_width;
-      support_bin_.resize(support_sample_.size());
-      for (std::size_t i = 0; i < support_tangent_.size(); ++i) {
-        const std::size_t b = support.bin_of(support_tangent_[i]);
-        support_bin_[i] = static_cast<std::uint8_t>(b);
-        ++support.bin_start[b + 1];
-      }
-      for (std::size_t b = 0; b < kBins; ++b) support.bin_start[b + 1] += support.bin_start[b];
-      std::vector<std::uint32_t> fill(support.bin_start.begin(), support.bin_start.end() - 1);
-      for (std::size_t i = 0; i < support_sample_.size(); ++i) binned_support_[fill[support_bin_[i]]++] = support_sample_[i];
-    }
+    bin_support_sample(support_sample_, support_tangent_, 256, support, binned_support_, support_bin_);
     support.plane_points = &binned_support_;
     support.camera_height_m = result.plane.offset();
     support.depth_spread_per_m2 = density_options_.disparity_noise_px /

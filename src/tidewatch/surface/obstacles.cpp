@@ -1,6 +1,7 @@
 #include "tidewatch/surface/obstacles.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -280,6 +281,55 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
   std::stable_sort(result.obstacles.begin(), result.obstacles.end(),
                    [](const Obstacle& a, const Obstacle& b) { return a.range_m < b.range_m; });
   return result;
+}
+
+void bin_support_sample(const std::vector<Eigen::Vector3f>& points, const std::vector<float>& tangents, std::size_t bins,
+                        SupportInput& support, std::vector<Eigen::Vector3f>& binned, std::vector<std::uint8_t>& scratch) {
+  if (bins < 1 || bins > 256) throw std::invalid_argument("bin_support_sample: bins must be in [1, 256], got " + std::to_string(bins));
+  if (tangents.size() != points.size()) throw std::invalid_argument("bin_support_sample: one tangent per point expected");
+  const std::size_t n = points.size();
+  // The tangents' range in four independent chains (one min and one max chain would wait on each other).
+  constexpr std::size_t kLanes = 4;
+  std::array<float, kLanes> lo, hi;
+  lo.fill(std::numeric_limits<float>::infinity());
+  hi.fill(-std::numeric_limits<float>::infinity());
+  std::size_t i0 = 0;
+  for (; i0 + kLanes <= n; i0 += kLanes)
+    for (std::size_t lane = 0; lane < kLanes; ++lane) {
+      lo[lane] = std::min(lo[lane], tangents[i0 + lane]);
+      hi[lane] = std::max(hi[lane], tangents[i0 + lane]);
+    }
+  for (; i0 < n; ++i0) {
+    lo[0] = std::min(lo[0], tangents[i0]);
+    hi[0] = std::max(hi[0], tangents[i0]);
+  }
+  const float tmin = *std::min_element(lo.begin(), lo.end()), tmax = *std::max_element(hi.begin(), hi.end());
+  support.bin_start.assign(bins + 1, 0);
+  binned.resize(n);
+  if (n == 0) return;
+  support.tangent_min = tmin;
+  support.bin_width = std::max(1e-6f, (tmax - tmin) / static_cast<float>(bins)) * 1.0001f;
+  support.bins_per_tangent = 1.0f / support.bin_width;
+  // Four interleaved counting sorts (point i in lane i % 4): neighbouring points of a cloud mostly share
+  // a bin, and one counter per bin would chain every increment through memory.
+  scratch.resize(n);
+  std::vector<std::array<std::uint32_t, kLanes>> next(bins, std::array<std::uint32_t, kLanes>{});
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t b = support.bin_of(tangents[i]);
+    scratch[i] = static_cast<std::uint8_t>(b);
+    ++next[b][i % kLanes];
+  }
+  std::uint32_t start = 0;
+  for (std::size_t b = 0; b < bins; ++b) {
+    support.bin_start[b] = start;
+    for (std::size_t lane = 0; lane < kLanes; ++lane) {
+      const std::uint32_t c = next[b][lane];
+      next[b][lane] = start;  // now the lane's next slot in bin b
+      start += c;
+    }
+  }
+  support.bin_start[bins] = start;
+  for (std::size_t i = 0; i < n; ++i) binned[next[scratch[i]][i % kLanes]++] = points[i];
 }
 
 SeeThrough see_through(double tan_lo, double tan_hi, double far_m, double low_m,

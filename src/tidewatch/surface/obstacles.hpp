@@ -140,12 +140,21 @@ struct SupportInput {
     const std::size_t bins = bin_start.size() > 1 ? bin_start.size() - 1 : 1;
     const float b = (tangent - tangent_min) * bins_per_tangent;
     if (!(b > 0.0f)) return 0;
-    return b >= static_cast<float>(bins - 1) ? bins - 1 : static_cast<std::size_t>(b);
+    // Through int (b < bins <= 2^24 here): float -> unsigned 64-bit costs a branch and a fix-up on x86.
+    return b >= static_cast<float>(bins - 1) ? bins - 1 : static_cast<std::size_t>(static_cast<int>(b));
   }
   double camera_height_m = 0.7;  ///< the plane's offset
   /// dz(Z) = depth_spread_per_m2 * Z^2 (sigma_d / (f b)); 0 for LIDAR.
   double depth_spread_per_m2 = 0.0;
 };
+
+/// Groups a plane-frame sample into `bins` (1..256) bins of tangent (lateral / forward, `tangents[i]` for
+/// `points[i]`) spanning the sample's tangents: sets support.bin_start, tangent_min, bin_width and
+/// bins_per_tangent, and fills `binned` with the points bin by bin (a permutation of `points`; within a bin
+/// in no particular order, which the support test, a count, does not see). `scratch` keeps memory
+/// between calls. The caller sets support.plane_points = &binned.
+void bin_support_sample(const std::vector<Eigen::Vector3f>& points, const std::vector<float>& tangents, std::size_t bins,
+                        SupportInput& support, std::vector<Eigen::Vector3f>& binned, std::vector<std::uint8_t>& scratch);
 
 /// Groups the above-water points by the flood-fill label of their cell and computes per-object statistics.
 /// `points` and `grid.point_cell` must correspond (the points voxelised into `grid`). With `support`
