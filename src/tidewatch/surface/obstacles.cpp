@@ -147,20 +147,45 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
   std::vector<Eigen::Vector3f> hi(objects.size(), Eigen::Vector3f::Constant(-finf));
   // Bearing interval of each component as lateral / forward (tangent of the bearing).
   std::vector<float> tan_lo(objects.size(), finf), tan_hi(objects.size(), -finf);
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const std::int32_t c = grid.point_cell[i];
-    if (c < 0) continue;
-    const std::uint32_t l = ff.dense[static_cast<std::size_t>(c)];
-    if (!l) continue;
-    objects[l - 1].members.push_back(static_cast<int>(i));
-    const Eigen::Vector3f q = have_plane_points ? grid.plane_points[i] : frame.to_plane(points[i].cast<double>()).cast<float>();
-    lo[l - 1] = lo[l - 1].cwiseMin(q);
-    hi[l - 1] = hi[l - 1].cwiseMax(q);
-    if (q.y() > 0.05f) {
-      const float t = q.x() / q.y();
-      tan_lo[l - 1] = std::min(tan_lo[l - 1], t);
-      tan_hi[l - 1] = std::max(tan_hi[l - 1], t);
+  {
+    // Neighbouring points mostly share a component: its box and bearing interval are accumulated in
+    // locals while the label stays the same and folded into the arrays when it changes (min and max are
+    // exact, so the order does not matter), instead of every point updating the arrays through memory.
+    std::uint32_t current = 0;
+    Eigen::Vector3f run_lo, run_hi;
+    float run_tan_lo = finf, run_tan_hi = -finf;
+    const auto fold = [&] {
+      if (current == 0) return;
+      const std::size_t k = current - 1;
+      lo[k] = lo[k].cwiseMin(run_lo);
+      hi[k] = hi[k].cwiseMax(run_hi);
+      tan_lo[k] = std::min(tan_lo[k], run_tan_lo);
+      tan_hi[k] = std::max(tan_hi[k], run_tan_hi);
+    };
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const std::int32_t c = grid.point_cell[i];
+      if (c < 0) continue;
+      const std::uint32_t l = ff.dense[static_cast<std::size_t>(c)];
+      if (!l) continue;
+      if (l != current) {
+        fold();
+        current = l;
+        run_lo = Eigen::Vector3f::Constant(finf);
+        run_hi = Eigen::Vector3f::Constant(-finf);
+        run_tan_lo = finf;
+        run_tan_hi = -finf;
+      }
+      objects[l - 1].members.push_back(static_cast<int>(i));
+      const Eigen::Vector3f q = have_plane_points ? grid.plane_points[i] : frame.to_plane(points[i].cast<double>()).cast<float>();
+      run_lo = run_lo.cwiseMin(q);
+      run_hi = run_hi.cwiseMax(q);
+      if (q.y() > 0.05f) {
+        const float t = q.x() / q.y();
+        run_tan_lo = std::min(run_tan_lo, t);
+        run_tan_hi = std::max(run_tan_hi, t);
+      }
     }
+    fold();
   }
   std::vector<SeeThrough> support_of(objects.size());
   if (support != nullptr && support->plane_points != nullptr && options.max_see_through < 1.0) {
@@ -235,25 +260,36 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     }
     o.member_points.resize(o.members.size());
     // Accumulated in locals (not in the object's members, which would chain every iteration through memory).
+    // The extents of float inputs are taken in float: the same values as in double, for half the work.
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    Eigen::Vector3d min_camera = Eigen::Vector3d::Constant(inf), max_camera = Eigen::Vector3d::Constant(-inf);
-    Eigen::Vector3d min_plane = min_camera, max_plane = max_camera;
+    Eigen::Vector3f min_camera = Eigen::Vector3f::Constant(finf), max_camera = Eigen::Vector3f::Constant(-finf);
+    Eigen::Vector3d min_plane = Eigen::Vector3d::Constant(inf), max_plane = Eigen::Vector3d::Constant(-inf);
+    Eigen::Vector3f min_plane_f = min_camera, max_plane_f = max_camera;
     double nearest2 = inf;
     for (std::size_t m = 0; m < o.members.size(); ++m) {
       const auto idx = static_cast<std::size_t>(o.members[m]);
       const Point3f& pf = points[idx];
       o.member_points[m] = pf;
       const Eigen::Vector3d p = pf.cast<double>();
-      const Eigen::Vector3d q = have_plane_points ? grid.plane_points[idx].cast<double>() : frame.to_plane(p);
       sum += p;
-      min_camera = min_camera.cwiseMin(p);
-      max_camera = max_camera.cwiseMax(p);
-      min_plane = min_plane.cwiseMin(q);
-      max_plane = max_plane.cwiseMax(q);
+      min_camera = min_camera.cwiseMin(pf);
+      max_camera = max_camera.cwiseMax(pf);
+      if (have_plane_points) {
+        min_plane_f = min_plane_f.cwiseMin(grid.plane_points[idx]);
+        max_plane_f = max_plane_f.cwiseMax(grid.plane_points[idx]);
+      } else {
+        const Eigen::Vector3d q = frame.to_plane(p);
+        min_plane = min_plane.cwiseMin(q);
+        max_plane = max_plane.cwiseMax(q);
+      }
       nearest2 = std::min(nearest2, p.squaredNorm());
     }
-    o.min_camera = min_camera;
-    o.max_camera = max_camera;
+    if (have_plane_points) {
+      min_plane = min_plane_f.cast<double>();
+      max_plane = max_plane_f.cast<double>();
+    }
+    o.min_camera = min_camera.cast<double>();
+    o.max_camera = max_camera.cast<double>();
     o.min_plane = min_plane;
     o.max_plane = max_plane;
     if (options.max_base_height_m > 0.0 && o.min_plane.z() > options.max_base_height_m) {
