@@ -86,14 +86,44 @@ long count_at_or_above(const uchar* v, std::size_t n, uchar t) {
   return count;
 }
 
+// Pass 3 (t >= 1): sums of B, G, R over the pixels whose usable dark value is >= t, and their number.
+// Such pixels are few (the top fraction): blocks of 32 without one are skipped after a vectorised maximum.
 TIDEWATCH_CLONE_AVX2
-uchar row_max(const uchar* v, int n) {
-  uchar m = 0;
-  for (int x = 0; x < n; ++x) m = std::max(m, v[x]);
-  return m;
+long sum_usable_at_or_above(const uchar* p, const uchar* usable_dark, int n, uchar t, long* sum_bgr) {
+  constexpr int kBlock = 32;
+  long count = 0;
+  const auto take = [&](int x) {
+    ++count;
+    sum_bgr[0] += p[3 * x];
+    sum_bgr[1] += p[3 * x + 1];
+    sum_bgr[2] += p[3 * x + 2];
+  };
+  int x = 0;
+  for (; x + kBlock <= n; x += kBlock) {
+    uchar m = 0;
+    for (int j = 0; j < kBlock; ++j) m = std::max(m, usable_dark[x + j]);
+    if (m < t) continue;
+    int c = 0, s0 = 0, s1 = 0, s2 = 0;  // branch-free in a block with a hit (a level often fills it)
+    for (int j = 0; j < kBlock; ++j) {
+      const int k = usable_dark[x + j] >= t;
+      const uchar* q = p + 3 * (x + j);
+      c += k;
+      s0 += k * q[0];
+      s1 += k * q[1];
+      s2 += k * q[2];
+    }
+    count += c;
+    sum_bgr[0] += s0;
+    sum_bgr[1] += s1;
+    sum_bgr[2] += s2;
+  }
+  for (; x < n; ++x) {
+    if (usable_dark[x] >= t) take(x);
+  }
+  return count;
 }
 
-// Pass 3: sums of B, G, R over usable pixels with dark >= threshold, and their number.
+// Pass 3 for t = 0 (every usable pixel): sums of B, G, R over usable pixels with dark >= threshold, and their number.
 TIDEWATCH_CLONE_AVX2
 long sum_at_or_above(const uchar* p, const uchar* d, int n, int sat, int threshold, long* sum_bgr) {
   long count = 0, sb = 0, sg = 0, sr = 0;
@@ -183,13 +213,13 @@ GlobalLight estimate_global_light(const cv::Mat& bgr, const cv::Mat& dark, const
       }
       threshold = lo;
     }
-    // The mean colour of the usable pixels at or above the threshold (from t >= 1 only rows that hold
-    // such a pixel are read again).
+    // The mean colour of the usable pixels at or above the threshold.
     long total[3] = {0, 0, 0};
     long n = 0;
     for (int y = 0; y < bgr.rows; ++y) {
-      if (threshold >= 1 && row_max(usable_dark.ptr<uchar>(y), bgr.cols) < threshold) continue;
-      n += sum_at_or_above(bgr.ptr<uchar>(y), dark.ptr<uchar>(y), bgr.cols, sat, threshold, total);
+      n += threshold >= 1 ? sum_usable_at_or_above(bgr.ptr<uchar>(y), usable_dark.ptr<uchar>(y), bgr.cols,
+                                                   static_cast<uchar>(threshold), total)
+                          : sum_at_or_above(bgr.ptr<uchar>(y), dark.ptr<uchar>(y), bgr.cols, sat, 0, total);
     }
     out.candidates = static_cast<int>(n);
     for (int c = 0; c < 3; ++c) out.A[c] = static_cast<float>(static_cast<double>(total[c]) / static_cast<double>(n));
