@@ -48,14 +48,31 @@ double median_of(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-void BM_Pipeline_Fast(benchmark::State& st) {
+// Cold caches: 64 MB written between frames (untimed), as a frame meets the caches in `tidewatch
+// compare` after the baseline's frame, or on a robot after decoding and other work.
+void evict_caches() {
+  static std::vector<unsigned char> junk(64u << 20);
+  static unsigned char v = 0;
+  ++v;
+  for (std::size_t i = 0; i < junk.size(); i += 64) junk[i] = v;
+  benchmark::DoNotOptimize(junk.data());
+  benchmark::ClobberMemory();
+}
+
+// The default pipeline frame after frame, with per-stage medians (the pipeline's own stage clock, ms) as
+// counters; `cold`: caches evicted before each frame.
+void run_fast_pipeline(benchmark::State& st, bool cold) {
   const int w = static_cast<int>(st.range(0));
   underwater::UnderwaterPipeline p(config_for(w));
   underwater::UnderwaterFrameResult r;  // reused, as a video loop does
   const cv::Mat& f = frame_for(w);
-  // Per-stage medians (the pipeline's own stage clock), ms, as counters.
   std::map<std::string, std::vector<double>> stage;
   for (auto _ : st) {
+    if (cold) {
+      st.PauseTiming();
+      evict_caches();
+      st.ResumeTiming();
+    }
     p.process(f, r);
     stage["copy_ms"].push_back(r.times.resize_ms);
     stage["total_ms"].push_back(r.times.total_ms);
@@ -69,6 +86,8 @@ void BM_Pipeline_Fast(benchmark::State& st) {
   }
   for (auto& [name, v] : stage) st.counters[name] = median_of(v);
 }
+void BM_Pipeline_Fast(benchmark::State& st) { run_fast_pipeline(st, false); }
+void BM_Pipeline_FastCold(benchmark::State& st) { run_fast_pipeline(st, true); }
 // frame.analysis_step = 2 / 4: the stages after the patch minimum on every 2nd / 4th pixel.
 void BM_Pipeline_FastStep2(benchmark::State& st) {
   const int w = static_cast<int>(st.range(0));
@@ -87,38 +106,6 @@ void BM_Pipeline_FastStep4(benchmark::State& st) {
   underwater::UnderwaterFrameResult r;
   const cv::Mat& f = frame_for(w);
   for (auto _ : st) p.process(f, r);
-}
-// Cold caches: 64 MB written between frames (untimed), as a frame meets the caches in `tidewatch
-// compare` after the baseline's frame, or on a robot after decoding and other work.
-void evict_caches() {
-  static std::vector<unsigned char> junk(64u << 20);
-  static unsigned char v = 0;
-  ++v;
-  for (std::size_t i = 0; i < junk.size(); i += 64) junk[i] = v;
-  benchmark::DoNotOptimize(junk.data());
-  benchmark::ClobberMemory();
-}
-void BM_Pipeline_FastCold(benchmark::State& st) {
-  const int w = static_cast<int>(st.range(0));
-  underwater::UnderwaterPipeline p(config_for(w));
-  underwater::UnderwaterFrameResult r;
-  const cv::Mat& f = frame_for(w);
-  std::map<std::string, std::vector<double>> stage;
-  for (auto _ : st) {
-    st.PauseTiming();
-    evict_caches();
-    st.ResumeTiming();
-    p.process(f, r);
-    stage["copy_ms"].push_back(r.times.resize_ms);
-    stage["dark_ms"].push_back(r.times.dark_channel_ms);
-    stage["A_ms"].push_back(r.times.global_light_ms);
-    stage["depth_ms"].push_back(r.times.depth_ms);
-    stage["filter_ms"].push_back(r.times.filter_ms);
-    stage["erosion_ms"].push_back(r.times.erosion_ms);
-    stage["rois_ms"].push_back(r.times.rois_ms);
-    stage["escape_ms"].push_back(r.times.escape_ms);
-  }
-  for (auto& [name, v] : stage) st.counters[name] = median_of(v);
 }
 void BM_Pipeline_OpenCVCold(benchmark::State& st) {
   const int w = static_cast<int>(st.range(0));
