@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <iostream>
 #include <random>
+#include <stdexcept>
 
 #include "scene_helpers.hpp"
 #include "tidewatch/underwater/udcp.hpp"
@@ -130,6 +131,16 @@ TEST(GlobalLight, RobustMatchesSortingOnEveryPath) {
       EXPECT_EQ(got.candidates, ref.candidates) << "fraction " << fraction;
       for (int c = 0; c < 3; ++c) EXPECT_NEAR(got.A[c], ref.A[c], 1e-3) << "fraction " << fraction;
     }
+}
+
+TEST(GlobalLight, DarkChannelOfAnotherSizeIsAnError) {
+  const cv::Mat img = testing::hazy_scene({64, 48}, 1, 2);
+  cv::Mat dark(47, 64, CV_8UC1, cv::Scalar(10));
+  for (const char* m : {"brightest", "robust"}) {
+    UdcpOptions o;
+    o.global_light = m;
+    EXPECT_THROW(estimate_global_light(img, dark, o), std::invalid_argument) << m;
+  }
 }
 
 TEST(GlobalLight, BlackFrameIsInvalid) {

@@ -51,7 +51,7 @@ void min_green_blue_row(const uchar* p, int n, uchar* out) {
 // 0 -- into `out`; returns the usable count and, in max_dark, the largest usable dark value (0 if none).
 TIDEWATCH_CLONE_AVX2
 long usable_dark_row(const uchar* p, const uchar* d, int n, int sat, uchar* out, int& max_dark) {
-  const uchar below = static_cast<uchar>(sat - 1);  // usable: max(B, G, R) <= sat - 1 (sat in 1..255)
+  const uchar below = static_cast<uchar>(sat - 1);  // usable: max(B, G, R) <= sat - 1 (sat in 1..256)
   int usable = 0;
   uchar m = 0;
   for (int x = 0; x < n; ++x) {
@@ -123,7 +123,8 @@ long sum_usable_at_or_above(const uchar* p, const uchar* usable_dark, int n, uch
   return count;
 }
 
-// Pass 3 for t = 0 (every usable pixel): sums of B, G, R over usable pixels with dark >= threshold, and their number.
+// Pass 3 for t = 0 (every usable pixel; also any t, as the reference the fast pass replaced): sums of
+// B, G, R over usable pixels with dark >= threshold, and their number.
 TIDEWATCH_CLONE_AVX2
 long sum_at_or_above(const uchar* p, const uchar* d, int n, int sat, int threshold, long* sum_bgr) {
   long count = 0, sb = 0, sg = 0, sr = 0;
@@ -176,11 +177,19 @@ GlobalLight estimate_global_light(const cv::Mat& bgr, const cv::Mat& dark, const
     out.reason = "empty frame";
     return out;
   }
+  if (bgr.type() != CV_8UC3 || dark.type() != CV_8UC1 || bgr.size() != dark.size()) {
+    throw std::invalid_argument("estimate_global_light: expected a CV_8UC3 frame and a CV_8UC1 dark channel of its size");
+  }
   if (options.global_light == "robust") {
     // The top fraction of the usable (unsaturated) pixels' dark values is a threshold on the value: the
     // largest t with count(dark >= t) >= wanted, found by bisection over t with vectorised counts of
     // the usable dark values (one byte per pixel, 0 where unusable).
-    const int sat = options.saturation_level;
+    // usable: every channel below sat (config range 1..255; 256 and above: every pixel).
+    const int sat = std::min(options.saturation_level, 256);
+    if (sat < 1) {
+      out.reason = "every pixel saturated (saturation_level < 1)";
+      return out;
+    }
     cv::Mat local;
     cv::Mat& usable_dark = workspace ? *workspace : local;
     if (!usable_dark.isContinuous()) usable_dark.release();
