@@ -123,15 +123,13 @@ long sum_usable_at_or_above(const uchar* p, const uchar* usable_dark, int n, uch
   return count;
 }
 
-// Pass 3 for t = 0 (every usable pixel; also any t, as the reference the fast pass replaced): sums of
-// B, G, R over usable pixels with dark >= threshold, and their number.
+// Pass 3 for t = 0: sums of B, G, R over every usable pixel (every channel below `sat`), and their number.
 TIDEWATCH_CLONE_AVX2
-long sum_at_or_above(const uchar* p, const uchar* d, int n, int sat, int threshold, long* sum_bgr) {
+long sum_usable(const uchar* p, int n, int sat, long* sum_bgr) {
   long count = 0, sb = 0, sg = 0, sr = 0;
   for (int x = 0; x < n; ++x) {
     const int b = p[3 * x], g = p[3 * x + 1], r = p[3 * x + 2];
-    const int hi = std::max(std::max(b, g), r);
-    const int take = (hi < sat) & (d[x] >= threshold);
+    const int take = std::max(std::max(b, g), r) < sat;
     count += take;
     sb += take ? b : 0;
     sg += take ? g : 0;
@@ -228,7 +226,7 @@ GlobalLight estimate_global_light(const cv::Mat& bgr, const cv::Mat& dark, const
     for (int y = 0; y < bgr.rows; ++y) {
       n += threshold >= 1 ? sum_usable_at_or_above(bgr.ptr<uchar>(y), usable_dark.ptr<uchar>(y), bgr.cols,
                                                    static_cast<uchar>(threshold), total)
-                          : sum_at_or_above(bgr.ptr<uchar>(y), dark.ptr<uchar>(y), bgr.cols, sat, 0, total);
+                          : sum_usable(bgr.ptr<uchar>(y), bgr.cols, sat, total);
     }
     out.candidates = static_cast<int>(n);
     for (int c = 0; c < 3; ++c) out.A[c] = static_cast<float>(static_cast<double>(total[c]) / static_cast<double>(n));
