@@ -208,14 +208,31 @@ int run_compare(const CompareOptions& o) {
     for (std::size_t i = 0; i < folds.size(); ++i) training_note += (i ? "; " : "") + folds[i].note;
   }
 
-  // Both methods on the same frames, one core, alternating per frame so load changes hit both alike.
+  // Both methods on the same frames, one core. Per fold, three passes over the test frames:
+  //  1. UDCP alone, as it runs on a vehicle: its buffers warm from the previous frame, each frame read
+  //     from memory (timing only);
+  //  2. both methods alternating per frame, UDCP first, so each UDCP frame starts with the caches the
+  //     baseline's 150 ms evicted (the baseline's time, the "UDCP after the baseline" time, the quality
+  //     scores and the video come from this pass);
+  //  3. UDCP alone again, so the two alone passes bracket the baseline's in time and a change of the
+  //     machine's speed during the fold hits both methods alike.
   cv::setNumThreads(1);
-  Stats su, ss;
+  Stats su, ss, su_alone;
   std::vector<std::pair<Stats, Stats>> per_fold;  // (UDCP, baseline) of each fold
   PartialVideo video((fs::path(o.out) / "compare.mp4").string(), 15.0);
+  const auto time_alone = [&](AvoidMethod& method, const Fold& fold) {
+    method.process(frames[fold.begin].bgr, 0, 0.0, false);  // warm-up, not timed
+    method.reset();
+    for (std::size_t i = fold.begin; i < fold.end; ++i) {
+      if (independent) method.reset();
+      su_alone.ms.push_back(method.process(frames[i].bgr, frames[i].index, frames[i].time_s, false).total_ms);
+    }
+    method.reset();
+  };
   for (const Fold& fold : folds) {
     auto udcp = make_udcp_method(config);
     auto superpixel = make_superpixel_method(sp, fold.model, config);
+    time_alone(*udcp, fold);
     // Warm-up on the first test frame (buffers, lazy initialisation), not timed.
     udcp->process(frames[fold.begin].bgr, 0, 0.0, false);
     superpixel->process(frames[fold.begin].bgr, 0, 0.0, false);
@@ -252,18 +269,24 @@ int run_compare(const CompareOptions& o) {
       }
     }
     per_fold.emplace_back(fu, fs_);
+    time_alone(*udcp, fold);
   }
   video.commit();
   cv::setNumThreads(-1);
 
   std::ostringstream md;
-  md << "## tidewatch compare: " << what << "\n\n" << training_note << ". Per-frame time on one core (cv::setNumThreads(1)), both methods in the same run, after one untimed warm-up frame.\n\n";
+  const auto seconds = [](const Stats& s) { return fmt("%.5f", s.mean() / 1000) + " | " + fmt("%.5f", s.stddev() / 1000); };
+  const auto ratio = [&](const Stats& s) { return fmt("%.1f", s.mean() > 0 ? ss.mean() / s.mean() : 0.0); };
+  md << "## tidewatch compare: " << what << "\n\n" << training_note
+     << ". Per-frame time on one core (cv::setNumThreads(1)), both methods in the same run, after one untimed "
+        "warm-up frame per pass. UDCP is timed alone (a pass over the test frames before and one after the "
+        "baseline's, as it runs on a vehicle) and right after each baseline frame (its caches evicted).\n\n";
   md << "| method | average time (s) | std. deviation (s) | frames |\n|---|---|---|---|\n";
-  md << "| Rodriguez-Teiles et al. [12] (superpixel baseline) | " << fmt("%.4f", ss.mean() / 1000) << " | "
-     << fmt("%.4f", ss.stddev() / 1000) << " | " << ss.frames << " |\n";
-  md << "| our method (UDCP) | " << fmt("%.4f", su.mean() / 1000) << " | " << fmt("%.4f", su.stddev() / 1000) << " | "
-     << su.frames << " |\n\n";
-  md << "UDCP is **" << fmt("%.1f", su.mean() > 0 ? ss.mean() / su.mean() : 0.0) << "x** faster than the baseline (the paper: 25x offline, 19x online).\n\n";
+  md << "| Rodriguez-Teiles et al. [12] (superpixel baseline) | " << seconds(ss) << " | " << ss.frames << " |\n";
+  md << "| our method (UDCP) | " << seconds(su_alone) << " | " << su.frames << " |\n";
+  md << "| our method (UDCP), right after each baseline frame | " << seconds(su) << " | " << su.frames << " |\n\n";
+  md << "UDCP is **" << ratio(su_alone) << "x** faster than the baseline (the paper: 25x offline, 19x online); "
+     << ratio(su) << "x when it runs right after each baseline frame.\n\n";
   if (su.scored > 0) {
     md << "| method | safe escape (circle in true free space) | no escape found | free-mask balanced accuracy |\n|---|---|---|---|\n";
     for (auto [name, s] : {std::pair{"superpixel baseline [12]", &ss}, std::pair{"UDCP", &su}}) {

@@ -30,7 +30,10 @@ TEST(CompareCli, ShortSyntheticClipHasBothRowsAndQuality) {
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("| Rodriguez-Teiles et al. [12] (superpixel baseline) | "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("| our method (UDCP) | "), std::string::npos) << r.output;
+  // UDCP is timed alone and right after each baseline frame; both rows and both ratios are reported.
+  EXPECT_NE(r.output.find("| our method (UDCP), right after each baseline frame | "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("faster than the baseline"), std::string::npos);
+  EXPECT_NE(r.output.find("x when it runs right after each baseline frame"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("safe escape"), std::string::npos);
   // Default: 2-fold cross-validation, and the note says which frames trained and tested each fold.
   EXPECT_NE(r.output.find("2-fold cross-validation"), std::string::npos) << r.output;
