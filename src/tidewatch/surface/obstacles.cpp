@@ -383,16 +383,23 @@ SeeThrough see_through(double tan_lo, double tan_hi, double far_m, double low_m,
   const auto z_top = static_cast<float>(low_m);
   const auto t0 = static_cast<float>(tan_lo), t1 = static_cast<float>(tan_hi);
   const auto y_beyond = static_cast<float>(far_m + beyond_m);
-  for (const Eigen::Vector3f* it = begin; it != end; ++it) {
-    const Eigen::Vector3f& q = *it;
-    if (!(q.y() > 0.05f)) continue;
-    const float t = q.x() / q.y();
-    if (t < t0 || t > t1) continue;
-    const float z = hc + (q.z() - hc) * (y_far / q.y());
-    if (z < 0.0f || z > z_top) continue;
-    ++st.rays;
-    if (q.y() > y_beyond) ++st.beyond;
+  // Branch-free, so that the compiler vectorises it: every test is evaluated for every point and the
+  // counts add the results. The same float operations as one test after the other, hence the same
+  // counts (for forward <= 0.05 the quotients may be inf or NaN, but that point is masked out).
+  const auto n = static_cast<std::size_t>(end - begin);
+  const float* p = begin->data();
+  static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "packed points");
+  int rays = 0, beyond = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const float x = p[3 * i], y = p[3 * i + 1], zq = p[3 * i + 2];
+    const float t = x / y;
+    const float z = hc + (zq - hc) * (y_far / y);
+    const bool on_ray = (y > 0.05f) & (t >= t0) & (t <= t1) & (z >= 0.0f) & (z <= z_top);
+    rays += on_ray;
+    beyond += on_ray & (y > y_beyond);
   }
+  st.rays = rays;
+  st.beyond = beyond;
   return st;
 }
 
