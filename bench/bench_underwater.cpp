@@ -125,11 +125,22 @@ void BM_Pipeline_OpenCV(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(reference::reference_pipeline(f, c));
 }
 
-void BM_PatchMin_VanHerk(benchmark::State& st) {
+// The library's patch minimum: van Herk down the columns, doubling along the rows up to k = 31.
+void BM_PatchMin_Ours(benchmark::State& st) {
   const int w = static_cast<int>(st.range(0)), k = static_cast<int>(st.range(1));
   cv::Mat src, dst;
   underwater::min_green_blue(frame_for(w), src);
-  for (auto _ : st) image::min_filter_square(src, dst, k);
+  image::MinFilterBuffers buffers;
+  for (auto _ : st) image::min_filter_square(src, dst, k, &buffers);
+}
+// Van Herk on both axes (the horizontal pass on the transpose): what min_filter_square did before the
+// doubling pass, and still does above k = 31.
+void BM_PatchMin_VanHerkTransposed(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0)), k = static_cast<int>(st.range(1));
+  cv::Mat src, dst;
+  underwater::min_green_blue(frame_for(w), src);
+  image::MinFilterBuffers buffers;
+  for (auto _ : st) image::min_filter_square_transposed(src, dst, k, &buffers);
 }
 void BM_PatchMin_CvErode(benchmark::State& st) {
   const int w = static_cast<int>(st.range(0)), k = static_cast<int>(st.range(1));
@@ -283,7 +294,8 @@ BENCHMARK(BM_Pipeline_FastStep4)->Apply(Args);
 BENCHMARK(BM_Pipeline_OpenCV)->Apply(Args);
 BENCHMARK(BM_Pipeline_FastCold)->Apply(Args);
 BENCHMARK(BM_Pipeline_OpenCVCold)->Apply(Args);
-BENCHMARK(BM_PatchMin_VanHerk)->Apply(ArgsK);
+BENCHMARK(BM_PatchMin_Ours)->Apply(ArgsK);
+BENCHMARK(BM_PatchMin_VanHerkTransposed)->Apply(ArgsK);
 BENCHMARK(BM_PatchMin_CvErode)->Apply(ArgsK);
 BENCHMARK(BM_DiskErosion_Meijster)->Apply(ArgsR);
 BENCHMARK(BM_DiskErosion_CvErode)->Apply(ArgsR);
@@ -346,7 +358,7 @@ int main(int argc, char** argv) {
       {"BM_Pipeline_FastStep2", "BM_Pipeline_OpenCV"},
       {"BM_Pipeline_FastStep4", "BM_Pipeline_OpenCV"},
       {"BM_Pipeline_FastCold", "BM_Pipeline_OpenCVCold"},
-      {"BM_PatchMin_VanHerk", "BM_PatchMin_CvErode"},
+      {"BM_PatchMin_Ours", "BM_PatchMin_CvErode"},
       {"BM_DiskErosion_Meijster", "BM_DiskErosion_CvErode"},
       {"BM_Depth_Lut", "BM_Depth_FloatLog"},
       {"BM_Filter_Code", "BM_Filter_Float"},
@@ -360,6 +372,15 @@ int main(int argc, char** argv) {
       if (jt == reporter.median_ms.end()) continue;
       std::printf("| %s%s | %.3f | %.3f | %.1fx |\n", fast.c_str() + 3, args.c_str(), ms, jt->second, jt->second / ms);
     }
+  }
+  // The patch minimum's two horizontal passes, side by side (the same exact result).
+  std::printf("\n| patch min @ size/k | doubling along rows (ms, median) | van Herk on the transpose (ms, median) | ratio |\n|---|---|---|---|\n");
+  for (const auto& [name, ms] : reporter.median_ms) {
+    const std::string ours = "BM_PatchMin_Ours";
+    if (name.rfind(ours + "/", 0) != 0) continue;
+    const auto jt = reporter.median_ms.find("BM_PatchMin_VanHerkTransposed" + name.substr(ours.size()));
+    if (jt == reporter.median_ms.end()) continue;
+    std::printf("| %s | %.3f | %.3f | %.2fx |\n", name.c_str() + ours.size(), ms, jt->second, jt->second / ms);
   }
   benchmark::Shutdown();
   return equal ? 0 : 1;

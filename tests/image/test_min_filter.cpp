@@ -37,23 +37,29 @@ TEST_P(MinFilterGrid, MatchesBruteForce) {
   std::mt19937 rng(1234 + c.rows * 7 + c.cols * 13 + c.k);
   cv::Mat src(c.rows, c.cols, CV_8UC1);
   for (auto it = src.begin<uchar>(); it != src.end<uchar>(); ++it) *it = static_cast<uchar>(rng() % 256);
-  cv::Mat fast;
+  cv::Mat fast, transposed;
   min_filter_square(src, fast, c.k);
+  min_filter_square_transposed(src, transposed, c.k);  // van Herk on both axes
   const cv::Mat ref = brute_force_min(src, c.k);
   EXPECT_EQ(cv::countNonZero(fast != ref), 0) << c.rows << "x" << c.cols << " k=" << c.k;
+  EXPECT_EQ(cv::countNonZero(transposed != ref), 0) << c.rows << "x" << c.cols << " k=" << c.k;
 }
 
 INSTANTIATE_TEST_SUITE_P(Grid, MinFilterGrid,
                          ::testing::Values(MinCase{1, 1, 1}, MinCase{1, 1, 15}, MinCase{7, 5, 3}, MinCase{5, 7, 9},
                                            MinCase{36, 64, 15}, MinCase{40, 33, 5}, MinCase{23, 61, 31},
                                            MinCase{64, 48, 1}, MinCase{3, 100, 15}, MinCase{100, 3, 15},
-                                           MinCase{45, 80, 45}));
+                                           MinCase{45, 80, 45},
+                                           // Around the doubling pass's steps (a power of two and one past
+                                           // it) and its limit kMaxDoublingK = 31; rows shorter than k.
+                                           MinCase{9, 12, 7}, MinCase{9, 12, 17}, MinCase{20, 10, 31},
+                                           MinCase{11, 70, 29}, MinCase{5, 200, 33}, MinCase{6, 2, 9}));
 
 TEST(MinFilter, AgreesWithOpenCvErodeOnLargeImage) {
   std::mt19937 rng(7);
   cv::Mat src(360, 640, CV_8UC1);
   for (auto it = src.begin<uchar>(); it != src.end<uchar>(); ++it) *it = static_cast<uchar>(rng() % 256);
-  for (int k : {3, 15, 31}) {
+  for (int k : {3, 15, 31, 61}) {
     cv::Mat fast, ref;
     min_filter_square(src, fast, k);
     cv::erode(src, ref, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));

@@ -109,6 +109,28 @@ void vertical_pass(const cv::Mat& src, cv::Mat& dst, int k, cv::Mat& g, cv::Mat&
   for (int y = 0; y < rows; ++y) min_rows(h.ptr<uchar>(y), g.ptr<uchar>(y + k - 1), dst.ptr<uchar>(y), cols);
 }
 
+// One row of the horizontal pass by doubling: over the row padded with k/2 values of 255 on each side,
+// a[i] = min of p consecutive values becomes min of 2p by one shifted minimum, until 2p > k; the window
+// of k is then the union of two windows of p (overlapping). ceil(log2 k) passes over one row in L1,
+// vectorised along the row, instead of two transposes of the whole image.
+TIDEWATCH_CLONE_AVX2
+void horizontal_min_row(const uchar* src, int cols, int k, uchar* a, uchar* b, uchar* dst) {
+  const int half = k / 2;
+  const int len = cols + 2 * half;
+  std::fill(a, a + half, static_cast<uchar>(255));
+  std::copy(src, src + cols, a + half);
+  std::fill(a + half + cols, a + len, static_cast<uchar>(255));
+  int p = 1;  // a[i] = min of padded[i .. i + p - 1], for i <= len - p
+  while (2 * p <= k) {
+    const int n = len - 2 * p + 1;
+    for (int i = 0; i < n; ++i) b[i] = a[i] < a[i + p] ? a[i] : a[i + p];
+    std::swap(a, b);
+    p *= 2;
+  }
+  const int far = k - p;  // [x, x + k - 1] = [x, x + p - 1] U [x + k - p, x + k - 1]
+  for (int x = 0; x < cols; ++x) dst[x] = a[x] < a[x + far] ? a[x] : a[x + far];
+}
+
 void check_k(int k) {
   if (k < 1 || k % 2 == 0) throw std::invalid_argument("min_filter: k must be odd and >= 1, got " + std::to_string(k));
 }
@@ -175,8 +197,32 @@ void min_filter_square(const cv::Mat& src, cv::Mat& dst, int k, MinFilterBuffers
   MinFilterBuffers local;
   MinFilterBuffers& b = buffers ? *buffers : local;
   vertical_pass(src, b.vertical, k, b.g, b.h);  // vertical pass
+  if (k > kMaxDoublingK) {
+    transpose_u8(b.vertical, b.transposed);
+    vertical_pass(b.transposed, b.horizontal_t, k, b.g_t, b.h_t);  // horizontal pass, on the transpose
+    transpose_u8(b.horizontal_t, dst);
+    return;
+  }
+  dst.create(src.rows, src.cols, CV_8UC1);
+  b.row_a.resize(static_cast<std::size_t>(src.cols + k));
+  b.row_b.resize(static_cast<std::size_t>(src.cols + k));
+  for (int y = 0; y < src.rows; ++y) {
+    horizontal_min_row(b.vertical.ptr<uchar>(y), src.cols, k, b.row_a.data(), b.row_b.data(), dst.ptr<uchar>(y));
+  }
+}
+
+void min_filter_square_transposed(const cv::Mat& src, cv::Mat& dst, int k, MinFilterBuffers* buffers) {
+  if (src.type() != CV_8UC1) throw std::invalid_argument("min_filter_square_transposed: expected CV_8UC1 input");
+  check_k(k);
+  if (k == 1 || src.empty()) {
+    src.copyTo(dst);
+    return;
+  }
+  MinFilterBuffers local;
+  MinFilterBuffers& b = buffers ? *buffers : local;
+  vertical_pass(src, b.vertical, k, b.g, b.h);
   transpose_u8(b.vertical, b.transposed);
-  vertical_pass(b.transposed, b.horizontal_t, k, b.g_t, b.h_t);  // horizontal pass, on the transpose
+  vertical_pass(b.transposed, b.horizontal_t, k, b.g_t, b.h_t);
   transpose_u8(b.horizontal_t, dst);
 }
 
