@@ -85,6 +85,43 @@ TEST(GlobalLight, BrightestIsTheImageAtTheMaxDarkPixel) {
   EXPECT_EQ(A.A, cv::Vec3f(at[0], at[1], at[2]));
 }
 
+// The brightest rule's tie-break against a scan of every pixel: among the pixels at the maximum dark
+// value, the largest B + G + R, the first in raster order; `candidates` counts them. Random dark
+// channels with few levels (so the maximum ties often, in and across 32-pixel blocks) on widths that
+// are and are not multiples of 32.
+TEST(GlobalLight, BrightestTieBreakMatchesAScanOfEveryPixel) {
+  std::mt19937 rng(11);
+  for (const cv::Size size : {cv::Size(160, 90), cv::Size(161, 7), cv::Size(31, 40), cv::Size(97, 33)}) {
+    for (int levels : {2, 5, 40}) {
+      cv::Mat img(size, CV_8UC3), dark(size, CV_8UC1);
+      for (int y = 0; y < size.height; ++y)
+        for (int x = 0; x < size.width; ++x) {
+          img.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(rng() % 200 + 20), static_cast<uchar>(rng() % 200 + 20),
+                                              static_cast<uchar>(rng() % 200 + 20));
+          dark.at<uchar>(y, x) = static_cast<uchar>(100 + rng() % levels);
+        }
+      UdcpOptions o;
+      o.global_light = "brightest";
+      const GlobalLight A = estimate_global_light(img, dark, o);
+      ASSERT_TRUE(A.valid) << A.reason;
+      int top = 0;
+      for (int y = 0; y < size.height; ++y)
+        for (int x = 0; x < size.width; ++x) top = std::max<int>(top, dark.at<uchar>(y, x));
+      int best = -1, count = 0;
+      cv::Point at;
+      for (int y = 0; y < size.height; ++y)
+        for (int x = 0; x < size.width; ++x) {
+          if (dark.at<uchar>(y, x) != top) continue;
+          ++count;
+          const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
+          if (p[0] + p[1] + p[2] > best) best = p[0] + p[1] + p[2], at = {x, y};
+        }
+      EXPECT_EQ(A.location, at) << size << " levels " << levels;
+      EXPECT_EQ(A.candidates, count) << size << " levels " << levels;
+    }
+  }
+}
+
 TEST(GlobalLight, RobustAveragesTopFractionWithoutSaturated) {
   cv::Mat img = testing::hazy_scene({200, 100}, 2, 3);
   // A saturated sunlit patch bright in the dark channel: "brightest" picks it, "robust" must not.

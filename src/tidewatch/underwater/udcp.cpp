@@ -141,16 +141,28 @@ long sum_usable(const uchar* p, int n, int sat, long* sum_bgr) {
   return count;
 }
 
-// Brightest rule: the largest B + G + R among pixels whose dark value is `top` (-1 if none); `count`
-// gains their number. (Branch-free: the patch minimum makes plateaus, so such pixels come in blocks.)
+// Brightest rule: the largest B + G + R among pixels whose dark value is `top`, the image's maximum
+// (-1 if none); `count` gains their number. Blocks of 32 whose (vectorised) maximum is below `top`
+// hold no such pixel and are skipped without reading the colours; the others are branch-free (the
+// patch minimum makes plateaus, so such pixels come in blocks).
 TIDEWATCH_CLONE_AVX2
 int best_sum_at(const uchar* p, const uchar* d, int n, int top, int& count) {
+  constexpr int kBlock = 32;
   int best = -1, c = 0;
-  for (int x = 0; x < n; ++x) {
-    const int at_top = d[x] == top;
-    c += at_top;
-    best = std::max(best, (p[3 * x] + p[3 * x + 1] + p[3 * x + 2] + 1) * at_top - 1);
+  const auto scan = [&](int begin, int end) {
+    for (int x = begin; x < end; ++x) {
+      const int at_top = d[x] == top;
+      c += at_top;
+      best = std::max(best, (p[3 * x] + p[3 * x + 1] + p[3 * x + 2] + 1) * at_top - 1);
+    }
+  };
+  int x = 0;
+  for (; x + kBlock <= n; x += kBlock) {
+    uchar m = 0;
+    for (int j = 0; j < kBlock; ++j) m = std::max(m, d[x + j]);
+    if (m >= top) scan(x, x + kBlock);
   }
+  scan(x, n);
   count += c;
   return best;
 }
