@@ -143,8 +143,8 @@ long sum_usable(const uchar* p, int n, int sat, long* sum_bgr) {
 
 // Brightest rule: the largest B + G + R among pixels whose dark value is `top`, the image's maximum
 // (-1 if none); `count` gains their number. Blocks of 32 whose (vectorised) maximum is below `top`
-// hold no such pixel and are skipped without reading the colours; the others are branch-free (the
-// patch minimum makes plateaus, so such pixels come in blocks).
+// hold no such pixel and are skipped without reading the colours; runs of the others are scanned
+// branch-free (the patch minimum makes plateaus, so such pixels come in blocks).
 TIDEWATCH_CLONE_AVX2
 int best_sum_at(const uchar* p, const uchar* d, int n, int top, int& count) {
   constexpr int kBlock = 32;
@@ -156,13 +156,19 @@ int best_sum_at(const uchar* p, const uchar* d, int n, int top, int& count) {
       best = std::max(best, (p[3 * x] + p[3 * x + 1] + p[3 * x + 2] + 1) * at_top - 1);
     }
   };
-  int x = 0;
+  // Consecutive blocks with a hit are scanned as one run (one reduction per run, not per block).
+  int x = 0, run = -1;
   for (; x + kBlock <= n; x += kBlock) {
     uchar m = 0;
     for (int j = 0; j < kBlock; ++j) m = std::max(m, d[x + j]);
-    if (m >= top) scan(x, x + kBlock);
+    if (m >= top) {
+      if (run < 0) run = x;
+    } else if (run >= 0) {
+      scan(run, x);
+      run = -1;
+    }
   }
-  scan(x, n);
+  scan(run >= 0 ? run : x, n);
   count += c;
   return best;
 }
