@@ -211,9 +211,9 @@ int run_compare(const CompareOptions& o) {
   // Both methods on the same frames, one core. Per fold, three passes over the test frames:
   //  1. UDCP alone, as it runs on a vehicle: its buffers warm from the previous frame, each frame read
   //     from memory (timing only);
-  //  2. both methods alternating per frame, UDCP first, so each UDCP frame starts with the caches the
-  //     baseline's 150 ms evicted (the baseline's time, the "UDCP after the baseline" time, the quality
-  //     scores and the video come from this pass);
+  //  2. both methods alternating per frame, UDCP first, so each UDCP frame starts with the caches that
+  //     the baseline's previous frame evicted (the baseline's time, the "UDCP after the baseline" time,
+  //     the quality scores and the video come from this pass);
   //  3. UDCP alone again, so the two alone passes bracket the baseline's in time and a change of the
   //     machine's speed during the fold hits both methods alike.
   cv::setNumThreads(1);
