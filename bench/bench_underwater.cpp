@@ -125,23 +125,19 @@ void BM_Pipeline_OpenCV(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(reference::reference_pipeline(f, c));
 }
 
-// The library's patch minimum: van Herk down the columns, doubling along the rows up to k = 31.
-void BM_PatchMin_Ours(benchmark::State& st) {
+using PatchMinFn = void (*)(const cv::Mat&, cv::Mat&, int, image::MinFilterBuffers*);
+void run_patch_min(benchmark::State& st, PatchMinFn filter) {
   const int w = static_cast<int>(st.range(0)), k = static_cast<int>(st.range(1));
   cv::Mat src, dst;
   underwater::min_green_blue(frame_for(w), src);
   image::MinFilterBuffers buffers;
-  for (auto _ : st) image::min_filter_square(src, dst, k, &buffers);
+  for (auto _ : st) filter(src, dst, k, &buffers);
 }
+// The library's patch minimum: van Herk down the columns, doubling along the rows up to k = 31.
+void BM_PatchMin_Ours(benchmark::State& st) { run_patch_min(st, image::min_filter_square); }
 // Van Herk on both axes (the horizontal pass on the transpose): what min_filter_square did before the
 // doubling pass, and still does above k = 31.
-void BM_PatchMin_VanHerkTransposed(benchmark::State& st) {
-  const int w = static_cast<int>(st.range(0)), k = static_cast<int>(st.range(1));
-  cv::Mat src, dst;
-  underwater::min_green_blue(frame_for(w), src);
-  image::MinFilterBuffers buffers;
-  for (auto _ : st) image::min_filter_square_transposed(src, dst, k, &buffers);
-}
+void BM_PatchMin_VanHerkTransposed(benchmark::State& st) { run_patch_min(st, image::min_filter_square_transposed); }
 void BM_PatchMin_CvErode(benchmark::State& st) {
   const int w = static_cast<int>(st.range(0)), k = static_cast<int>(st.range(1));
   cv::Mat src, dst;
