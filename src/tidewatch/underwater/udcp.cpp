@@ -86,11 +86,19 @@ long count_at_or_above(const uchar* v, std::size_t n, uchar t) {
   return count;
 }
 
+// Passes 3 and the brightest rule skip blocks of kBlock dark values whose maximum is below their
+// threshold; block_max is that maximum (inlined into the callers' clones, where it vectorises).
+constexpr int kBlock = 32;
+__attribute__((always_inline)) inline uchar block_max(const uchar* d) {
+  uchar m = 0;
+  for (int j = 0; j < kBlock; ++j) m = std::max(m, d[j]);
+  return m;
+}
+
 // Pass 3 (t >= 1): sums of B, G, R over the pixels whose usable dark value is >= t, and their number.
 // Such pixels are few (the top fraction): blocks of 32 without one are skipped after a vectorised maximum.
 TIDEWATCH_CLONE_AVX2
 long sum_usable_at_or_above(const uchar* p, const uchar* usable_dark, int n, uchar t, long* sum_bgr) {
-  constexpr int kBlock = 32;
   long count = 0;
   const auto take = [&](int x) {
     ++count;
@@ -100,9 +108,7 @@ long sum_usable_at_or_above(const uchar* p, const uchar* usable_dark, int n, uch
   };
   int x = 0;
   for (; x + kBlock <= n; x += kBlock) {
-    uchar m = 0;
-    for (int j = 0; j < kBlock; ++j) m = std::max(m, usable_dark[x + j]);
-    if (m < t) continue;
+    if (block_max(usable_dark + x) < t) continue;
     int c = 0, s0 = 0, s1 = 0, s2 = 0;  // branch-free in a block with a hit (a level often fills it)
     for (int j = 0; j < kBlock; ++j) {
       const int k = usable_dark[x + j] >= t;
@@ -147,7 +153,6 @@ long sum_usable(const uchar* p, int n, int sat, long* sum_bgr) {
 // branch-free (the patch minimum makes plateaus, so such pixels come in blocks).
 TIDEWATCH_CLONE_AVX2
 int best_sum_at(const uchar* p, const uchar* d, int n, int top, int& count) {
-  constexpr int kBlock = 32;
   int best = -1, c = 0;
   const auto scan = [&](int begin, int end) {
     for (int x = begin; x < end; ++x) {
@@ -159,9 +164,7 @@ int best_sum_at(const uchar* p, const uchar* d, int n, int top, int& count) {
   // Consecutive blocks with a hit are scanned as one run (one reduction per run, not per block).
   int x = 0, run = -1;
   for (; x + kBlock <= n; x += kBlock) {
-    uchar m = 0;
-    for (int j = 0; j < kBlock; ++j) m = std::max(m, d[x + j]);
-    if (m >= top) {
+    if (block_max(d + x) >= top) {
       if (run < 0) run = x;
     } else if (run >= 0) {
       scan(run, x);
