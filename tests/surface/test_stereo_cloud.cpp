@@ -85,3 +85,70 @@ TEST(StereoGeometry, FromRectifiedQAndP1) {
   EXPECT_THROW(tidewatch::surface::rectified_stereo_geometry({10, 10}, p1, q), std::invalid_argument);
 }
 }  // namespace
+
+namespace {
+// A textured pair whose disparity varies smoothly (8-24 px) with noise, so that speckle regions depend
+// on the speckle range.
+std::pair<cv::Mat, cv::Mat> slanted_pair(int width, int height, unsigned seed, double noise_sigma) {
+  cv::Mat texture(height, width + 40, CV_8U);
+  cv::RNG rng(seed);
+  rng.fill(texture, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(texture, texture, {3, 3}, 0.8);
+  cv::Mat left(height, width, CV_8U), right(height, width, CV_8U);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      left.at<std::uint8_t>(y, x) = texture.at<std::uint8_t>(y, x + 30);
+      const double d = 8.0 + 16.0 * x / width + 0.4 * std::sin(0.7 * y);
+      const double xs = x + 30 + d;
+      const int x0 = std::min(static_cast<int>(xs), texture.cols - 2);
+      const double a = xs - x0;
+      right.at<std::uint8_t>(y, x) = cv::saturate_cast<std::uint8_t>(
+          (1 - a) * texture.at<std::uint8_t>(y, x0) + a * texture.at<std::uint8_t>(y, x0 + 1) + rng.gaussian(noise_sigma));
+    }
+  return {left, right};
+}
+}  // namespace
+
+// speckle_range_px is in pixels for both matchers. OpenCV's StereoBM takes its own speckleRange in
+// 1/16 px (the disparity's fixed point) and StereoSGBM in whole pixels; both are compared here with
+// the matcher's internal filter at the equivalent setting.
+TEST(StereoCloud, SpeckleRangeIsInPixelsForBothMatchers) {
+  const auto [left, right] = slanted_pair(160, 120, 4, 30.0);
+  const auto geom = ts::ideal_stereo_geometry(left.size(), 100, 80, 60, 0.2);
+  ts::StereoOptions o;
+  o.num_disparities = 32;
+  o.block_size_px = 9;
+  o.speckle_window_size_px = 60;
+  for (const double range_px : {0.125, 1.0, 2.0}) {
+    o.speckle_range_px = range_px;
+    o.matcher = "bm";
+    const cv::Mat ours = ts::StereoCloud(o, geom).compute(left, right).disparity;
+    auto bm = cv::StereoBM::create(o.num_disparities, o.block_size_px);
+    bm->setUniquenessRatio(o.uniqueness_ratio);
+    bm->setTextureThreshold(o.texture_threshold);
+    bm->setPreFilterCap(o.pre_filter_cap);
+    bm->setSpeckleWindowSize(o.speckle_window_size_px);
+    bm->setSpeckleRange(static_cast<int>(range_px * 16));
+    cv::Mat theirs;
+    bm->compute(left, right, theirs);
+    EXPECT_EQ(cv::countNonZero(ours != theirs), 0) << "BM, range " << range_px << " px";
+    if (range_px < 1.0) continue;  // SGBM's own filter takes whole pixels only
+    o.matcher = "sgbm";
+    const cv::Mat ours_sg = ts::StereoCloud(o, geom).compute(left, right).disparity;
+    const int b = o.block_size_px;
+    auto sg = cv::StereoSGBM::create(0, o.num_disparities, b, 8 * b * b, 32 * b * b, 1, o.pre_filter_cap,
+                                     o.uniqueness_ratio, o.speckle_window_size_px, static_cast<int>(range_px));
+    cv::Mat theirs_sg;
+    sg->compute(left, right, theirs_sg);
+    EXPECT_EQ(cv::countNonZero(ours_sg != theirs_sg), 0) << "SGBM, range " << range_px << " px";
+  }
+  // The setting matters on this pair (else the comparisons above would prove nothing).
+  o.matcher = "bm";
+  o.speckle_range_px = 0.125;
+  const long tight = ts::StereoCloud(o, geom).compute(left, right).valid_disparities;
+  o.speckle_range_px = 2.0;
+  const long loose = ts::StereoCloud(o, geom).compute(left, right).valid_disparities;
+  EXPECT_LT(tight, loose);
+  o.speckle_range_px = 64.5;
+  EXPECT_THROW(ts::StereoCloud(o, geom), std::invalid_argument);
+}

@@ -46,7 +46,8 @@ void validate(const StereoOptions& o) {
   if (o.pre_filter_cap < 1 || o.pre_filter_cap > 63) bad("pre_filter_cap", std::to_string(o.pre_filter_cap), "[1, 63]");
   if (o.speckle_window_size_px < 0 || o.speckle_window_size_px > 10000)
     bad("speckle_window_size_px", std::to_string(o.speckle_window_size_px), "[0, 10000]");
-  if (o.speckle_range_px < 0 || o.speckle_range_px > 64) bad("speckle_range_px", std::to_string(o.speckle_range_px), "[0, 64]");
+  if (!(o.speckle_range_px >= 0.0 && o.speckle_range_px <= 64.0))
+    bad("speckle_range_px", std::to_string(o.speckle_range_px), "[0, 64]");
   if (o.point_stride_px < 1 || o.point_stride_px > 16) bad("point_stride_px", std::to_string(o.point_stride_px), "[1, 16]");
   if (!(o.min_range_m >= 0.0 && o.min_range_m < o.max_range_m))
     bad("min_range_m", std::to_string(o.min_range_m), "0 <= min_range_m < max_range_m");
@@ -124,14 +125,13 @@ StereoCloud::StereoCloud(const StereoOptions& options, StereoGeometry geometry)
     bm->setUniquenessRatio(options_.uniqueness_ratio);
     bm->setTextureThreshold(options_.texture_threshold);
     bm->setPreFilterCap(options_.pre_filter_cap);
-    bm->setSpeckleWindowSize(options_.speckle_window_size_px);
-    bm->setSpeckleRange(options_.speckle_range_px);
+    bm->setSpeckleWindowSize(0);  // filtered in compute(), in px (see StereoOptions::speckle_range_px)
     matcher_ = bm;
   } else {
     const int b = options_.block_size_px;
     auto sg = cv::StereoSGBM::create(options_.min_disparity, options_.num_disparities, b, 8 * b * b, 32 * b * b, 1,
                                      options_.pre_filter_cap, options_.uniqueness_ratio,
-                                     options_.speckle_window_size_px, options_.speckle_range_px,
+                                     0, 0,  // speckles: filtered in compute()
                                      options_.matcher == "sgbm_3way" ? cv::StereoSGBM::MODE_SGBM_3WAY
                                                                      : cv::StereoSGBM::MODE_SGBM);
     matcher_ = sg;
@@ -169,6 +169,12 @@ StereoCloudResult StereoCloud::compute(const cv::Mat& left, const cv::Mat& right
   r.rectify_ms = ms_since(t0);
   t0 = std::chrono::steady_clock::now();
   matcher_->compute(gl, gr, r.disparity);
+  if (options_.speckle_window_size_px > 0) {
+    // What the matchers do internally, with the range in the disparity's fixed point (1/16 px).
+    const int invalid = (options_.min_disparity - 1) * cv::StereoMatcher::DISP_SCALE;
+    const auto max_diff = static_cast<int>(std::lround(options_.speckle_range_px * cv::StereoMatcher::DISP_SCALE));
+    cv::filterSpeckles(r.disparity, invalid, options_.speckle_window_size_px, max_diff, speckle_buffer_);
+  }
   r.match_ms = ms_since(t0);
   t0 = std::chrono::steady_clock::now();
   reproject_disparity(r.disparity, geometry_.q, options_, r.cloud, &r.valid_disparities);

@@ -26,7 +26,12 @@ struct StereoOptions {
   int texture_threshold = 10;      ///< BM: minimum texture in the window, [0, 1000]
   int pre_filter_cap = 31;         ///< [1, 63]
   int speckle_window_size_px = 100;  ///< speckle filter region, px; 0 = off, [0, 10000]
-  int speckle_range_px = 2;        ///< max disparity variation in a speckle region, px, [0, 64]
+  /// Max disparity difference between neighbours of one speckle region, px (rounded to 1/16 px, the
+  /// matchers' fixed point), [0, 64]. The speckle filter runs after the matcher (cv::filterSpeckles) for
+  /// both BM and SGBM: StereoBM would take its own speckleRange in 1/16 px and SGBM in whole px. The
+  /// default, 1/8 px, is what this option's former integer 2 meant to StereoBM; 1 and 2 px keep more
+  /// false matches on plain surfaces and do worse on the synthetic stream (docs/surface.md).
+  double speckle_range_px = 0.125;
   int point_stride_px = 1;         ///< keep every n-th pixel in x and y (subsampling), [1, 16]
   double min_range_m = 1.0;        ///< points closer than this are dropped (paper: 1 m), m
   double max_range_m = 20.0;       ///< points farther are dropped (paper: cloud good to ~20 m), m
@@ -76,11 +81,13 @@ class StereoCloud {
   /// The left image after rectification (identity when the inputs are already rectified).
   cv::Mat rectify_left(const cv::Mat& left) const;
   const StereoGeometry& geometry() const { return geometry_; }
+  const StereoOptions& options() const { return options_; }
 
  private:
   StereoOptions options_;
   StereoGeometry geometry_;
   cv::Ptr<cv::StereoMatcher> matcher_;
+  mutable cv::Mat speckle_buffer_;  ///< cv::filterSpeckles' work buffer, kept between frames
 };
 
 }  // namespace tidewatch::surface
