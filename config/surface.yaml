@@ -8,7 +8,7 @@ stereo:
   texture_threshold: 10  # BM: minimum window texture; an integer in [0, 1000]
   pre_filter_cap: 31  # pre-filter clipping value; an integer in [1, 63]
   speckle_window_size_px: 100  # speckle filter region size; 0 = off [px]; an integer in [0, 10000]
-  speckle_range_px: 2  # max disparity variation in a speckle [px]; an integer in [0, 64]
+  speckle_range_px: 0.125  # max disparity difference between neighbours in a speckle (1/16 px steps) [px]; a number in [0, 64]
   point_stride_px: 1  # reproject every n-th pixel in x and y (cloud subsampling) [px]; an integer in [1, 16]
 range:
   min_range_m: 1  # points closer are dropped (paper: 1 m) [m]; a number in [0, 1000]
@@ -50,6 +50,9 @@ objects:
   max_see_through: 0.15  # support test: objects with more than this share of the points on the rays just below them lying beyond them (water seen under a floating false match) are dropped; 1 = off; a number in [0, 1]
   min_see_through_rays: 20  # support test: fewer points on those rays = no decision (kept) [points]; an integer in [1, 1000000]
   see_through_tolerance_m: 0.1  # support test: beyond = farther than the far side + this + 3 dz(Z) [m]; a number in [0, 10]
+  max_seen_below: 0.3  # stereo: an object above max_base_height_m is kept (base set on the water) when less than this share of the image window below it was matched (a plain hull under a matched cabin); 0 = off; a number in [0, 1]
+  min_window_px: 200  # stereo: smaller windows below a floating object give no such decision (dropped as floating) [px]; an integer in [1, 100000000]
+  max_unseen_growth_m: 6  # stereo: such an object's lateral extent grows over the unmatched body beside the window by at most this on each side; 0 = off [m]; a number in [0, 50]
 boxes:
   min_area_px2: 25  # image boxes smaller than this are dropped [px^2]; a number in [0, 100000000]
   max_overlap_fraction: 0.5  # a box covered to this share by a box with more points is dropped; a number in [0.01, 1]

@@ -86,6 +86,7 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
                  {"dropped_nonfinite", dropped_nonfinite},
                  {"marked_voxels", r.marked_voxels}};
   j["rejected"] = {{"floating", r.rejected_floating}, {"see_through", r.rejected_see_through}};
+  j["unseen_base"] = {{"kept", r.kept_unseen_base}, {"widened", r.widened_unseen}};
   json obs = json::array();
   for (std::size_t i = 0; i < r.obstacles.size(); ++i) {
     const auto& o = r.obstacles[i];
@@ -97,7 +98,8 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
                {"range_m", o.range_m},
                {"centre_range_m", o.centre_range_m},
                {"points", o.point_count},
-               {"support", {{"rays", o.support.rays}, {"beyond", o.support.beyond}}}};
+               {"support", {{"rays", o.support.rays}, {"beyond", o.support.beyond}}},
+               {"base_unseen", o.base_unseen}};
     if (i < r.boxes.boxes.size()) {
       const auto& b = r.boxes.boxes[i];
       jo["box_px"] = json::array({b.x, b.y, b.width, b.height});

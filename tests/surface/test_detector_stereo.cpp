@@ -125,3 +125,37 @@ TEST(DetectorStereo, EmptySeaHasFewFalsePositives) {
   std::cout << "[ synthetic stereo, empty ] frames " << s.frames << ": FP " << s.fp << ", aFP = " << s.afp() << "\n";
   EXPECT_LE(s.afp(), 0.34);  // measured 0.33
 }
+
+// A boat 4.9 m ahead whose plain dark hull StereoBM does not match (seed 7 of the open scenario, frames
+// 1-2; docs/surface.md): only its cabin pops out of the water, half a metre above it. The floating-object
+// rule alone drops it; over the unmatched window below it the unseen-base rule keeps it, and the
+// widening over the unmatched hull gives it a box the renderer's ground truth accepts (IoU >= 0.5).
+TEST(DetectorStereo, PlainHullUnderAMatchedCabin) {
+  sim::MaritimeSimConfig config = sim::MaritimeSimConfig::scenario("open");
+  config.seed = 7;
+  const sim::MaritimeRenderer renderer(config, 3);
+  ts::SurfaceConfig with_rule;
+  ts::SurfaceConfig without_rule;
+  without_rule.objects.max_seen_below = 0.0;
+  ts::SurfaceDetector detector(with_rule, geometry_of(renderer));
+  ts::SurfaceDetector plain(without_rule, geometry_of(renderer));
+  for (int i = 1; i <= 2; ++i) {
+    const auto f = renderer.render(i);
+    int near_boat = -1;
+    for (std::size_t k = 0; k < f.truth.obstacles.size(); ++k) {
+      if (f.truth.obstacles[k].kind == "boat" && f.truth.obstacles[k].distance_m < 6.0) near_boat = static_cast<int>(k);
+    }
+    ASSERT_GE(near_boat, 0) << "frame " << i << ": the scene changed (no boat within 6 m)";
+    const ts::ImuAttitude imu{f.imu.roll_rad, f.imu.pitch_rad, 0.0};
+    const auto r = detector.detect_stereo(f.left, f.right, imu);
+    const auto s = sim::score_frame(f.truth, r.boxes.kept_rects());
+    EXPECT_TRUE(s.obstacles[static_cast<std::size_t>(near_boat)].matched)
+        << "frame " << i << ": best IoU " << s.obstacles[static_cast<std::size_t>(near_boat)].best_iou;
+    EXPECT_GE(r.kept_unseen_base, 1);
+    EXPECT_GE(r.widened_unseen, 1);
+    const auto r0 = plain.detect_stereo(f.left, f.right, imu);
+    const auto s0 = sim::score_frame(f.truth, r0.boxes.kept_rects());
+    EXPECT_FALSE(s0.obstacles[static_cast<std::size_t>(near_boat)].matched) << "frame " << i;
+    EXPECT_GE(r0.rejected_floating, 1);
+  }
+}

@@ -17,7 +17,8 @@ void SurfaceConfig::describe(ParamList& list) {
     list.add("pre_filter_cap", &stereo.pre_filter_cap, 1, 63, "1", "pre-filter clipping value");
     list.add("speckle_window_size_px", &stereo.speckle_window_size_px, 0, 10000, "px",
              "speckle filter region size; 0 = off");
-    list.add("speckle_range_px", &stereo.speckle_range_px, 0, 64, "px", "max disparity variation in a speckle");
+    list.add("speckle_range_px", &stereo.speckle_range_px, 0.0, 64.0, "px",
+             "max disparity difference between neighbours in a speckle (1/16 px steps)");
     list.add("point_stride_px", &stereo.point_stride_px, 1, 16, "px",
              "reproject every n-th pixel in x and y (cloud subsampling)");
   }
@@ -88,6 +89,14 @@ void SurfaceConfig::describe(ParamList& list) {
              "support test: fewer points on those rays = no decision (kept)");
     list.add("see_through_tolerance_m", &objects.see_through_tolerance_m, 0.0, 10.0, "m",
              "support test: beyond = farther than the far side + this + 3 dz(Z)");
+    list.add("max_seen_below", &objects.max_seen_below, 0.0, 1.0, "1",
+             "stereo: an object above max_base_height_m is kept (base set on the water) when less than this "
+             "share of the image window below it was matched (a plain hull under a matched cabin); 0 = off");
+    list.add("min_window_px", &objects.min_window_px, 1, 100000000, "px",
+             "stereo: smaller windows below a floating object give no such decision (dropped as floating)");
+    list.add("max_unseen_growth_m", &objects.max_unseen_growth_m, 0.0, 50.0, "m",
+             "stereo: such an object's lateral extent grows over the unmatched body beside the window by at "
+             "most this on each side; 0 = off");
   }
   {
     ScopedPrefix s(list, "boxes");

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "tidewatch/core/cpu_dispatch.hpp"
+#include "tidewatch/surface/unseen_growth.hpp"
 
 namespace tidewatch::surface {
 namespace {
@@ -69,7 +70,7 @@ DetectionResult SurfaceDetector::detect_stereo(const cv::Mat& left, const cv::Ma
   result.times.reproject_ms = stereo.reproject_ms;
   result.input_points = stereo.valid_disparities;
   // The reprojection applied the range limits already.
-  detect_from_cloud(stereo.cloud.points, false, imu, result);
+  detect_from_cloud(stereo.cloud.points, false, imu, &stereo.disparity, result);
   return result;
 }
 
@@ -77,12 +78,13 @@ DetectionResult SurfaceDetector::detect_cloud(const PointCloud& cloud, const std
   DetectionResult result;
   // 2: Cloud (given); the range limits are applied inside the plane sampling and the above-surface pass.
   result.input_points = static_cast<long>(cloud.size());
-  detect_from_cloud(cloud.points, true, imu, result);
+  detect_from_cloud(cloud.points, true, imu, nullptr, result);
   return result;
 }
 
 void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool apply_range,
-                                        const std::optional<ImuAttitude>& imu, DetectionResult& result) {
+                                        const std::optional<ImuAttitude>& imu, const cv::Mat* disparity16,
+                                        DetectionResult& result) {
   const auto rmin2 = static_cast<float>(config_.range.min_range_m * config_.range.min_range_m);
   const auto rmax2 = static_cast<float>(config_.range.max_range_m * config_.range.max_range_m);
   auto in_range = [&](const Point3f& p) {
@@ -197,17 +199,30 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
   t0 = Clock::now();
   {
     // The support-test sample grouped by bearing, so that each component reads only its wedge.
+    // Stereo: where the matcher found a disparity, for the unseen-base rule (objects.max_seen_below).
+    std::optional<MatchedMask> matched;
+    if (disparity16 != nullptr && stereo_ && config_.objects.max_seen_below > 0.0) {
+      const StereoOptions& so = stereo_->options();
+      matched = matched_mask(*disparity16, so.min_disparity, so.num_disparities, so.block_size_px, geometry_->p1);
+    }
     SupportInput& support = support_;
     bin_support_sample(support_sample_, support_tangent_, 256, support, binned_support_, support_bin_);
     support.plane_points = &binned_support_;
     support.camera_height_m = result.plane.offset();
+    support.matched = matched ? &*matched : nullptr;
     support.depth_spread_per_m2 = density_options_.disparity_noise_px /
                                   std::max(1e-9, density_options_.focal_px * density_options_.baseline_m);
     ObstacleResult objects = extract_obstacles(result.above_water.points, grid_, density_, result.frame,
                                                config_.objects, &labels_, &support);
     result.rejected_floating = objects.rejected_floating;
     result.rejected_see_through = objects.rejected_see_through;
+    result.kept_unseen_base = objects.kept_unseen_base;
     result.obstacles = std::move(objects.obstacles);
+    // Stereo: objects kept over an unmatched window are widened over their unmatched bodies.
+    if (matched) {
+      result.widened_unseen =
+          grow_unseen_bodies(result.obstacles, result.frame, *matched, config_.objects.max_unseen_growth_m, config_.boxes);
+    }
   }
   result.times.objects_ms = ms_since(t0);
 

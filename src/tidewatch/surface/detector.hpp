@@ -15,6 +15,7 @@
 #include "tidewatch/surface/plane_frame.hpp"
 #include "tidewatch/surface/point_cloud.hpp"
 #include "tidewatch/surface/stereo_cloud.hpp"
+#include "tidewatch/surface/unseen_base.hpp"
 #include "tidewatch/surface/water_plane.hpp"
 
 namespace tidewatch::surface {
@@ -26,7 +27,7 @@ struct StageTimes {
   double plane_ms = 0;      ///< steps 3-6
   double above_ms = 0;      ///< step 7
   double density_ms = 0;    ///< steps 8-9 (voxelise, box filter, threshold)
-  double objects_ms = 0;    ///< steps 10-11 (flood fill, MeanMinMax) and the support test
+  double objects_ms = 0;    ///< steps 10-11 (flood fill, MeanMinMax), the support test and the unseen-base rule
   double boxes_ms = 0;      ///< section 4 box projection and filtering
   double post_stereo_ms() const { return range_ms + plane_ms + above_ms + density_ms + objects_ms + boxes_ms; }
   double total_ms() const { return rectify_ms + stereo_ms + reproject_ms + post_stereo_ms(); }
@@ -43,6 +44,8 @@ struct DetectionResult {
   long marked_voxels = 0;          ///< thresholded voxels (3Dblobs)
   int rejected_floating = 0;       ///< objects dropped by objects.max_base_height_m
   int rejected_see_through = 0;    ///< objects dropped by the support test (objects.max_see_through)
+  int kept_unseen_base = 0;        ///< floating objects kept over an unmatched window (objects.max_seen_below)
+  int widened_unseen = 0;          ///< of which widened over their unmatched bodies (objects.max_unseen_growth_m)
   std::array<int, 3> grid_dims{0, 0, 0};
   bool imu_available = false;      ///< an IMU sample was given (and imu.use_imu)
   StageTimes times;
@@ -66,8 +69,9 @@ class SurfaceDetector {
 
  private:
   /// Steps 3-11 and the boxes; with apply_range the range limits are applied on the way.
+  /// `disparity16`: the stereo matcher's output (stereo input; the unseen-base rule), else null.
   void detect_from_cloud(const std::vector<Point3f>& cloud, bool apply_range, const std::optional<ImuAttitude>& imu,
-                         DetectionResult& result);
+                         const cv::Mat* disparity16, DetectionResult& result);
 
   SurfaceConfig config_;
   DensityOptions density_options_;

@@ -101,12 +101,13 @@ void flood_fill(const std::vector<std::uint8_t>& mask, const std::array<int, 3>&
 
 namespace {
 // Plane frame -> view frame of bearing b (forward axis along the bearing).
+}  // namespace
+
 Eigen::Matrix3d view_from_plane(double b) {
   Eigen::Matrix3d r;
   r << std::cos(b), -std::sin(b), 0, std::sin(b), std::cos(b), 0, 0, 0, 1;
   return r;
 }
-}  // namespace
 
 std::array<Eigen::Vector3d, 8> Obstacle::view_cuboid_corners(const PlaneFrame& frame, const Eigen::Vector3d& lo,
                                                              const Eigen::Vector3d& hi) const {
@@ -125,6 +126,8 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
                                  const SupportInput* support) {
   if (options.min_points < 1) throw std::invalid_argument("obstacle options: min_points must be >= 1");
   if (!(options.max_base_height_m >= 0.0)) throw std::invalid_argument("obstacle options: max_base_height_m must be >= 0");
+  if (!(options.max_seen_below >= 0.0 && options.max_seen_below <= 1.0))
+    throw std::invalid_argument("obstacle options: max_seen_below must be in [0, 1]");
   if (grid.point_cell.size() != points.size()) {
     throw std::invalid_argument("extract_obstacles: the grid was not built from these points");
   }
@@ -292,9 +295,23 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     o.max_camera = max_camera.cast<double>();
     o.min_plane = min_plane;
     o.max_plane = max_plane;
+    BaseWindow window;
     if (options.max_base_height_m > 0.0 && o.min_plane.z() > options.max_base_height_m) {
-      ++result.rejected_floating;
-      continue;
+      // Floating: a false match, unless the matcher saw nothing of what lies below it (unseen_base.hpp).
+      bool unseen = false;
+      if (options.max_seen_below > 0.0 && support != nullptr && support->matched != nullptr) {
+        window = base_window(o.min_plane.x(), o.max_plane.x(), o.min_plane.y(), o.min_plane.z(), frame,
+                             *support->matched);
+        unseen = window.pixels >= options.min_window_px && window.seen_fraction() < options.max_seen_below;
+      }
+      if (!unseen) {
+        ++result.rejected_floating;
+        continue;
+      }
+      o.base_unseen = true;
+      o.unseen_window_px = window.rect;
+      o.min_plane.z() = 0.0;
+      ++result.kept_unseen_base;
     }
     o.centre = sum / o.point_count;
     const Eigen::Vector3d c_plane = frame.to_plane(o.centre);
@@ -308,6 +325,7 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
       min_view = min_view.cwiseMin(v);
       max_view = max_view.cwiseMax(v);
     }
+    if (o.base_unseen) min_view.z() = 0.0;  // the view frame turns about the up axis: z is the height
     o.min_view = min_view;
     o.max_view = max_view;
     o.range_m = std::sqrt(nearest2);

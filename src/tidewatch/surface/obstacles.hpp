@@ -1,6 +1,7 @@
 #pragma once
 // Objects from the thresholded density grid (Algorithm 1 steps 10-11: FloodFill, MeanMinMax).
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
 
 #include <algorithm>
 #include <array>
@@ -10,6 +11,7 @@
 #include "tidewatch/surface/density_grid.hpp"
 #include "tidewatch/surface/plane_frame.hpp"
 #include "tidewatch/surface/point_cloud.hpp"
+#include "tidewatch/surface/unseen_base.hpp"
 
 namespace tidewatch::surface {
 
@@ -62,6 +64,17 @@ struct ObstacleOptions {
   int min_see_through_rays = 20;
   /// "Beyond" margin: tolerance_m + 3 dz(Z), dz the stereo depth spread at the far side's range, metres.
   double see_through_tolerance_m = 0.1;
+  /// Unseen base (not in the paper; stereo input only, see unseen_base.hpp): an object above
+  /// max_base_height_m is kept, with its base set on the water, when the matcher found a disparity on
+  /// less than this share of the image window between its lowest point and the water at its near side
+  /// (a body too plain to match, such as a painted hull, under a matched cabin). 0 = off, [0, 1].
+  double max_seen_below = 0.3;
+  /// The window must cover at least this many matchable pixels (else the object is dropped as floating).
+  int min_window_px = 200;
+  /// Such an object's unmatched body is often wider than its matched part (a hull under a cabin): its
+  /// lateral extent grows over the unmatched region beside the window, by at most this much on each
+  /// side (grow_unseen_bodies, unseen_growth.hpp). Metres; 0 = off, [0, 50].
+  double max_unseen_growth_m = 6.0;
 };
 
 /// The support test's numbers for one object.
@@ -84,6 +97,10 @@ SeeThrough see_through(double tan_lo, double tan_hi, double far_m, double low_m,
 SeeThrough see_through(double tan_lo, double tan_hi, double far_m, double low_m, const Eigen::Vector3f* begin,
                        const Eigen::Vector3f* end, double camera_height_m, double beyond_m);
 
+/// Plane frame -> view frame of bearing b (atan2(lateral, forward)): a turn about the up axis, so the
+/// height (z) is the same in both.
+Eigen::Matrix3d view_from_plane(double bearing_rad);
+
 /// One obstacle (the paper's MeanMinMax output).
 struct Obstacle {
   std::vector<int> members;               ///< indices into the above-water cloud given to extract_obstacles
@@ -105,6 +122,11 @@ struct Obstacle {
   double centre_range_m = 0.0;  ///< distance from the camera to the centre
   int voxels = 0;               ///< marked cells of the object
   SeeThrough support;           ///< the support test's counts (summed over merged components; 0 = not run)
+  /// The object floated above max_base_height_m over an unmatched window (ObstacleOptions::max_seen_below):
+  /// min_plane.z and min_view.z were set to 0 (its base on the water); the members, centre and camera
+  /// extents are as measured. grow_unseen_bodies (unseen_growth.hpp) may widen the plane and view extents.
+  bool base_unseen = false;
+  cv::Rect unseen_window_px;    ///< that window in the left image (base_unseen only)
 
   /// The 8 corners of the view-frame cuboid [lo, hi] (see min_view), in the camera frame.
   std::array<Eigen::Vector3d, 8> view_cuboid_corners(const PlaneFrame& frame, const Eigen::Vector3d& lo,
@@ -120,6 +142,7 @@ struct ObstacleResult {
   int rejected_small = 0;           ///< components with fewer than min_points points
   int rejected_floating = 0;        ///< components above max_base_height_m
   int rejected_see_through = 0;     ///< components failing the support test (max_see_through)
+  int kept_unseen_base = 0;         ///< components above max_base_height_m kept by max_seen_below
   int merged = 0;                   ///< components merged into another (merge_gap_m)
 };
 
@@ -146,6 +169,8 @@ struct SupportInput {
   double camera_height_m = 0.7;  ///< the plane's offset
   /// dz(Z) = depth_spread_per_m2 * Z^2 (sigma_d / (f b)); 0 for LIDAR.
   double depth_spread_per_m2 = 0.0;
+  /// Stereo input: where the matcher found a disparity (the unseen-base rule); null for other clouds.
+  const MatchedMask* matched = nullptr;
 };
 
 /// Groups a plane-frame sample into `bins` (1..256) bins of tangent (lateral / forward, `tangents[i]` for

@@ -1,0 +1,30 @@
+#pragma once
+// Widening obstacles over their unmatched bodies (not in the paper; stereo input only).
+//
+// An object kept by the unseen-base rule (ObstacleOptions::max_seen_below, unseen_base.hpp) is often
+// only the matched part of something wider: the cabin of a boat whose plain hull the matcher did not
+// see. Its image box would then cover the cabin only. This stage reads, in the rows of the window below
+// the object, where the unmatched region ends on either side (unmatched_span) and widens the object's
+// lateral extent to there.
+#include <opencv2/core.hpp>
+
+#include <vector>
+
+#include "tidewatch/surface/box_projection.hpp"
+#include "tidewatch/surface/obstacles.hpp"
+#include "tidewatch/surface/plane_frame.hpp"
+#include "tidewatch/surface/unseen_base.hpp"
+
+namespace tidewatch::surface {
+
+/// Widens the base_unseen obstacles, nearest first (`obstacles` sorted by range, as extract_obstacles
+/// returns them). For each, the walks of unmatched_span go at most max_growth_m (at the near side's
+/// forward distance, in pixels) and stop at the image boxes of the nearer obstacles (projected as
+/// project_obstacles does with `boxes`), which hide what lies behind them. The sides found are the
+/// pixel rays at the window's bottom row taken at the near side's forward distance; they widen
+/// min/max_plane (lateral) and min/max_view. Returns how many obstacles were widened. max_growth_m <= 0
+/// does nothing.
+int grow_unseen_bodies(std::vector<Obstacle>& obstacles, const PlaneFrame& frame, const MatchedMask& mask,
+                       double max_growth_m, const BoxOptions& boxes);
+
+}  // namespace tidewatch::surface
