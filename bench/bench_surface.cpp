@@ -75,17 +75,18 @@ void record(std::map<std::string, std::vector<double>>& t, const ts::DetectionRe
   t["total_ms"].push_back(r.times.total_ms());
 }
 
-// The stereo cloud of the rendered frames (BM, 128 disparities, block 15), computed once.
-const std::vector<ts::PointCloud>& stereo_clouds() {
-  static const std::vector<ts::PointCloud> clouds = [] {
+// The stereo results (cloud and disparity) of the rendered frames (BM, 128 disparities, block 15),
+// computed once.
+const std::vector<ts::StereoCloudResult>& stereo_results() {
+  static const std::vector<ts::StereoCloudResult> results = [] {
     const Frames& f = rendered_frames();
     ts::SurfaceConfig config;
     ts::StereoCloud stereo(config.stereo_options(), f.geometry);
-    std::vector<ts::PointCloud> out;
-    for (std::size_t i = 0; i < f.left.size(); ++i) out.push_back(stereo.compute(f.left[i], f.right[i]).cloud);
+    std::vector<ts::StereoCloudResult> out;
+    for (std::size_t i = 0; i < f.left.size(); ++i) out.push_back(stereo.compute(f.left[i], f.right[i]));
     return out;
   }();
-  return clouds;
+  return results;
 }
 
 void BM_StereoBM(benchmark::State& state) {
@@ -109,13 +110,13 @@ BENCHMARK(BM_StereoBM)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTi
 // Stages after stereo on the real stereo clouds of rendered frames (one core).
 void BM_PostStereo_RenderedCloud(benchmark::State& state) {
   const Frames& f = rendered_frames();
-  const auto& clouds = stereo_clouds();
+  const auto& stereo = stereo_results();
   ts::SurfaceDetector detector(ts::SurfaceConfig{}, f.geometry);
   std::map<std::string, std::vector<double>> t;
   std::size_t i = 0;
   long points = 0;
   for (auto _ : state) {
-    const auto r = detector.detect_cloud(clouds[i % clouds.size()], f.imu[i % clouds.size()]);
+    const auto r = detector.detect_stereo_result(stereo[i % stereo.size()], f.imu[i % stereo.size()]);
     record(t, r);
     points = r.input_points;
     benchmark::DoNotOptimize(r.obstacles.data());
@@ -204,7 +205,7 @@ void BM_FullPipelineOverlapped(benchmark::State& state) {
     ts::StereoCloudResult current = next.get();
     const std::size_t j = (i + 1) % n;
     next = std::async(std::launch::async, [&, j] { return stereo.compute(f.left[j], f.right[j]); });
-    const auto r = detector.detect_cloud(current.cloud, f.imu[i % n]);
+    const auto r = detector.detect_stereo_result(current, f.imu[i % n]);
     post.push_back(r.times.post_stereo_ms());
     stereo_ms.push_back(current.rectify_ms + current.match_ms + current.reproject_ms);
     benchmark::DoNotOptimize(r.obstacles.data());

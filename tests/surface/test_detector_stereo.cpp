@@ -153,6 +153,16 @@ TEST(DetectorStereo, PlainHullUnderAMatchedCabin) {
         << "frame " << i << ": best IoU " << s.obstacles[static_cast<std::size_t>(near_boat)].best_iou;
     EXPECT_GE(r.kept_unseen_base, 1);
     EXPECT_GE(r.widened_unseen, 1);
+    // The same from a stereo result computed outside the detector (as a two-thread pipeline does).
+    const ts::StereoCloud stereo(with_rule.stereo_options(), geometry_of(renderer));
+    const auto rs = detector.detect_stereo_result(stereo.compute(f.left, f.right), imu);
+    ASSERT_EQ(rs.boxes.kept_rects().size(), r.boxes.kept_rects().size());
+    for (std::size_t k = 0; k < rs.boxes.kept_rects().size(); ++k)
+      EXPECT_EQ(rs.boxes.kept_rects()[k], r.boxes.kept_rects()[k]);
+    EXPECT_EQ(rs.kept_unseen_base, r.kept_unseen_base);
+    ts::StereoCloudResult small;
+    small.disparity = cv::Mat(10, 10, CV_16S, cv::Scalar(0));
+    EXPECT_THROW(detector.detect_stereo_result(small, imu), std::invalid_argument);
     const auto r0 = plain.detect_stereo(f.left, f.right, imu);
     const auto s0 = sim::score_frame(f.truth, r0.boxes.kept_rects());
     EXPECT_FALSE(s0.obstacles[static_cast<std::size_t>(near_boat)].matched) << "frame " << i;

@@ -62,9 +62,17 @@ Eigen::Vector3d SurfaceDetector::imu_normal(const ImuAttitude& imu) const {
 DetectionResult SurfaceDetector::detect_stereo(const cv::Mat& left, const cv::Mat& right,
                                                const std::optional<ImuAttitude>& imu) {
   if (!stereo_) throw std::logic_error("SurfaceDetector::detect_stereo: constructed without a stereo geometry");
-  DetectionResult result;
   // 2: Cloud <- Stereo(ImagePair): rectify, block matching, reprojection with Q, range limits.
-  StereoCloudResult stereo = stereo_->compute(left, right);
+  return detect_stereo_result(stereo_->compute(left, right), imu);
+}
+
+DetectionResult SurfaceDetector::detect_stereo_result(const StereoCloudResult& stereo,
+                                                      const std::optional<ImuAttitude>& imu) {
+  if (!stereo_) throw std::logic_error("SurfaceDetector::detect_stereo_result: constructed without a stereo geometry");
+  if (stereo.disparity.size() != geometry_->image_size) {
+    throw std::invalid_argument("SurfaceDetector::detect_stereo_result: disparity image is not of the calibration size");
+  }
+  DetectionResult result;
   result.times.rectify_ms = stereo.rectify_ms;
   result.times.stereo_ms = stereo.match_ms;
   result.times.reproject_ms = stereo.reproject_ms;

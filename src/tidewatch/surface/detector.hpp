@@ -59,6 +59,10 @@ class SurfaceDetector {
 
   /// Algorithm 1 on a stereo pair (raw when the geometry has rectification maps, else rectified).
   DetectionResult detect_stereo(const cv::Mat& left, const cv::Mat& right, const std::optional<ImuAttitude>& imu);
+  /// Algorithm 1 from step 3 on a stereo result computed elsewhere (StereoCloud::compute with this
+  /// detector's geometry and stereo options, e.g. on another thread): the same as detect_stereo after
+  /// its matching step, including the rules that read the disparity image.
+  DetectionResult detect_stereo_result(const StereoCloudResult& stereo, const std::optional<ImuAttitude>& imu);
   /// Algorithm 1 from step 3 on any camera-frame cloud (the range limits are applied first).
   DetectionResult detect_cloud(const PointCloud& cloud, const std::optional<ImuAttitude>& imu);
 
