@@ -179,11 +179,14 @@ cv::Mat annotate(const cv::Mat& left, const surface::DetectionResult& r, const s
     for (std::size_t i = 0; i < r.obstacles.size() && i < r.boxes.boxes.size(); ++i) {
       if (!r.boxes.kept[i]) continue;
       const auto& b = r.boxes.boxes[i];
-      cv::rectangle(img, cv::Rect2d(b.x, b.y, b.width, b.height), cv::Scalar(0, 0, 255), thick, cv::LINE_AA);
+      // Magenta, range marked '*': kept by the unseen-base rule (its base and width are inferred).
+      const bool inferred = r.obstacles[i].base_unseen;
+      const cv::Scalar colour = inferred ? cv::Scalar(255, 0, 255) : cv::Scalar(0, 0, 255);
+      cv::rectangle(img, cv::Rect2d(b.x, b.y, b.width, b.height), colour, thick, cv::LINE_AA);
       char text[32];
-      std::snprintf(text, sizeof text, "%.1f m", r.obstacles[i].range_m);
+      std::snprintf(text, sizeof text, inferred ? "%.1f m*" : "%.1f m", r.obstacles[i].range_m);
       cv::putText(img, text, cv::Point2d(b.x, std::max(12.0, b.y - 4)), cv::FONT_HERSHEY_SIMPLEX, 0.5 * scale + 0.2,
-                  cv::Scalar(0, 0, 255), thick, cv::LINE_AA);
+                  colour, thick, cv::LINE_AA);
     }
   }
   const int inset = static_cast<int>(std::min(img.cols, img.rows) * 0.35);
