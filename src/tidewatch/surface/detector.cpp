@@ -206,13 +206,13 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
   // 10-11: Objects <- FloodFill(3Dblobs); Obstacles <- MeanMinMax(Objects).
   t0 = Clock::now();
   {
-    // The support-test sample grouped by bearing, so that each component reads only its wedge.
     // Stereo: where the matcher found a disparity, for the unseen-base rule (objects.max_seen_below).
     std::optional<MatchedMask> matched;
     if (disparity16 != nullptr && stereo_ && config_.objects.max_seen_below > 0.0) {
       const StereoOptions& so = stereo_->options();
       matched = matched_mask(*disparity16, so.min_disparity, so.num_disparities, so.block_size_px, geometry_->p1);
     }
+    // The support-test sample grouped by bearing, so that each component reads only its wedge.
     SupportInput& support = support_;
     bin_support_sample(support_sample_, support_tangent_, 256, support, binned_support_, support_bin_);
     support.plane_points = &binned_support_;

@@ -99,10 +99,7 @@ void flood_fill(const std::vector<std::uint8_t>& mask, const std::array<int, 3>&
   for (std::size_t i = 0; i < result.cells.size(); ++i) result.cell_labels[i] = labels[result.cells[i]];
 }
 
-namespace {
 // Plane frame -> view frame of bearing b (forward axis along the bearing).
-}  // namespace
-
 Eigen::Matrix3d view_from_plane(double b) {
   Eigen::Matrix3d r;
   r << std::cos(b), -std::sin(b), 0, std::sin(b), std::cos(b), 0, 0, 0, 1;
