@@ -131,6 +131,13 @@ void horizontal_min_row(const uchar* src, int cols, int k, uchar* a, uchar* b, u
   for (int x = 0; x < cols; ++x) dst[x] = a[x] < a[x + far] ? a[x] : a[x + far];
 }
 
+// The horizontal pass as van Herk on the transpose: vertical (the vertical pass's output) -> dst.
+void horizontal_pass_transposed(const cv::Mat& vertical, cv::Mat& dst, int k, MinFilterBuffers& b) {
+  transpose_u8(vertical, b.transposed);
+  vertical_pass(b.transposed, b.horizontal_t, k, b.g_t, b.h_t);
+  transpose_u8(b.horizontal_t, dst);
+}
+
 void check_k(int k) {
   if (k < 1 || k % 2 == 0) throw std::invalid_argument("min_filter: k must be odd and >= 1, got " + std::to_string(k));
 }
@@ -198,9 +205,7 @@ void min_filter_square(const cv::Mat& src, cv::Mat& dst, int k, MinFilterBuffers
   MinFilterBuffers& b = buffers ? *buffers : local;
   vertical_pass(src, b.vertical, k, b.g, b.h);  // vertical pass
   if (k > kMaxDoublingK) {
-    transpose_u8(b.vertical, b.transposed);
-    vertical_pass(b.transposed, b.horizontal_t, k, b.g_t, b.h_t);  // horizontal pass, on the transpose
-    transpose_u8(b.horizontal_t, dst);
+    horizontal_pass_transposed(b.vertical, dst, k, b);
     return;
   }
   dst.create(src.rows, src.cols, CV_8UC1);
@@ -221,9 +226,7 @@ void min_filter_square_transposed(const cv::Mat& src, cv::Mat& dst, int k, MinFi
   MinFilterBuffers local;
   MinFilterBuffers& b = buffers ? *buffers : local;
   vertical_pass(src, b.vertical, k, b.g, b.h);
-  transpose_u8(b.vertical, b.transposed);
-  vertical_pass(b.transposed, b.horizontal_t, k, b.g_t, b.h_t);
-  transpose_u8(b.horizontal_t, dst);
+  horizontal_pass_transposed(b.vertical, dst, k, b);
 }
 
 }  // namespace tidewatch::image

@@ -56,6 +56,14 @@ bool footprints_meet(const Obstacle& a, const Obstacle& b, double margin_m) {
 
 }  // namespace
 
+ImageBox obstacle_box(const Obstacle& obstacle, const PlaneFrame& frame, const Eigen::Matrix<double, 3, 4>& p1,
+                      int image_width, int image_height, const BoxOptions& options) {
+  Eigen::Vector3d lo = obstacle.min_view;
+  if (options.extend_to_water) lo.z() = std::min(0.0, lo.z());
+  return project_cuboid(obstacle.view_cuboid_corners(frame, lo, obstacle.max_view), p1, image_width, image_height,
+                        options.min_depth_m);
+}
+
 BoxResult project_obstacles(const std::vector<Obstacle>& obstacles, const PlaneFrame& frame,
                             const Eigen::Matrix<double, 3, 4>& p1, int image_width, int image_height,
                             const BoxOptions& options) {
@@ -65,12 +73,7 @@ BoxResult project_obstacles(const std::vector<Obstacle>& obstacles, const PlaneF
   if (image_width <= 0 || image_height <= 0) throw std::invalid_argument("project_obstacles: empty image size");
   BoxResult result;
   result.boxes.reserve(obstacles.size());
-  for (const Obstacle& o : obstacles) {
-    Eigen::Vector3d lo = o.min_view;
-    if (options.extend_to_water) lo.z() = std::min(0.0, lo.z());
-    result.boxes.push_back(project_cuboid(o.view_cuboid_corners(frame, lo, o.max_view), p1, image_width,
-                                          image_height, options.min_depth_m));
-  }
+  for (const Obstacle& o : obstacles) result.boxes.push_back(obstacle_box(o, frame, p1, image_width, image_height, options));
   result.kept.assign(obstacles.size(), true);
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
     if (result.boxes[i].area() < options.min_area_px2 || result.boxes[i].area() <= 0.0) {

@@ -43,6 +43,11 @@ struct BoxOptions {
 ImageBox project_cuboid(const std::array<Eigen::Vector3d, 8>& corners, const Eigen::Matrix<double, 3, 4>& p1,
                         int image_width, int image_height, double min_depth_m);
 
+/// One obstacle's image box: its view-frame cuboid (bottom at the water when options.extend_to_water)
+/// through project_cuboid. What project_obstacles computes for each obstacle before filtering.
+ImageBox obstacle_box(const Obstacle& obstacle, const PlaneFrame& frame, const Eigen::Matrix<double, 3, 4>& p1,
+                      int image_width, int image_height, const BoxOptions& options);
+
 struct BoxResult {
   std::vector<ImageBox> boxes;      ///< one per obstacle (same order)
   std::vector<bool> kept;           ///< after the section-4 filter

@@ -8,10 +8,7 @@ namespace tidewatch::surface {
 namespace {
 /// The image rectangle of an obstacle's box as project_obstacles computes it (pixels, rounded outwards).
 cv::Rect image_rect(const Obstacle& o, const PlaneFrame& frame, const MatchedMask& mask, const BoxOptions& boxes) {
-  Eigen::Vector3d lo = o.min_view;
-  if (boxes.extend_to_water) lo.z() = std::min(0.0, lo.z());
-  const ImageBox b = project_cuboid(o.view_cuboid_corners(frame, lo, o.max_view), mask.p1, mask.matched.cols,
-                                    mask.matched.rows, boxes.min_depth_m);
+  const ImageBox b = obstacle_box(o, frame, mask.p1, mask.matched.cols, mask.matched.rows, boxes);
   if (!(b.area() > 0.0)) return {};
   const int x0 = static_cast<int>(std::floor(b.x)), y0 = static_cast<int>(std::floor(b.y));
   const int x1 = static_cast<int>(std::ceil(b.x + b.width)), y1 = static_cast<int>(std::ceil(b.y + b.height));
