@@ -85,7 +85,9 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
                  {"above_water", static_cast<long>(r.above_water.size())},
                  {"dropped_nonfinite", dropped_nonfinite},
                  {"marked_voxels", r.marked_voxels}};
-  j["rejected"] = {{"floating", r.rejected_floating}, {"see_through", r.rejected_see_through}};
+  j["rejected"] = {{"floating", r.rejected_floating},
+                   {"see_through", r.rejected_see_through},
+                   {"gentle_slope", r.rejected_gentle}};
   j["unseen_base"] = {{"kept", r.kept_unseen_base}, {"widened", r.widened_unseen}};
   json obs = json::array();
   for (std::size_t i = 0; i < r.obstacles.size(); ++i) {
@@ -99,7 +101,8 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
                {"centre_range_m", o.centre_range_m},
                {"points", o.point_count},
                {"support", {{"rays", o.support.rays}, {"beyond", o.support.beyond}}},
-               {"base_unseen", o.base_unseen}};
+               {"base_unseen", o.base_unseen},
+               {"rise", {{"angle_deg", o.rise.angle_deg}, {"correlation", o.rise.correlation}}}};
     if (i < r.boxes.boxes.size()) {
       const auto& b = r.boxes.boxes[i];
       jo["box_px"] = json::array({b.x, b.y, b.width, b.height});

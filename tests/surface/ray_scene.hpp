@@ -28,8 +28,18 @@ struct WorldBox {
   Eigen::Vector3d lo, hi;
 };
 
+/// A false stereo match on the water (paper 002 Fig. 2), as the maritime renderer's reflection decals
+/// make it: the water seen through the pixels [u0, u1) x [v0, v1) is matched with a disparity linear in
+/// the row, from k_top times the water's disparity at row v0 to k_bottom times the water's at row v1
+/// (same column), and reconstructed at the depth of that disparity along the pixel's ray.
+struct FalseMatchPatch {
+  double u0, v0, u1, v1;
+  double k_top = 2.5, k_bottom = 1.2;
+};
+
 struct RayScene {
   double camera_height_m = 0.7;
+  std::vector<FalseMatchPatch> false_patches;
   double roll_rad = 0.0;   ///< positive: starboard down
   double pitch_rad = 0.0;  ///< positive: bow up
   std::vector<WorldBox> boxes;
@@ -87,7 +97,7 @@ struct RayCloudOptions {
 
 struct RayCloud {
   std::vector<Eigen::Vector3f> points;        ///< camera frame
-  std::vector<int> box_of_point;              ///< -1 water/outlier, else index of the box
+  std::vector<int> box_of_point;              ///< -1 water/outlier, -2 false match, else index of the box
 };
 
 inline RayCloud ray_cast(const RayScene& scene, const RayCamera& cam, const RayCloudOptions& o) {
@@ -117,7 +127,22 @@ inline RayCloud ray_cast(const RayScene& scene, const RayCamera& cam, const RayC
         }
       }
       if (best > 1e29) continue;
-      const double z = best;  // camera depth (ray_cam has unit z)
+      double z = best;  // camera depth (ray_cam has unit z)
+      if (which == -1) {
+        // Camera depth of the water at pixel (u, row); disparity is proportional to 1 / depth.
+        const auto water_depth = [&](double row) {
+          const double dz = (r_wc * Eigen::Vector3d((u - cam.cx) / cam.f, (row - cam.cy) / cam.f, 1.0)).z();
+          return dz < 0 ? -c.z() / dz : 1e30;
+        };
+        for (const auto& p : scene.false_patches) {
+          if (u < p.u0 || u >= p.u1 || v < p.v0 || v >= p.v1) continue;
+          const double a = (v - p.v0) / std::max(1e-9, p.v1 - p.v0);
+          const double inverse = (1 - a) * p.k_top / water_depth(p.v0) + a * p.k_bottom / water_depth(p.v1);
+          if (inverse > 0) z = 1.0 / inverse;
+          which = -2;
+          break;
+        }
+      }
       if (ray_cam.norm() * z > o.max_range_m) continue;
       const double sigma = z * z * o.depth_noise_px / (cam.f * o.baseline_m);
       const double zn = std::max(0.05, z + sigma * gauss(rng));

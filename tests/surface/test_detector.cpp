@@ -205,6 +205,50 @@ TEST(DetectorCloud, SupportTestDropsHoveringPatch) {
   }
 }
 
+// The slope test (ObstacleOptions::min_rise_angle_deg): below a box standing in the water, the water is
+// falsely matched at 2.5 times its disparity at the box's waterline falling to 1.2 times lower down (paper
+// Fig. 2; the maritime renderer's reflections): a gentle ramp rising away from the camera from the water
+// to about 0.4 m. It is dropped; the box and a low pontoon (a steep front under a flat deck, seen from
+// above) are kept. The support test is off, so that the slope test alone is measured.
+TEST(DetectorCloud, SlopeTestDropsFalseMatchRamp) {
+  const auto cam = test_camera();
+  tt::RayScene scene;
+  scene.boxes.push_back({{-4.5, 9.0, -0.3}, {-0.5, 9.4, 2.2}});  // a boat with its cabin
+  scene.boxes.push_back({{1.0, 6.0, -0.2}, {2.5, 9.0, 0.45}});   // pontoon: deck 0.45 m, camera at 0.7 m
+  // The renderer's reflection decal: 0.7 min(height, width / 2 + 10) pixels tall, just under the waterline.
+  const tt::Rect b = tt::ground_truth_box(scene, cam, scene.boxes[0]);
+  const double rows = 0.7 * std::min(b.y1 - b.y0, 0.5 * (b.x1 - b.x0) + 10.0);
+  scene.false_patches.push_back({b.x0, b.y1 + 1.0, b.x1, b.y1 + 1.0 + rows, 2.5, 1.2});
+  tt::RayCloudOptions o;
+  o.depth_noise_px = 0.25;
+  const auto rc = tt::ray_cast(scene, cam, o);
+  ts::PointCloud cloud;
+  cloud.points = rc.points;
+  int false_points = 0;
+  for (int w : rc.box_of_point) false_points += w == -2;
+  ASSERT_GT(false_points, 500);
+  for (double angle : {0.0, 18.0}) {
+    ts::SurfaceConfig config;
+    config.objects.max_see_through = 1.0;
+    config.objects.min_rise_angle_deg = angle;
+    auto detector = make_detector(cam, config);
+    const auto r = detector.detect_cloud(cloud, ts::ImuAttitude{});
+    bool box = false, pontoon = false, ramp = false;
+    for (const auto& ob : r.obstacles) {
+      box |= ob.centre.x() < -1.0 && std::abs(ob.range_m - 9.0) < 0.8;
+      pontoon |= ob.centre.x() > 0.8 && ob.range_m > 5.0 && ob.range_m < 7.0;
+      ramp |= ob.centre.x() < 0.0 && ob.range_m < 6.0;
+      if (ob.centre.x() > 0.8 && ob.range_m > 5.0 && ob.range_m < 7.0) {
+        EXPECT_LT(ob.rise.correlation, config.objects.min_rise_correlation) << "pontoon";
+      }
+    }
+    EXPECT_TRUE(box) << angle;
+    EXPECT_TRUE(pontoon) << angle;
+    EXPECT_EQ(ramp, angle == 0.0) << angle;
+    EXPECT_EQ(r.rejected_gentle, angle == 0.0 ? 0 : 1) << angle;
+  }
+}
+
 // see_through() against a direct count over the same points written here (rays by angle).
 TEST(DetectorCloud, SeeThroughCountsMatchReference) {
   std::mt19937 rng(5);

@@ -3,6 +3,7 @@
 
 #include <Eigen/Dense>
 
+#include <cmath>
 #include <deque>
 #include <map>
 #include <random>
@@ -201,4 +202,64 @@ TEST(ExtractObstacles, StatisticsMatchDirectComputation) {
   for (std::size_t i = 1; i < result.obstacles.size(); ++i) {
     EXPECT_LE(result.obstacles[i - 1].range_m, result.obstacles[i].range_m);
   }
+}
+
+// RiseMoments::fit against a least-squares fit written out here: the points turned into the view frame
+// of their mean's bearing, forward regressed on height over centred coordinates, Pearson's correlation.
+// Sums of two halves give the fit of the whole.
+TEST(RiseFit, MatchesDirectRegressionInTheViewFrame) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::uniform_real_distribution<double> ux(-8, 8), uy(2, 20), us(-6, 6);
+    const double cx = ux(rng), cy = uy(rng), slope = us(rng), noise = 0.02 + 0.3 * (trial % 4);
+    std::vector<Eigen::Vector3f> pts(200 + 50 * trial);
+    for (auto& p : pts) {
+      const double h = 0.2 + 0.3 * std::abs(g(rng));
+      const double bearing = std::atan2(cx, cy);
+      const double along = slope * h + noise * g(rng), across = 0.3 * g(rng);
+      p = Eigen::Vector3f(static_cast<float>(cx + along * std::sin(bearing) + across * std::cos(bearing)),
+                          static_cast<float>(cy + along * std::cos(bearing) - across * std::sin(bearing)),
+                          static_cast<float>(h));
+    }
+    ts::RiseMoments all, first, second;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      all.add(pts[i]);
+      (i < pts.size() / 3 ? first : second).add(pts[i]);
+      mean += pts[i].cast<double>();
+    }
+    mean /= static_cast<double>(pts.size());
+    const double b = std::atan2(mean.x(), mean.y());
+    double mf = 0, mz = 0;
+    std::vector<double> f(pts.size()), z(pts.size());
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      f[i] = std::sin(b) * pts[i].x() + std::cos(b) * pts[i].y();
+      z[i] = pts[i].z();
+      mf += f[i] / static_cast<double>(pts.size());
+      mz += z[i] / static_cast<double>(pts.size());
+    }
+    double sfz = 0, szz = 0, sff = 0;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      sfz += (f[i] - mf) * (z[i] - mz);
+      szz += (z[i] - mz) * (z[i] - mz);
+      sff += (f[i] - mf) * (f[i] - mf);
+    }
+    const double run = sfz / szz, corr = sfz / std::sqrt(szz * sff);
+    const ts::RiseFit fit = all.fit();
+    EXPECT_NEAR(fit.run_per_rise, run, 1e-4 * (1 + std::abs(run))) << trial;
+    EXPECT_NEAR(fit.correlation, corr, 1e-5) << trial;
+    EXPECT_NEAR(fit.angle_deg, std::atan2(1.0, run) * 180 / 3.14159265358979323846, 1e-3) << trial;
+    EXPECT_NEAR(fit.run_per_rise, slope, 0.25 + 2 * noise) << trial;  // recovers the generating slope
+    first += second;
+    EXPECT_NEAR(first.fit().run_per_rise, fit.run_per_rise, 1e-9 * (1 + std::abs(run))) << trial;
+  }
+  // Degenerate: a single point, and points at one height.
+  ts::RiseMoments one;
+  one.add(Eigen::Vector3f(1, 5, 0.3f));
+  EXPECT_EQ(one.fit().angle_deg, 90.0);
+  ts::RiseMoments flat;
+  for (int i = 0; i < 10; ++i) flat.add(Eigen::Vector3f(0, 5.0f + 0.1f * static_cast<float>(i), 0.3f));
+  EXPECT_EQ(flat.fit().run_per_rise, 0.0);
+  EXPECT_EQ(flat.fit().correlation, 0.0);
 }

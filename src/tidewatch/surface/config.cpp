@@ -97,6 +97,13 @@ void SurfaceConfig::describe(ParamList& list) {
     list.add("max_unseen_growth_m", &objects.max_unseen_growth_m, 0.0, 50.0, "m",
              "stereo: such an object's lateral extent grows over the unmatched body beside the window by at "
              "most this on each side; 0 = off");
+    list.add("min_rise_angle_deg", &objects.min_rise_angle_deg, 0.0, 89.0, "deg",
+             "slope test: components rising away from the camera at less than this angle (least-squares fit "
+             "of forward on height) are dropped as false matches on the water; 0 = off");
+    list.add("min_rise_correlation", &objects.min_rise_correlation, 0.0, 1.0, "1",
+             "slope test: ... only when forward and height correlate at least this much (a steady ramp)");
+    list.add("min_rise_height_m", &objects.min_rise_height_m, 0.0, 100.0, "m",
+             "slope test: components with less height from lowest to highest point are not tested");
   }
   {
     ScopedPrefix s(list, "boxes");

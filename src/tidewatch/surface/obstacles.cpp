@@ -117,6 +117,36 @@ std::array<Eigen::Vector3d, 8> Obstacle::view_cuboid_corners(const PlaneFrame& f
   return corners;
 }
 
+RiseMoments& RiseMoments::operator+=(const RiseMoments& o) {
+  n += o.n;
+  sum += o.sum;
+  xx += o.xx;
+  xy += o.xy;
+  yy += o.yy;
+  xz += o.xz;
+  yz += o.yz;
+  zz += o.zz;
+  return *this;
+}
+
+RiseFit RiseMoments::fit() const {
+  RiseFit f;
+  if (n < 2.0) return f;
+  const Eigen::Vector3d m = sum / n;
+  const double b = std::atan2(m.x(), m.y());
+  const double s = std::sin(b), c = std::cos(b);
+  // Forward along the bearing is s x + c y (view_from_plane), so its (co)variances follow from those of x, y.
+  const double var_z = std::max(0.0, zz / n - m.z() * m.z());
+  const double cov_fz = s * (xz / n - m.x() * m.z()) + c * (yz / n - m.y() * m.z());
+  const double var_f = std::max(0.0, s * s * (xx / n - m.x() * m.x()) + c * c * (yy / n - m.y() * m.y()) +
+                                         2.0 * s * c * (xy / n - m.x() * m.y()));
+  constexpr double kTiny = 1e-12;  // m^2: a spread of a micrometre
+  if (var_z > kTiny) f.run_per_rise = cov_fz / var_z;
+  if (var_z > kTiny && var_f > kTiny) f.correlation = std::clamp(cov_fz / std::sqrt(var_z * var_f), -1.0, 1.0);
+  f.angle_deg = std::atan2(1.0, f.run_per_rise) * 180.0 / 3.14159265358979323846;
+  return f;
+}
+
 ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const VoxelGrid& grid,
                                  const DensityResult& density, const PlaneFrame& frame,
                                  const ObstacleOptions& options, FloodFillResult* workspace,
@@ -125,6 +155,11 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
   if (!(options.max_base_height_m >= 0.0)) throw std::invalid_argument("obstacle options: max_base_height_m must be >= 0");
   if (!(options.max_seen_below >= 0.0 && options.max_seen_below <= 1.0))
     throw std::invalid_argument("obstacle options: max_seen_below must be in [0, 1]");
+  if (!(options.min_rise_angle_deg >= 0.0 && options.min_rise_angle_deg < 90.0))
+    throw std::invalid_argument("obstacle options: min_rise_angle_deg must be in [0, 90)");
+  if (!(options.min_rise_correlation >= 0.0 && options.min_rise_correlation <= 1.0))
+    throw std::invalid_argument("obstacle options: min_rise_correlation must be in [0, 1]");
+  if (!(options.min_rise_height_m >= 0.0)) throw std::invalid_argument("obstacle options: min_rise_height_m must be >= 0");
   if (grid.point_cell.size() != points.size()) {
     throw std::invalid_argument("extract_obstacles: the grid was not built from these points");
   }
@@ -147,6 +182,7 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
   std::vector<Eigen::Vector3f> hi(objects.size(), Eigen::Vector3f::Constant(-finf));
   // Bearing interval of each component as lateral / forward (tangent of the bearing).
   std::vector<float> tan_lo(objects.size(), finf), tan_hi(objects.size(), -finf);
+  std::vector<RiseMoments> moments(objects.size());  // the slope test's sums
   {
     // Neighbouring points mostly share a component: its box and bearing interval are accumulated in
     // locals while the label stays the same and folded into the arrays when it changes (min and max are
@@ -154,6 +190,7 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     std::uint32_t current = 0;
     Eigen::Vector3f run_lo, run_hi;
     float run_tan_lo = finf, run_tan_hi = -finf;
+    RiseMoments run_moments;
     const auto fold = [&] {
       if (current == 0) return;
       const std::size_t k = current - 1;
@@ -161,6 +198,7 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
       hi[k] = hi[k].cwiseMax(run_hi);
       tan_lo[k] = std::min(tan_lo[k], run_tan_lo);
       tan_hi[k] = std::max(tan_hi[k], run_tan_hi);
+      moments[k] += run_moments;
     };
     for (std::size_t i = 0; i < points.size(); ++i) {
       const std::int32_t c = grid.point_cell[i];
@@ -174,11 +212,13 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
         run_hi = Eigen::Vector3f::Constant(-finf);
         run_tan_lo = finf;
         run_tan_hi = -finf;
+        run_moments = RiseMoments{};
       }
       objects[l - 1].members.push_back(static_cast<int>(i));
       const Eigen::Vector3f q = have_plane_points ? grid.plane_points[i] : frame.to_plane(points[i].cast<double>()).cast<float>();
       run_lo = run_lo.cwiseMin(q);
       run_hi = run_hi.cwiseMax(q);
+      run_moments.add(q);
       if (q.y() > 0.05f) {
         const float t = q.x() / q.y();
         run_tan_lo = std::min(run_tan_lo, t);
@@ -186,6 +226,18 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
       }
     }
     fold();
+  }
+  if (options.min_rise_angle_deg > 0.0) {
+    const double camera_height_m = frame.to_plane(Eigen::Vector3d::Zero()).z();
+    for (std::size_t k = 0; k < objects.size(); ++k) {
+      if (static_cast<int>(objects[k].members.size()) < options.min_points) continue;
+      if (hi[k].z() - lo[k].z() < options.min_rise_height_m || hi[k].z() >= camera_height_m) continue;
+      const RiseFit f = moments[k].fit();
+      if (f.angle_deg < options.min_rise_angle_deg && f.correlation >= options.min_rise_correlation) {
+        objects[k].members.clear();
+        ++result.rejected_gentle;
+      }
+    }
   }
   std::vector<SeeThrough> support_of(objects.size());
   if (support != nullptr && support->plane_points != nullptr && options.max_see_through < 1.0) {
@@ -239,6 +291,7 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
           cells_per[a] += cells_per[b];
           support_of[a].rays += support_of[b].rays;
           support_of[a].beyond += support_of[b].beyond;
+          moments[a] += moments[b];
           lo[a] = lo[a].cwiseMin(lo[b]);
           hi[a] = hi[a].cwiseMax(hi[b]);
           ++result.merged;
@@ -252,6 +305,7 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     Obstacle& o = objects[k];
     o.voxels = cells_per[k];
     o.support = support_of[k];
+    o.rise = moments[k].fit();
     o.point_count = static_cast<int>(o.members.size());
     if (o.members.empty()) continue;  // merged into another component
     if (o.point_count < options.min_points) {

@@ -75,6 +75,54 @@ struct ObstacleOptions {
   /// lateral extent grows over the unmatched region beside the window, by at most this much on each
   /// side (grow_unseen_bodies, unseen_growth.hpp). Metres; 0 = off, [0, 50].
   double max_unseen_growth_m = 6.0;
+  /// Slope test (not in the paper): an obstacle's surface facing the camera is steep; a component whose
+  /// points rise away from the camera as a gentle ramp -- fitted rise angle (RiseFit) below this, with
+  /// forward and height correlated at least min_rise_correlation over at least min_rise_height_m of
+  /// height -- is a patch of falsely matched water (a reflection matched with a disparity that falls
+  /// from k times the water's at the obstacle's waterline towards the water's own below it). Only
+  /// components wholly below the camera are tested: a match with more than the water's disparity lies
+  /// between the camera and the water, at height h (1 - 1/k) < h, so anything higher is not one. Tested
+  /// per flood-fill component, before merging, like the support test. Degrees; 0 = off, [0, 90).
+  double min_rise_angle_deg = 18.0;
+  /// A ramp rises steadily: forward and height correlate at least this much (a low deck behind a steep
+  /// front, or an upright face spread along the rays by depth noise, correlates less), [0, 1].
+  double min_rise_correlation = 0.8;
+  /// Components with less height between their lowest and highest point are not tested (their fit is
+  /// ill-conditioned). Metres, [0, 100].
+  double min_rise_height_m = 0.1;
+};
+
+/// The slope test's fit: forward (along the bearing of the points' mean, atan2(lateral, forward)) against
+/// height by least squares over a component's plane-frame points.
+struct RiseFit {
+  double run_per_rise = 0.0;  ///< d forward / d height, m/m: 0 upright, > 0 top farther, < 0 top nearer
+  double correlation = 0.0;   ///< of forward and height, [-1, 1]; 0 when either does not vary
+  /// atan2(1, run_per_rise) in degrees, (0, 180): 90 upright, below 90 rising away from the camera.
+  double angle_deg = 90.0;
+};
+
+/// Sums of a component's plane-frame points and of their products, from which RiseFit follows for any
+/// bearing (the forward axis of the view frame is linear in lateral and forward). Sums of merged
+/// components add.
+struct RiseMoments {
+  double n = 0.0;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();  ///< lateral, forward, height
+  double xx = 0.0, xy = 0.0, yy = 0.0, xz = 0.0, yz = 0.0, zz = 0.0;
+
+  void add(const Eigen::Vector3f& q) {
+    const double x = q.x(), y = q.y(), z = q.z();
+    n += 1.0;
+    sum += Eigen::Vector3d(x, y, z);
+    xx += x * x;
+    xy += x * y;
+    yy += y * y;
+    xz += x * z;
+    yz += y * z;
+    zz += z * z;
+  }
+  RiseMoments& operator+=(const RiseMoments& o);
+  /// The fit along the bearing of the mean (RiseFit{} for fewer than 2 points).
+  RiseFit fit() const;
 };
 
 /// The support test's numbers for one object.
@@ -122,6 +170,7 @@ struct Obstacle {
   double centre_range_m = 0.0;  ///< distance from the camera to the centre
   int voxels = 0;               ///< marked cells of the object
   SeeThrough support;           ///< the support test's counts (summed over merged components; 0 = not run)
+  RiseFit rise;                 ///< the slope test's fit over all members (after merging)
   /// The object floated above max_base_height_m over an unmatched window (ObstacleOptions::max_seen_below):
   /// min_plane.z and min_view.z were set to 0 (its base on the water); the members, centre and camera
   /// extents are as measured. grow_unseen_bodies (unseen_growth.hpp) may widen the plane and view extents.
@@ -142,6 +191,7 @@ struct ObstacleResult {
   int rejected_small = 0;           ///< components with fewer than min_points points
   int rejected_floating = 0;        ///< components above max_base_height_m
   int rejected_see_through = 0;     ///< components failing the support test (max_see_through)
+  int rejected_gentle = 0;          ///< components failing the slope test (min_rise_angle_deg)
   int kept_unseen_base = 0;         ///< components above max_base_height_m kept by max_seen_below
   int merged = 0;                   ///< components merged into another (merge_gap_m)
 };
@@ -182,9 +232,9 @@ void bin_support_sample(const std::vector<Eigen::Vector3f>& points, const std::v
                         SupportInput& support, std::vector<Eigen::Vector3f>& binned, std::vector<std::uint8_t>& scratch);
 
 /// Groups the above-water points by the flood-fill label of their cell and computes per-object statistics.
-/// `points` and `grid.point_cell` must correspond (the points voxelised into `grid`). With `support`
-/// (and options.max_see_through < 1) each flood-fill component is tested before merging (see
-/// ObstacleOptions::max_see_through): a false match next to a real obstacle is dropped, not merged.
+/// `points` and `grid.point_cell` must correspond (the points voxelised into `grid`). Each flood-fill
+/// component is given the slope test and, with `support` (and options.max_see_through < 1), the support
+/// test before merging (see ObstacleOptions): a false match next to a real obstacle is dropped, not merged.
 ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const VoxelGrid& grid,
                                  const DensityResult& density, const PlaneFrame& frame,
                                  const ObstacleOptions& options, FloodFillResult* workspace = nullptr,
