@@ -54,7 +54,8 @@ objects:
   min_window_px: 200  # stereo: smaller windows below a floating object give no such decision (dropped as floating) [px]; an integer in [1, 100000000]
   max_unseen_growth_m: 6  # stereo: such an object's lateral extent grows over the unmatched body beside the window by at most this on each side; 0 = off [m]; a number in [0, 50]
   min_rise_angle_deg: 18  # slope test: components rising away from the camera at less than this angle (least-squares fit of forward on height) are dropped as false matches on the water; 0 = off [deg]; a number in [0, 89]
-  min_rise_correlation: 0.8  # slope test: ... only when forward and height correlate at least this much (a steady ramp); a number in [0, 1]
+  max_rise_angle_deg: 120  # slope test: components below the camera that come nearer it as they rise, at a rise angle above this (90 = upright), are dropped as false matches (an overhang with nothing on top); 180 = off [deg]; a number in [91, 180]
+  min_rise_correlation: 0.8  # slope test: ... only when forward and height correlate at least this much in magnitude (a steady ramp or overhang); a number in [0, 1]
   min_rise_height_m: 0.1  # slope test: components with less height from lowest to highest point are not tested [m]; a number in [0, 100]
 boxes:
   min_area_px2: 25  # image boxes smaller than this are dropped [px^2]; a number in [0, 100000000]

@@ -87,7 +87,7 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
                  {"marked_voxels", r.marked_voxels}};
   j["rejected"] = {{"floating", r.rejected_floating},
                    {"see_through", r.rejected_see_through},
-                   {"gentle_slope", r.rejected_gentle}};
+                   {"slope", r.rejected_slope}};
   j["unseen_base"] = {{"kept", r.kept_unseen_base}, {"widened", r.widened_unseen}};
   json obs = json::array();
   for (std::size_t i = 0; i < r.obstacles.size(); ++i) {

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <random>
 #include <stdexcept>
+#include <string>
 #include <tuple>
 #include <vector>
 
@@ -205,20 +206,29 @@ TEST(DetectorCloud, SupportTestDropsHoveringPatch) {
   }
 }
 
-// The slope test (ObstacleOptions::min_rise_angle_deg): below a box standing in the water, the water is
-// falsely matched at 2.5 times its disparity at the box's waterline falling to 1.2 times lower down (paper
-// Fig. 2; the maritime renderer's reflections): a gentle ramp rising away from the camera from the water
-// to about 0.4 m. It is dropped; the box and a low pontoon (a steep front under a flat deck, seen from
-// above) are kept. The support test is off, so that the slope test alone is measured.
-TEST(DetectorCloud, SlopeTestDropsFalseMatchRamp) {
+// The slope test (ObstacleOptions::min/max_rise_angle_deg). The water below an obstacle is falsely
+// matched as the maritime renderer's reflections are (paper Fig. 2): 2.5 times its disparity at the
+// obstacle's waterline falling to 1.2 times lower down. Below a wide boat the patch is tall against its
+// depth below the horizon, and it reconstructs as a gentle ramp rising away from the camera; below a
+// narrow far buoy it is short, and it reconstructs as an overhang leaning towards the camera with nothing
+// on top. Both are dropped, each by its own side of the test. Kept whatever the setting: the boat, the
+// buoy, a low pontoon (a steep front under a flat deck, seen from above) and a low hull whose deck
+// overhangs its waterline by 0.1 m (a flared bow). The support test is off, so that the slope test alone
+// is measured.
+TEST(DetectorCloud, SlopeTestDropsFalseMatchRampsAndOverhangs) {
   const auto cam = test_camera();
   tt::RayScene scene;
   scene.boxes.push_back({{-4.5, 9.0, -0.3}, {-0.5, 9.4, 2.2}});  // a boat with its cabin
+  scene.boxes.push_back({{0.0, 11.0, -0.3}, {1.0, 11.4, 1.2}});  // a narrow buoy
   scene.boxes.push_back({{1.0, 6.0, -0.2}, {2.5, 9.0, 0.45}});   // pontoon: deck 0.45 m, camera at 0.7 m
+  scene.boxes.push_back({{4.0, 8.1, -0.2}, {5.0, 9.0, 0.3}});    // low hull ...
+  scene.boxes.push_back({{4.0, 8.0, 0.3}, {5.0, 9.0, 0.6}});     // ... and its deck, 0.1 m further forward
   // The renderer's reflection decal: 0.7 min(height, width / 2 + 10) pixels tall, just under the waterline.
-  const tt::Rect b = tt::ground_truth_box(scene, cam, scene.boxes[0]);
-  const double rows = 0.7 * std::min(b.y1 - b.y0, 0.5 * (b.x1 - b.x0) + 10.0);
-  scene.false_patches.push_back({b.x0, b.y1 + 1.0, b.x1, b.y1 + 1.0 + rows, 2.5, 1.2});
+  for (int i : {0, 1}) {
+    const tt::Rect b = tt::ground_truth_box(scene, cam, scene.boxes[static_cast<std::size_t>(i)]);
+    const double rows = 0.7 * std::min(b.y1 - b.y0, 0.5 * (b.x1 - b.x0) + 10.0);
+    scene.false_patches.push_back({b.x0, b.y1 + 1.0, b.x1, b.y1 + 1.0 + rows, 2.5, 1.2});
+  }
   tt::RayCloudOptions o;
   o.depth_noise_px = 0.25;
   const auto rc = tt::ray_cast(scene, cam, o);
@@ -227,25 +237,41 @@ TEST(DetectorCloud, SlopeTestDropsFalseMatchRamp) {
   int false_points = 0;
   for (int w : rc.box_of_point) false_points += w == -2;
   ASSERT_GT(false_points, 500);
-  for (double angle : {0.0, 18.0}) {
+  struct Setting {
+    double min_deg, max_deg;
+  };
+  for (const Setting set : {Setting{0.0, 180.0}, Setting{18.0, 180.0}, Setting{0.0, 120.0}, Setting{18.0, 120.0}}) {
     ts::SurfaceConfig config;
     config.objects.max_see_through = 1.0;
-    config.objects.min_rise_angle_deg = angle;
+    config.objects.min_rise_angle_deg = set.min_deg;
+    config.objects.max_rise_angle_deg = set.max_deg;
     auto detector = make_detector(cam, config);
     const auto r = detector.detect_cloud(cloud, ts::ImuAttitude{});
-    bool box = false, pontoon = false, ramp = false;
+    const std::string what = "min " + std::to_string(set.min_deg) + " max " + std::to_string(set.max_deg);
+    bool boat = false, buoy = false, pontoon = false, hull = false, ramp = false, overhang = false;
     for (const auto& ob : r.obstacles) {
-      box |= ob.centre.x() < -1.0 && std::abs(ob.range_m - 9.0) < 0.8;
-      pontoon |= ob.centre.x() > 0.8 && ob.range_m > 5.0 && ob.range_m < 7.0;
-      ramp |= ob.centre.x() < 0.0 && ob.range_m < 6.0;
-      if (ob.centre.x() > 0.8 && ob.range_m > 5.0 && ob.range_m < 7.0) {
-        EXPECT_LT(ob.rise.correlation, config.objects.min_rise_correlation) << "pontoon";
+      const double x = ob.centre.x(), range = ob.range_m;
+      boat |= x < -1.0 && std::abs(range - 9.0) < 0.8;
+      buoy |= x > -0.3 && x < 1.3 && std::abs(range - 11.0) < 1.0;
+      pontoon |= x > 0.8 && x < 3.0 && range > 5.0 && range < 7.0;
+      hull |= x > 3.5 && range > 8.0 && range < 10.0;
+      ramp |= x < 0.0 && range < 6.0;
+      overhang |= x > -0.5 && x < 1.0 && range > 3.5 && range < 8.0;
+      if (x > 0.8 && x < 3.0 && range > 5.0 && range < 7.0) {
+        EXPECT_LT(ob.rise.correlation, 0.8) << "pontoon";
+      }
+      if (x > 3.5 && range > 8.0 && range < 10.0) {
+        EXPECT_GT(ob.rise.correlation, -0.8) << "hull";
+        EXPECT_GT(ob.rise.angle_deg, 90.0) << "hull";
       }
     }
-    EXPECT_TRUE(box) << angle;
-    EXPECT_TRUE(pontoon) << angle;
-    EXPECT_EQ(ramp, angle == 0.0) << angle;
-    EXPECT_EQ(r.rejected_gentle, angle == 0.0 ? 0 : 1) << angle;
+    EXPECT_TRUE(boat) << what;
+    EXPECT_TRUE(buoy) << what;
+    EXPECT_TRUE(pontoon) << what;
+    EXPECT_TRUE(hull) << what;
+    EXPECT_EQ(ramp, set.min_deg == 0.0) << what;
+    EXPECT_EQ(overhang, set.max_deg == 180.0) << what;
+    EXPECT_EQ(r.rejected_slope, (set.min_deg > 0.0 ? 1 : 0) + (set.max_deg < 180.0 ? 1 : 0)) << what;
   }
 }
 

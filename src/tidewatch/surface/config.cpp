@@ -100,8 +100,12 @@ void SurfaceConfig::describe(ParamList& list) {
     list.add("min_rise_angle_deg", &objects.min_rise_angle_deg, 0.0, 89.0, "deg",
              "slope test: components rising away from the camera at less than this angle (least-squares fit "
              "of forward on height) are dropped as false matches on the water; 0 = off");
+    list.add("max_rise_angle_deg", &objects.max_rise_angle_deg, 91.0, 180.0, "deg",
+             "slope test: components below the camera that come nearer it as they rise, at a rise angle above "
+             "this (90 = upright), are dropped as false matches (an overhang with nothing on top); 180 = off");
     list.add("min_rise_correlation", &objects.min_rise_correlation, 0.0, 1.0, "1",
-             "slope test: ... only when forward and height correlate at least this much (a steady ramp)");
+             "slope test: ... only when forward and height correlate at least this much in magnitude (a steady "
+             "ramp or overhang)");
     list.add("min_rise_height_m", &objects.min_rise_height_m, 0.0, 100.0, "m",
              "slope test: components with less height from lowest to highest point are not tested");
   }

@@ -224,7 +224,7 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
                                                config_.objects, &labels_, &support);
     result.rejected_floating = objects.rejected_floating;
     result.rejected_see_through = objects.rejected_see_through;
-    result.rejected_gentle = objects.rejected_gentle;
+    result.rejected_slope = objects.rejected_slope;
     result.kept_unseen_base = objects.kept_unseen_base;
     result.obstacles = std::move(objects.obstacles);
     // Stereo: objects kept over an unmatched window are widened over their unmatched bodies.

@@ -44,7 +44,7 @@ struct DetectionResult {
   long marked_voxels = 0;          ///< thresholded voxels (3Dblobs)
   int rejected_floating = 0;       ///< objects dropped by objects.max_base_height_m
   int rejected_see_through = 0;    ///< objects dropped by the support test (objects.max_see_through)
-  int rejected_gentle = 0;         ///< objects dropped by the slope test (objects.min_rise_angle_deg)
+  int rejected_slope = 0;          ///< objects dropped by the slope test (objects.min/max_rise_angle_deg)
   int kept_unseen_base = 0;        ///< floating objects kept over an unmatched window (objects.max_seen_below)
   int widened_unseen = 0;          ///< of which widened over their unmatched bodies (objects.max_unseen_growth_m)
   std::array<int, 3> grid_dims{0, 0, 0};

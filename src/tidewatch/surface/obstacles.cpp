@@ -157,6 +157,8 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     throw std::invalid_argument("obstacle options: max_seen_below must be in [0, 1]");
   if (!(options.min_rise_angle_deg >= 0.0 && options.min_rise_angle_deg < 90.0))
     throw std::invalid_argument("obstacle options: min_rise_angle_deg must be in [0, 90)");
+  if (!(options.max_rise_angle_deg > 90.0 && options.max_rise_angle_deg <= 180.0))
+    throw std::invalid_argument("obstacle options: max_rise_angle_deg must be in (90, 180]");
   if (!(options.min_rise_correlation >= 0.0 && options.min_rise_correlation <= 1.0))
     throw std::invalid_argument("obstacle options: min_rise_correlation must be in [0, 1]");
   if (!(options.min_rise_height_m >= 0.0)) throw std::invalid_argument("obstacle options: min_rise_height_m must be >= 0");
@@ -227,15 +229,17 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     }
     fold();
   }
-  if (options.min_rise_angle_deg > 0.0) {
+  if (options.min_rise_angle_deg > 0.0 || options.max_rise_angle_deg < 180.0) {
     const double camera_height_m = frame.to_plane(Eigen::Vector3d::Zero()).z();
     for (std::size_t k = 0; k < objects.size(); ++k) {
       if (static_cast<int>(objects[k].members.size()) < options.min_points) continue;
       if (hi[k].z() - lo[k].z() < options.min_rise_height_m || hi[k].z() >= camera_height_m) continue;
       const RiseFit f = moments[k].fit();
-      if (f.angle_deg < options.min_rise_angle_deg && f.correlation >= options.min_rise_correlation) {
+      const bool gentle = f.angle_deg < options.min_rise_angle_deg && f.correlation >= options.min_rise_correlation;
+      const bool overhang = f.angle_deg > options.max_rise_angle_deg && f.correlation <= -options.min_rise_correlation;
+      if (gentle || overhang) {
         objects[k].members.clear();
-        ++result.rejected_gentle;
+        ++result.rejected_slope;
       }
     }
   }

@@ -84,8 +84,17 @@ struct ObstacleOptions {
   /// between the camera and the water, at height h (1 - 1/k) < h, so anything higher is not one. Tested
   /// per flood-fill component, before merging, like the support test. Degrees; 0 = off, [0, 90).
   double min_rise_angle_deg = 18.0;
-  /// A ramp rises steadily: forward and height correlate at least this much (a low deck behind a steep
-  /// front, or an upright face spread along the rays by depth noise, correlates less), [0, 1].
+  /// The slope test's other side: a component wholly below the camera that comes steadily nearer the
+  /// camera as it rises (fitted rise angle above this, correlation at most -min_rise_correlation) is
+  /// dropped too. A solid body overhanging towards the camera carries material above and behind that
+  /// face, whose top a camera higher than the whole component sees, and which would then be part of the
+  /// component and break the correlation; a steady overhang with nothing on top is a false match (a
+  /// reflection whose patch is short against its depth below the horizon). Degrees; 180 = off,
+  /// (90, 180].
+  double max_rise_angle_deg = 120.0;
+  /// A ramp rises (or an overhang leans) steadily: forward and height correlate at least this much in
+  /// magnitude (a low deck behind a steep front, or an upright face spread along the rays by depth noise,
+  /// correlates less), [0, 1].
   double min_rise_correlation = 0.8;
   /// Components with less height between their lowest and highest point are not tested (their fit is
   /// ill-conditioned). Metres, [0, 100].
@@ -191,7 +200,7 @@ struct ObstacleResult {
   int rejected_small = 0;           ///< components with fewer than min_points points
   int rejected_floating = 0;        ///< components above max_base_height_m
   int rejected_see_through = 0;     ///< components failing the support test (max_see_through)
-  int rejected_gentle = 0;          ///< components failing the slope test (min_rise_angle_deg)
+  int rejected_slope = 0;           ///< components failing the slope test (min/max_rise_angle_deg)
   int kept_unseen_base = 0;         ///< components above max_base_height_m kept by max_seen_below
   int merged = 0;                   ///< components merged into another (merge_gap_m)
 };
