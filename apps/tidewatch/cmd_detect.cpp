@@ -101,8 +101,8 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
                {"centre_range_m", o.centre_range_m},
                {"points", o.point_count},
                {"support", {{"rays", o.support.rays}, {"beyond", o.support.beyond}}},
-               {"base_unseen", o.base_unseen},
-               {"rise", {{"angle_deg", o.rise.angle_deg}, {"correlation", o.rise.correlation}}}};
+               {"base_unseen", o.base_unseen}};
+    if (o.rise.fitted) jo["rise"] = {{"angle_deg", o.rise.angle_deg}, {"correlation", o.rise.correlation}};
     if (i < r.boxes.boxes.size()) {
       const auto& b = r.boxes.boxes[i];
       jo["box_px"] = json::array({b.x, b.y, b.width, b.height});

@@ -257,10 +257,16 @@ TEST(DetectorCloud, SlopeTestDropsFalseMatchRampsAndOverhangs) {
       hull |= x > 3.5 && range > 8.0 && range < 10.0;
       ramp |= x < 0.0 && range < 6.0;
       overhang |= x > -0.5 && x < 1.0 && range > 3.5 && range < 8.0;
-      if (x > 0.8 && x < 3.0 && range > 5.0 && range < 7.0) {
+      const bool tested = set.min_deg > 0.0 || set.max_deg < 180.0;
+      if (x > 0.8 && x < 3.0 && range > 5.0 && range < 7.0 && tested) {
+        EXPECT_TRUE(ob.rise.fitted) << "pontoon";
         EXPECT_LT(ob.rise.correlation, 0.8) << "pontoon";
       }
-      if (x > 3.5 && range > 8.0 && range < 10.0) {
+      if (x < -1.0 && std::abs(range - 9.0) < 0.8) {
+        EXPECT_FALSE(ob.rise.fitted) << "boat: above the camera";
+      }
+      if (x > 3.5 && range > 8.0 && range < 10.0 && tested) {
+        EXPECT_TRUE(ob.rise.fitted) << "hull";
         EXPECT_GT(ob.rise.correlation, -0.8) << "hull";
         EXPECT_GT(ob.rise.angle_deg, 90.0) << "hull";
       }

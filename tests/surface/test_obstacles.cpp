@@ -247,6 +247,7 @@ TEST(RiseFit, MatchesDirectRegressionInTheViewFrame) {
     }
     const double run = sfz / szz, corr = sfz / std::sqrt(szz * sff);
     const ts::RiseFit fit = all.fit();
+    EXPECT_TRUE(fit.fitted);
     EXPECT_NEAR(fit.run_per_rise, run, 1e-4 * (1 + std::abs(run))) << trial;
     EXPECT_NEAR(fit.correlation, corr, 1e-5) << trial;
     EXPECT_NEAR(fit.angle_deg, std::atan2(1.0, run) * 180 / 3.14159265358979323846, 1e-3) << trial;
@@ -258,6 +259,7 @@ TEST(RiseFit, MatchesDirectRegressionInTheViewFrame) {
   ts::RiseMoments one;
   one.add(Eigen::Vector3f(1, 5, 0.3f));
   EXPECT_EQ(one.fit().angle_deg, 90.0);
+  EXPECT_FALSE(one.fit().fitted);
   ts::RiseMoments flat;
   for (int i = 0; i < 10; ++i) flat.add(Eigen::Vector3f(0, 5.0f + 0.1f * static_cast<float>(i), 0.3f));
   EXPECT_EQ(flat.fit().run_per_rise, 0.0);

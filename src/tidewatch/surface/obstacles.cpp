@@ -132,6 +132,7 @@ RiseMoments& RiseMoments::operator+=(const RiseMoments& o) {
 RiseFit RiseMoments::fit() const {
   RiseFit f;
   if (n < 2.0) return f;
+  f.fitted = true;
   const Eigen::Vector3d m = sum / n;
   const double b = std::atan2(m.x(), m.y());
   const double s = std::sin(b), c = std::cos(b);
@@ -184,7 +185,8 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
   std::vector<Eigen::Vector3f> hi(objects.size(), Eigen::Vector3f::Constant(-finf));
   // Bearing interval of each component as lateral / forward (tangent of the bearing).
   std::vector<float> tan_lo(objects.size(), finf), tan_hi(objects.size(), -finf);
-  std::vector<RiseMoments> moments(objects.size());  // the slope test's sums
+  // The slope test's sums, gathered only for the components it tests (moments[k].n > 0).
+  std::vector<RiseMoments> moments(objects.size());
   {
     // Neighbouring points mostly share a component: its box and bearing interval are accumulated in
     // locals while the label stays the same and folded into the arrays when it changes (min and max are
@@ -192,7 +194,6 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     std::uint32_t current = 0;
     Eigen::Vector3f run_lo, run_hi;
     float run_tan_lo = finf, run_tan_hi = -finf;
-    RiseMoments run_moments;
     const auto fold = [&] {
       if (current == 0) return;
       const std::size_t k = current - 1;
@@ -200,7 +201,6 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
       hi[k] = hi[k].cwiseMax(run_hi);
       tan_lo[k] = std::min(tan_lo[k], run_tan_lo);
       tan_hi[k] = std::max(tan_hi[k], run_tan_hi);
-      moments[k] += run_moments;
     };
     for (std::size_t i = 0; i < points.size(); ++i) {
       const std::int32_t c = grid.point_cell[i];
@@ -214,13 +214,11 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
         run_hi = Eigen::Vector3f::Constant(-finf);
         run_tan_lo = finf;
         run_tan_hi = -finf;
-        run_moments = RiseMoments{};
       }
       objects[l - 1].members.push_back(static_cast<int>(i));
       const Eigen::Vector3f q = have_plane_points ? grid.plane_points[i] : frame.to_plane(points[i].cast<double>()).cast<float>();
       run_lo = run_lo.cwiseMin(q);
       run_hi = run_hi.cwiseMax(q);
-      run_moments.add(q);
       if (q.y() > 0.05f) {
         const float t = q.x() / q.y();
         run_tan_lo = std::min(run_tan_lo, t);
@@ -234,6 +232,12 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     for (std::size_t k = 0; k < objects.size(); ++k) {
       if (static_cast<int>(objects[k].members.size()) < options.min_points) continue;
       if (hi[k].z() - lo[k].z() < options.min_rise_height_m || hi[k].z() >= camera_height_m) continue;
+      // Tested components are few and small (large ones reach above the camera): their sums are
+      // gathered here rather than for every point in the pass above.
+      for (int i : objects[k].members) {
+        const auto idx = static_cast<std::size_t>(i);
+        moments[k].add(have_plane_points ? grid.plane_points[idx] : frame.to_plane(points[idx].cast<double>()).cast<float>());
+      }
       const RiseFit f = moments[k].fit();
       const bool gentle = f.angle_deg < options.min_rise_angle_deg && f.correlation >= options.min_rise_correlation;
       const bool overhang = f.angle_deg > options.max_rise_angle_deg && f.correlation <= -options.min_rise_correlation;
@@ -295,7 +299,11 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
           cells_per[a] += cells_per[b];
           support_of[a].rays += support_of[b].rays;
           support_of[a].beyond += support_of[b].beyond;
-          moments[a] += moments[b];
+          if (moments[a].n > 0 && moments[b].n > 0) {
+            moments[a] += moments[b];
+          } else {
+            moments[a] = RiseMoments{};  // one part was not tested: no fit for the whole
+          }
           lo[a] = lo[a].cwiseMin(lo[b]);
           hi[a] = hi[a].cwiseMax(hi[b]);
           ++result.merged;
@@ -309,7 +317,7 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     Obstacle& o = objects[k];
     o.voxels = cells_per[k];
     o.support = support_of[k];
-    o.rise = moments[k].fit();
+    if (moments[k].n > 0) o.rise = moments[k].fit();
     o.point_count = static_cast<int>(o.members.size());
     if (o.members.empty()) continue;  // merged into another component
     if (o.point_count < options.min_points) {

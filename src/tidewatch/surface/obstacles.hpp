@@ -108,6 +108,7 @@ struct RiseFit {
   double correlation = 0.0;   ///< of forward and height, [-1, 1]; 0 when either does not vary
   /// atan2(1, run_per_rise) in degrees, (0, 180): 90 upright, below 90 rising away from the camera.
   double angle_deg = 90.0;
+  bool fitted = false;  ///< false: not computed (the object was not given the slope test)
 };
 
 /// Sums of a component's plane-frame points and of their products, from which RiseFit follows for any
@@ -179,7 +180,9 @@ struct Obstacle {
   double centre_range_m = 0.0;  ///< distance from the camera to the centre
   int voxels = 0;               ///< marked cells of the object
   SeeThrough support;           ///< the support test's counts (summed over merged components; 0 = not run)
-  RiseFit rise;                 ///< the slope test's fit over all members (after merging)
+  /// The slope test's fit over all members (after merging); fitted only when every merged component was
+  /// tested (wholly below the camera, at least min_rise_height_m of height).
+  RiseFit rise;
   /// The object floated above max_base_height_m over an unmatched window (ObstacleOptions::max_seen_below):
   /// min_plane.z and min_view.z were set to 0 (its base on the water); the members, centre and camera
   /// extents are as measured. grow_unseen_bodies (unseen_growth.hpp) may widen the plane and view extents.
