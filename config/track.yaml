@@ -58,6 +58,7 @@ surface:
     max_rise_angle_deg: 120  # slope test: components below the camera that come nearer it as they rise, at a rise angle above this (90 = upright), are dropped as false matches (an overhang with nothing on top); 180 = off [deg]; a number in [91, 180]
     min_rise_correlation: 0.8  # slope test: ... only when forward and height correlate at least this much in magnitude (a steady ramp or overhang); a number in [0, 1]
     min_rise_height_m: 0.1  # slope test: components with less height from lowest to highest point are not tested [m]; a number in [0, 100]
+    rise_slice_m: 0.2  # slope test: components are also tested in vertical slices this wide across their bearing, and failing slices removed (a false patch touching a real obstacle); 0 = whole components only [m]; a number in [0, 100]
   boxes:
     min_area_px2: 25  # image boxes smaller than this are dropped [px^2]; a number in [0, 100000000]
     max_overlap_fraction: 0.5  # a box covered to this share by a box with more points is dropped; a number in [0.01, 1]

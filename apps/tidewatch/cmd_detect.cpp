@@ -87,7 +87,8 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
                  {"marked_voxels", r.marked_voxels}};
   j["rejected"] = {{"floating", r.rejected_floating},
                    {"see_through", r.rejected_see_through},
-                   {"slope", r.rejected_slope}};
+                   {"slope", r.rejected_slope},
+                   {"slope_slices", r.slope_slices}};
   j["unseen_base"] = {{"kept", r.kept_unseen_base}, {"widened", r.widened_unseen}};
   json obs = json::array();
   for (std::size_t i = 0; i < r.obstacles.size(); ++i) {

@@ -281,6 +281,47 @@ TEST(DetectorCloud, SlopeTestDropsFalseMatchRampsAndOverhangs) {
   }
 }
 
+// The slope test's slices (ObstacleOptions::rise_slice_m, 0.2 m by default): a far boat's false-match
+// patch reconstructs at about 1 / 2.5 of its depth, right beside a buoy standing there, and the flood
+// fill joins the two. Tested whole, the component passes and its box spans both (IoU with the buoy's
+// 0.27 when written); tested in slices, the patch's slices are removed and the buoy's box is its own
+// (0.83). The support test is off, so that the slope test alone is measured.
+TEST(DetectorCloud, SlopeTestSlicesPeelAFalsePatchOffAnObstacle) {
+  const auto cam = test_camera();
+  tt::RayScene scene;
+  scene.boxes.push_back({{1.0, 15.0, -0.3}, {5.0, 15.5, 2.0}});  // far boat
+  scene.boxes.push_back({{1.4, 5.2, -0.3}, {2.0, 5.6, 0.8}});    // buoy beside where its patch lands
+  const tt::Rect b = tt::ground_truth_box(scene, cam, scene.boxes[0]);
+  const double rows = 0.7 * std::min(b.y1 - b.y0, 0.5 * (b.x1 - b.x0) + 10.0);
+  scene.false_patches.push_back({b.x0, b.y1 + 1.0, b.x1, b.y1 + 1.0 + rows, 2.5, 1.2});
+  tt::RayCloudOptions o;
+  o.depth_noise_px = 0.25;
+  const auto rc = tt::ray_cast(scene, cam, o);
+  ts::PointCloud cloud;
+  cloud.points = rc.points;
+  const tt::Rect buoy_truth = tt::ground_truth_box(scene, cam, scene.boxes[1]);
+  for (double slice : {0.0, 0.2}) {
+    ts::SurfaceConfig config;
+    config.objects.max_see_through = 1.0;
+    config.objects.rise_slice_m = slice;
+    auto detector = make_detector(cam, config);
+    const auto r = detector.detect_cloud(cloud, ts::ImuAttitude{});
+    double best = 0.0;
+    for (std::size_t i = 0; i < r.obstacles.size(); ++i) {
+      if (!r.boxes.kept[i]) continue;
+      const auto& bx = r.boxes.boxes[i];
+      best = std::max(best, tt::iou(buoy_truth, {bx.x, bx.y, bx.x + bx.width, bx.y + bx.height}));
+    }
+    if (slice == 0.0) {
+      EXPECT_LT(best, 0.5) << "whole components: the buoy's box takes in the patch";
+      EXPECT_EQ(r.slope_slices, 0);
+    } else {
+      EXPECT_GE(best, 0.5) << "slices: the patch is peeled off";
+      EXPECT_GT(r.slope_slices, 0);
+    }
+  }
+}
+
 // see_through() against a direct count over the same points written here (rays by angle).
 TEST(DetectorCloud, SeeThroughCountsMatchReference) {
   std::mt19937 rng(5);

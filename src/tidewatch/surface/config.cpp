@@ -108,6 +108,9 @@ void SurfaceConfig::describe(ParamList& list) {
              "ramp or overhang)");
     list.add("min_rise_height_m", &objects.min_rise_height_m, 0.0, 100.0, "m",
              "slope test: components with less height from lowest to highest point are not tested");
+    list.add("rise_slice_m", &objects.rise_slice_m, 0.0, 100.0, "m",
+             "slope test: components are also tested in vertical slices this wide across their bearing, and "
+             "failing slices removed (a false patch touching a real obstacle); 0 = whole components only");
   }
   {
     ScopedPrefix s(list, "boxes");

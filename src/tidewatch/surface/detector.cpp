@@ -225,6 +225,7 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     result.rejected_floating = objects.rejected_floating;
     result.rejected_see_through = objects.rejected_see_through;
     result.rejected_slope = objects.rejected_slope;
+    result.slope_slices = objects.slope_slices;
     result.kept_unseen_base = objects.kept_unseen_base;
     result.obstacles = std::move(objects.obstacles);
     // Stereo: objects kept over an unmatched window are widened over their unmatched bodies.

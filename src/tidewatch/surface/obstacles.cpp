@@ -148,6 +148,20 @@ RiseFit RiseMoments::fit() const {
   return f;
 }
 
+namespace {
+
+/// The slope test's verdict on points with sums `m` and heights [lo_z, hi_z] (see ObstacleOptions): a
+/// steady gentle ramp or a steady overhang, wholly below the camera.
+bool fails_slope_test(const RiseMoments& m, float lo_z, float hi_z, double camera_height_m, const ObstacleOptions& o) {
+  if (m.n < o.min_points || hi_z - lo_z < o.min_rise_height_m || hi_z >= camera_height_m) return false;
+  const RiseFit f = m.fit();
+  const bool gentle = f.angle_deg < o.min_rise_angle_deg && f.correlation >= o.min_rise_correlation;
+  const bool overhang = f.angle_deg > o.max_rise_angle_deg && f.correlation <= -o.min_rise_correlation;
+  return gentle || overhang;
+}
+
+}  // namespace
+
 ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const VoxelGrid& grid,
                                  const DensityResult& density, const PlaneFrame& frame,
                                  const ObstacleOptions& options, FloodFillResult* workspace,
@@ -163,6 +177,7 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
   if (!(options.min_rise_correlation >= 0.0 && options.min_rise_correlation <= 1.0))
     throw std::invalid_argument("obstacle options: min_rise_correlation must be in [0, 1]");
   if (!(options.min_rise_height_m >= 0.0)) throw std::invalid_argument("obstacle options: min_rise_height_m must be >= 0");
+  if (!(options.rise_slice_m >= 0.0)) throw std::invalid_argument("obstacle options: rise_slice_m must be >= 0");
   if (grid.point_cell.size() != points.size()) {
     throw std::invalid_argument("extract_obstacles: the grid was not built from these points");
   }
@@ -229,20 +244,84 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
   }
   if (options.min_rise_angle_deg > 0.0 || options.max_rise_angle_deg < 180.0) {
     const double camera_height_m = frame.to_plane(Eigen::Vector3d::Zero()).z();
+    const auto plane_point = [&](int i) -> Eigen::Vector3f {
+      const auto idx = static_cast<std::size_t>(i);
+      return have_plane_points ? grid.plane_points[idx] : frame.to_plane(points[idx].cast<double>()).cast<float>();
+    };
+    std::vector<RiseMoments> slice_moments;
+    std::vector<float> slice_lo, slice_hi, lateral;
+    std::vector<std::uint8_t> slice_fails;
     for (std::size_t k = 0; k < objects.size(); ++k) {
-      if (static_cast<int>(objects[k].members.size()) < options.min_points) continue;
-      if (hi[k].z() - lo[k].z() < options.min_rise_height_m || hi[k].z() >= camera_height_m) continue;
-      // Tested components are few and small (large ones reach above the camera): their sums are
-      // gathered here rather than for every point in the pass above.
-      for (int i : objects[k].members) {
-        const auto idx = static_cast<std::size_t>(i);
-        moments[k].add(have_plane_points ? grid.plane_points[idx] : frame.to_plane(points[idx].cast<double>()).cast<float>());
+      auto& members = objects[k].members;
+      if (static_cast<int>(members.size()) < options.min_points) continue;
+      if (hi[k].z() - lo[k].z() >= options.min_rise_height_m && hi[k].z() < camera_height_m) {
+        // The whole component. Tested components are few and small (large ones reach above the
+        // camera): their sums are gathered here rather than for every point in the pass above.
+        for (int i : members) moments[k].add(plane_point(i));
+        if (fails_slope_test(moments[k], lo[k].z(), hi[k].z(), camera_height_m, options)) {
+          members.clear();
+          ++result.rejected_slope;
+          continue;
+        }
       }
-      const RiseFit f = moments[k].fit();
-      const bool gentle = f.angle_deg < options.min_rise_angle_deg && f.correlation >= options.min_rise_correlation;
-      const bool overhang = f.angle_deg > options.max_rise_angle_deg && f.correlation <= -options.min_rise_correlation;
-      if (gentle || overhang) {
-        objects[k].members.clear();
+      // Then its vertical slices across the bearing: a false patch that touches a real obstacle in 3D
+      // is one component with it, and only its own slices are a ramp.
+      if (options.rise_slice_m <= 0.0 || !(tan_lo[k] <= tan_hi[k])) continue;
+      const double b = std::atan(0.5 * (static_cast<double>(tan_lo[k]) + tan_hi[k]));
+      const float sb = static_cast<float>(std::sin(b)), cb = static_cast<float>(std::cos(b));
+      lateral.resize(members.size());
+      float lat_min = finf, lat_max = -finf;
+      for (std::size_t m = 0; m < members.size(); ++m) {
+        const Eigen::Vector3f q = plane_point(members[m]);
+        lateral[m] = cb * q.x() - sb * q.y();  // view-frame lateral (view_from_plane)
+        lat_min = std::min(lat_min, lateral[m]);
+        lat_max = std::max(lat_max, lateral[m]);
+      }
+      const auto width = static_cast<float>(options.rise_slice_m);
+      const std::size_t slices = static_cast<std::size_t>((lat_max - lat_min) / width) + 1;
+      if (slices < 2 || slices > 100000) continue;
+      slice_moments.assign(slices, RiseMoments{});
+      slice_lo.assign(slices, finf);
+      slice_hi.assign(slices, -finf);
+      const auto slice_of = [&](std::size_t m) {
+        return std::min(slices - 1, static_cast<std::size_t>((lateral[m] - lat_min) / width));
+      };
+      for (std::size_t m = 0; m < members.size(); ++m) {
+        const std::size_t sl = slice_of(m);
+        const Eigen::Vector3f q = plane_point(members[m]);
+        slice_moments[sl].add(q);
+        slice_lo[sl] = std::min(slice_lo[sl], q.z());
+        slice_hi[sl] = std::max(slice_hi[sl], q.z());
+      }
+      slice_fails.assign(slices, 0);
+      int failing = 0;
+      for (std::size_t sl = 0; sl < slices; ++sl) {
+        slice_fails[sl] = fails_slope_test(slice_moments[sl], slice_lo[sl], slice_hi[sl], camera_height_m, options);
+        failing += slice_fails[sl];
+      }
+      if (failing == 0) continue;
+      result.slope_slices += failing;
+      // Keep the members of the other slices, and their box and bearing interval.
+      std::size_t kept = 0;
+      lo[k] = Eigen::Vector3f::Constant(finf);
+      hi[k] = Eigen::Vector3f::Constant(-finf);
+      tan_lo[k] = finf;
+      tan_hi[k] = -finf;
+      moments[k] = RiseMoments{};
+      for (std::size_t m = 0; m < members.size(); ++m) {
+        if (slice_fails[slice_of(m)]) continue;
+        const Eigen::Vector3f q = plane_point(members[m]);
+        lo[k] = lo[k].cwiseMin(q);
+        hi[k] = hi[k].cwiseMax(q);
+        if (q.y() > 0.05f) {
+          tan_lo[k] = std::min(tan_lo[k], q.x() / q.y());
+          tan_hi[k] = std::max(tan_hi[k], q.x() / q.y());
+        }
+        members[kept++] = members[m];
+      }
+      members.resize(kept);
+      if (static_cast<int>(kept) < options.min_points) {
+        members.clear();
         ++result.rejected_slope;
       }
     }

@@ -99,6 +99,12 @@ struct ObstacleOptions {
   /// Components with less height between their lowest and highest point are not tested (their fit is
   /// ill-conditioned). Metres, [0, 100].
   double min_rise_height_m = 0.1;
+  /// A component that passes is also tested in vertical slices this wide across its bearing, and the
+  /// slices that fail are removed from it: a false patch that touches a real obstacle in 3D (a boat's
+  /// reflection reconstructed at a buoy's range) is one flood-fill component with it. Each slice is
+  /// tested like a component (at least min_points points, min_rise_height_m of height, below the camera).
+  /// Metres; 0 = whole components only, [0, 100].
+  double rise_slice_m = 0.2;
 };
 
 /// The slope test's fit: forward (along the bearing of the points' mean, atan2(lateral, forward)) against
@@ -204,6 +210,7 @@ struct ObstacleResult {
   int rejected_floating = 0;        ///< components above max_base_height_m
   int rejected_see_through = 0;     ///< components failing the support test (max_see_through)
   int rejected_slope = 0;           ///< components failing the slope test (min/max_rise_angle_deg)
+  int slope_slices = 0;             ///< slices removed from components by the slope test (rise_slice_m)
   int kept_unseen_base = 0;         ///< components above max_base_height_m kept by max_seen_below
   int merged = 0;                   ///< components merged into another (merge_gap_m)
 };
