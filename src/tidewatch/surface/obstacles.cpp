@@ -250,13 +250,14 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     };
     std::vector<RiseMoments> slice_moments;
     std::vector<float> slice_lo, slice_hi, lateral;
+    std::vector<Eigen::Vector3f> member_q;
     std::vector<std::uint8_t> slice_fails;
     for (std::size_t k = 0; k < objects.size(); ++k) {
       auto& members = objects[k].members;
       if (static_cast<int>(members.size()) < options.min_points) continue;
       if (hi[k].z() - lo[k].z() >= options.min_rise_height_m && hi[k].z() < camera_height_m) {
-        // The whole component. Tested components are few and small (large ones reach above the
-        // camera): their sums are gathered here rather than for every point in the pass above.
+        // The whole component. Only components below the camera are tested whole, and they are few and
+        // small: their sums are gathered here rather than for every point in the pass above.
         for (int i : members) moments[k].add(plane_point(i));
         if (fails_slope_test(moments[k], lo[k].z(), hi[k].z(), camera_height_m, options)) {
           members.clear();
@@ -269,10 +270,12 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
       if (options.rise_slice_m <= 0.0 || !(tan_lo[k] <= tan_hi[k])) continue;
       const double b = std::atan(0.5 * (static_cast<double>(tan_lo[k]) + tan_hi[k]));
       const float sb = static_cast<float>(std::sin(b)), cb = static_cast<float>(std::cos(b));
+      // The members' points are copied once, so that the passes below read them in sequence.
+      member_q.resize(members.size());
       lateral.resize(members.size());
       float lat_min = finf, lat_max = -finf;
       for (std::size_t m = 0; m < members.size(); ++m) {
-        const Eigen::Vector3f q = plane_point(members[m]);
+        const Eigen::Vector3f q = member_q[m] = plane_point(members[m]);
         lateral[m] = cb * q.x() - sb * q.y();  // view-frame lateral (view_from_plane)
         lat_min = std::min(lat_min, lateral[m]);
         lat_max = std::max(lat_max, lateral[m]);
@@ -288,7 +291,7 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
       };
       for (std::size_t m = 0; m < members.size(); ++m) {
         const std::size_t sl = slice_of(m);
-        const Eigen::Vector3f q = plane_point(members[m]);
+        const Eigen::Vector3f& q = member_q[m];
         slice_moments[sl].add(q);
         slice_lo[sl] = std::min(slice_lo[sl], q.z());
         slice_hi[sl] = std::max(slice_hi[sl], q.z());
@@ -310,7 +313,7 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
       moments[k] = RiseMoments{};
       for (std::size_t m = 0; m < members.size(); ++m) {
         if (slice_fails[slice_of(m)]) continue;
-        const Eigen::Vector3f q = plane_point(members[m]);
+        const Eigen::Vector3f& q = member_q[m];
         lo[k] = lo[k].cwiseMin(q);
         hi[k] = hi[k].cwiseMax(q);
         if (q.y() > 0.05f) {
