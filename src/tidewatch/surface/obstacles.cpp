@@ -251,6 +251,8 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     std::vector<RiseMoments> slice_moments;
     std::vector<float> slice_lo, slice_hi, lateral;
     std::vector<Eigen::Vector3f> member_q;
+    std::vector<std::uint32_t> slice_index;
+    std::vector<int> slice_count;
     std::vector<std::uint8_t> slice_fails;
     for (std::size_t k = 0; k < objects.size(); ++k) {
       auto& members = objects[k].members;
@@ -283,23 +285,36 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
       const auto width = static_cast<float>(options.rise_slice_m);
       const std::size_t slices = static_cast<std::size_t>((lat_max - lat_min) / width) + 1;
       if (slices < 2 || slices > 100000) continue;
-      slice_moments.assign(slices, RiseMoments{});
       slice_lo.assign(slices, finf);
       slice_hi.assign(slices, -finf);
-      const auto slice_of = [&](std::size_t m) {
-        return std::min(slices - 1, static_cast<std::size_t>((lateral[m] - lat_min) / width));
-      };
+      slice_count.assign(slices, 0);
+      slice_index.resize(members.size());
       for (std::size_t m = 0; m < members.size(); ++m) {
-        const std::size_t sl = slice_of(m);
-        const Eigen::Vector3f& q = member_q[m];
-        slice_moments[sl].add(q);
-        slice_lo[sl] = std::min(slice_lo[sl], q.z());
-        slice_hi[sl] = std::max(slice_hi[sl], q.z());
+        const auto sl = static_cast<std::uint32_t>(
+            std::min(slices - 1, static_cast<std::size_t>((lateral[m] - lat_min) / width)));
+        slice_index[m] = sl;
+        slice_lo[sl] = std::min(slice_lo[sl], member_q[m].z());
+        slice_hi[sl] = std::max(slice_hi[sl], member_q[m].z());
+        ++slice_count[sl];
       }
+      // Only slices that can fail (enough points and height, below the camera) need their sums: the
+      // slices of a boat or a pier mostly reach above the camera.
       slice_fails.assign(slices, 0);
+      bool any_candidate = false;
+      for (std::size_t sl = 0; sl < slices; ++sl) {
+        slice_fails[sl] = slice_count[sl] >= options.min_points && slice_hi[sl] - slice_lo[sl] >= options.min_rise_height_m &&
+                          slice_hi[sl] < camera_height_m;
+        any_candidate |= slice_fails[sl] != 0;
+      }
+      if (!any_candidate) continue;
+      slice_moments.assign(slices, RiseMoments{});
+      for (std::size_t m = 0; m < members.size(); ++m) {
+        if (slice_fails[slice_index[m]]) slice_moments[slice_index[m]].add(member_q[m]);
+      }
       int failing = 0;
       for (std::size_t sl = 0; sl < slices; ++sl) {
-        slice_fails[sl] = fails_slope_test(slice_moments[sl], slice_lo[sl], slice_hi[sl], camera_height_m, options);
+        slice_fails[sl] = slice_fails[sl] &&
+                          fails_slope_test(slice_moments[sl], slice_lo[sl], slice_hi[sl], camera_height_m, options);
         failing += slice_fails[sl];
       }
       if (failing == 0) continue;
@@ -312,7 +327,7 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
       tan_hi[k] = -finf;
       moments[k] = RiseMoments{};
       for (std::size_t m = 0; m < members.size(); ++m) {
-        if (slice_fails[slice_of(m)]) continue;
+        if (slice_fails[slice_index[m]]) continue;
         const Eigen::Vector3f& q = member_q[m];
         lo[k] = lo[k].cwiseMin(q);
         hi[k] = hi[k].cwiseMax(q);
