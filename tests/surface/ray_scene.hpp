@@ -193,6 +193,15 @@ inline Rect ground_truth_box(const RayScene& scene, const RayCamera& cam, const 
   return r;
 }
 
+/// The maritime renderer's reflection decal under box `b` of the scene: 0.7 min(height, width / 2 + 10)
+/// pixels tall, starting just under the box's image box, matched at 2.5 times the water's disparity at
+/// its top falling to 1.2 times at its bottom.
+inline FalseMatchPatch reflection_patch(const RayScene& scene, const RayCamera& cam, std::size_t b) {
+  const Rect r = ground_truth_box(scene, cam, scene.boxes[b]);
+  const double rows = 0.7 * std::min(r.y1 - r.y0, 0.5 * (r.x1 - r.x0) + 10.0);
+  return {r.x0, r.y1 + 1.0, r.x1, r.y1 + 1.0 + rows, 2.5, 1.2};
+}
+
 /// Greedy one-to-one matching by IoU (highest first); returns the number of matches with IoU >= min_iou.
 inline int match_boxes(const std::vector<Rect>& truth, const std::vector<Rect>& detections, double min_iou) {
   struct Pair {

@@ -223,12 +223,7 @@ TEST(DetectorCloud, SlopeTestDropsFalseMatchRampsAndOverhangs) {
   scene.boxes.push_back({{1.0, 6.0, -0.2}, {2.5, 9.0, 0.45}});   // pontoon: deck 0.45 m, camera at 0.7 m
   scene.boxes.push_back({{4.0, 8.1, -0.2}, {5.0, 9.0, 0.3}});    // low hull ...
   scene.boxes.push_back({{4.0, 8.0, 0.3}, {5.0, 9.0, 0.6}});     // ... and its deck, 0.1 m further forward
-  // The renderer's reflection decal: 0.7 min(height, width / 2 + 10) pixels tall, just under the waterline.
-  for (int i : {0, 1}) {
-    const tt::Rect b = tt::ground_truth_box(scene, cam, scene.boxes[static_cast<std::size_t>(i)]);
-    const double rows = 0.7 * std::min(b.y1 - b.y0, 0.5 * (b.x1 - b.x0) + 10.0);
-    scene.false_patches.push_back({b.x0, b.y1 + 1.0, b.x1, b.y1 + 1.0 + rows, 2.5, 1.2});
-  }
+  for (std::size_t i : {0, 1}) scene.false_patches.push_back(tt::reflection_patch(scene, cam, i));
   tt::RayCloudOptions o;
   o.depth_noise_px = 0.25;
   const auto rc = tt::ray_cast(scene, cam, o);
@@ -291,9 +286,7 @@ TEST(DetectorCloud, SlopeTestSlicesPeelAFalsePatchOffAnObstacle) {
   tt::RayScene scene;
   scene.boxes.push_back({{1.0, 15.0, -0.3}, {5.0, 15.5, 2.0}});  // far boat
   scene.boxes.push_back({{1.4, 5.2, -0.3}, {2.0, 5.6, 0.8}});    // buoy beside where its patch lands
-  const tt::Rect b = tt::ground_truth_box(scene, cam, scene.boxes[0]);
-  const double rows = 0.7 * std::min(b.y1 - b.y0, 0.5 * (b.x1 - b.x0) + 10.0);
-  scene.false_patches.push_back({b.x0, b.y1 + 1.0, b.x1, b.y1 + 1.0 + rows, 2.5, 1.2});
+  scene.false_patches.push_back(tt::reflection_patch(scene, cam, 0));
   tt::RayCloudOptions o;
   o.depth_noise_px = 0.25;
   const auto rc = tt::ray_cast(scene, cam, o);
