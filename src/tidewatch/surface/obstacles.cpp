@@ -189,6 +189,19 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
   const bool have_list = density.marked_cells > 0 && static_cast<long>(density.marked.size()) == density.marked_cells;
   flood_fill(density.mask, grid.dims, options.connectivity, ff, have_list ? &density.marked : nullptr);
   const bool have_plane_points = grid.plane_points.size() == points.size();
+  const auto plane_point = [&](std::size_t i) -> Eigen::Vector3f {
+    return have_plane_points ? grid.plane_points[i] : frame.to_plane(points[i].cast<double>()).cast<float>();
+  };
+  // A plane-frame point widens a box and a bearing interval (as lateral / forward).
+  const auto grow = [](Eigen::Vector3f& box_lo, Eigen::Vector3f& box_hi, float& t_lo, float& t_hi, const Eigen::Vector3f& q) {
+    box_lo = box_lo.cwiseMin(q);
+    box_hi = box_hi.cwiseMax(q);
+    if (q.y() > 0.05f) {
+      const float t = q.x() / q.y();
+      t_lo = std::min(t_lo, t);
+      t_hi = std::max(t_hi, t);
+    }
+  };
   result.components = ff.count;
   if (ff.count == 0) return result;
   std::vector<Obstacle> objects(static_cast<std::size_t>(ff.count));
@@ -231,23 +244,12 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
         run_tan_hi = -finf;
       }
       objects[l - 1].members.push_back(static_cast<int>(i));
-      const Eigen::Vector3f q = have_plane_points ? grid.plane_points[i] : frame.to_plane(points[i].cast<double>()).cast<float>();
-      run_lo = run_lo.cwiseMin(q);
-      run_hi = run_hi.cwiseMax(q);
-      if (q.y() > 0.05f) {
-        const float t = q.x() / q.y();
-        run_tan_lo = std::min(run_tan_lo, t);
-        run_tan_hi = std::max(run_tan_hi, t);
-      }
+      grow(run_lo, run_hi, run_tan_lo, run_tan_hi, plane_point(i));
     }
     fold();
   }
   if (options.min_rise_angle_deg > 0.0 || options.max_rise_angle_deg < 180.0) {
     const double camera_height_m = frame.to_plane(Eigen::Vector3d::Zero()).z();
-    const auto plane_point = [&](int i) -> Eigen::Vector3f {
-      const auto idx = static_cast<std::size_t>(i);
-      return have_plane_points ? grid.plane_points[idx] : frame.to_plane(points[idx].cast<double>()).cast<float>();
-    };
     std::vector<RiseMoments> slice_moments;
     std::vector<float> slice_lo, slice_hi, lateral;
     std::vector<Eigen::Vector3f> member_q;
@@ -260,7 +262,7 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
       if (hi[k].z() - lo[k].z() >= options.min_rise_height_m && hi[k].z() < camera_height_m) {
         // The whole component. Only components below the camera are tested whole, and they are few and
         // small: their sums are gathered here rather than for every point in the pass above.
-        for (int i : members) moments[k].add(plane_point(i));
+        for (int i : members) moments[k].add(plane_point(static_cast<std::size_t>(i)));
         if (fails_slope_test(moments[k], lo[k].z(), hi[k].z(), camera_height_m, options)) {
           members.clear();
           ++result.rejected_slope;
@@ -277,7 +279,7 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
       lateral.resize(members.size());
       float lat_min = finf, lat_max = -finf;
       for (std::size_t m = 0; m < members.size(); ++m) {
-        const Eigen::Vector3f q = member_q[m] = plane_point(members[m]);
+        const Eigen::Vector3f q = member_q[m] = plane_point(static_cast<std::size_t>(members[m]));
         lateral[m] = cb * q.x() - sb * q.y();  // view-frame lateral (view_from_plane)
         lat_min = std::min(lat_min, lateral[m]);
         lat_max = std::max(lat_max, lateral[m]);
@@ -328,13 +330,7 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
       moments[k] = RiseMoments{};
       for (std::size_t m = 0; m < members.size(); ++m) {
         if (slice_fails[slice_index[m]]) continue;
-        const Eigen::Vector3f& q = member_q[m];
-        lo[k] = lo[k].cwiseMin(q);
-        hi[k] = hi[k].cwiseMax(q);
-        if (q.y() > 0.05f) {
-          tan_lo[k] = std::min(tan_lo[k], q.x() / q.y());
-          tan_hi[k] = std::max(tan_hi[k], q.x() / q.y());
-        }
+        grow(lo[k], hi[k], tan_lo[k], tan_hi[k], member_q[m]);
         members[kept++] = members[m];
       }
       members.resize(kept);
