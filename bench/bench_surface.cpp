@@ -9,6 +9,7 @@
 #include <opencv2/core/eigen.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <future>
@@ -220,8 +221,13 @@ void BM_FullPipelineOverlapped(benchmark::State& state) {
 BENCHMARK(BM_FullPipelineOverlapped)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The support-test sample's grouping by bearing (60000 points in cloud order, where neighbours mostly
-// share a bin): ts::bin_support_sample (four interleaved counting sorts) against one counting sort with
-// one counter per bin, the obvious version, on the same input.
+// share a bin), on the same input:
+//   - ts::bin_support_sample: four interleaved counting sorts, each destination's next cache line
+//     prefetched;
+//   - the same without the prefetch (as the library did before);
+//   - one counting sort with one counter per bin, the obvious version.
+// Arg 0: the buffers stay in cache between iterations. Arg 1: 32 MB are written between iterations
+// (not timed), as in the detector, where the destination was last touched a frame ago.
 struct BinningInput {
   std::vector<Eigen::Vector3f> points;
   std::vector<float> tangents;
@@ -244,17 +250,68 @@ const BinningInput& binning_input() {
   }();
   return in;
 }
+// Evicts the caches between iterations when the benchmark's argument is 1.
+void evict_if_cold(benchmark::State& state) {
+  if (state.range(0) == 0) return;
+  static std::vector<std::uint8_t> big(32u << 20);
+  state.PauseTiming();
+  for (std::size_t i = 0; i < big.size(); i += 64) big[i] = static_cast<std::uint8_t>(big[i] + 1);
+  benchmark::DoNotOptimize(big.data());
+  state.ResumeTiming();
+}
 void BM_SupportBinning_Interleaved(benchmark::State& state) {
   const BinningInput& in = binning_input();
   ts::SupportInput support;
   std::vector<Eigen::Vector3f> binned;
   std::vector<std::uint8_t> scratch;
   for (auto _ : state) {
+    evict_if_cold(state);
     ts::bin_support_sample(in.points, in.tangents, 256, support, binned, scratch);
     benchmark::DoNotOptimize(binned.data());
   }
 }
-BENCHMARK(BM_SupportBinning_Interleaved)->Unit(benchmark::kMicrosecond)->Repetitions(7)->ReportAggregatesOnly(true);
+BENCHMARK(BM_SupportBinning_Interleaved)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond)->Repetitions(7)->ReportAggregatesOnly(true);
+// The bins and their starts as ts::bin_support_sample makes them (the range of the tangents, 256 bins),
+// for the two versions below.
+void bin_starts(const BinningInput& in, std::size_t bins, ts::SupportInput& support, std::vector<std::uint8_t>& bin) {
+  float tmin = std::numeric_limits<float>::infinity(), tmax = -tmin;
+  for (const float t : in.tangents) tmin = std::min(tmin, t), tmax = std::max(tmax, t);
+  support.bin_start.assign(bins + 1, 0);
+  support.tangent_min = tmin;
+  support.bin_width = std::max(1e-6f, (tmax - tmin) / static_cast<float>(bins)) * 1.0001f;
+  support.bins_per_tangent = 1.0f / support.bin_width;
+  bin.resize(in.points.size());
+}
+void BM_SupportBinning_InterleavedNoPrefetch(benchmark::State& state) {
+  const BinningInput& in = binning_input();
+  ts::SupportInput support;
+  std::vector<Eigen::Vector3f> binned;
+  std::vector<std::uint8_t> bin;
+  constexpr std::size_t kBins = 256, kLanes = 4;
+  for (auto _ : state) {
+    evict_if_cold(state);
+    bin_starts(in, kBins, support, bin);
+    binned.resize(in.points.size());
+    std::vector<std::array<std::uint32_t, kLanes>> next(kBins, std::array<std::uint32_t, kLanes>{});
+    for (std::size_t i = 0; i < in.points.size(); ++i) {
+      bin[i] = static_cast<std::uint8_t>(support.bin_of(in.tangents[i]));
+      ++next[bin[i]][i % kLanes];
+    }
+    std::uint32_t start = 0;
+    for (std::size_t b = 0; b < kBins; ++b) {
+      support.bin_start[b] = start;
+      for (std::size_t lane = 0; lane < kLanes; ++lane) {
+        const std::uint32_t c = next[b][lane];
+        next[b][lane] = start;
+        start += c;
+      }
+    }
+    support.bin_start[kBins] = start;
+    for (std::size_t i = 0; i < in.points.size(); ++i) binned[next[bin[i]][i % kLanes]++] = in.points[i];
+    benchmark::DoNotOptimize(binned.data());
+  }
+}
+BENCHMARK(BM_SupportBinning_InterleavedNoPrefetch)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond)->Repetitions(7)->ReportAggregatesOnly(true);
 void BM_SupportBinning_OneCounter(benchmark::State& state) {
   const BinningInput& in = binning_input();
   ts::SupportInput support;
@@ -262,13 +319,8 @@ void BM_SupportBinning_OneCounter(benchmark::State& state) {
   std::vector<std::uint8_t> bin;
   constexpr std::size_t kBins = 256;
   for (auto _ : state) {
-    float tmin = std::numeric_limits<float>::infinity(), tmax = -tmin;
-    for (const float t : in.tangents) tmin = std::min(tmin, t), tmax = std::max(tmax, t);
-    support.bin_start.assign(kBins + 1, 0);
-    support.tangent_min = tmin;
-    support.bin_width = std::max(1e-6f, (tmax - tmin) / static_cast<float>(kBins)) * 1.0001f;
-    support.bins_per_tangent = 1.0f / support.bin_width;
-    bin.resize(in.points.size());
+    evict_if_cold(state);
+    bin_starts(in, kBins, support, bin);
     binned.resize(in.points.size());
     for (std::size_t i = 0; i < in.points.size(); ++i) {
       bin[i] = static_cast<std::uint8_t>(support.bin_of(in.tangents[i]));
@@ -280,7 +332,7 @@ void BM_SupportBinning_OneCounter(benchmark::State& state) {
     benchmark::DoNotOptimize(binned.data());
   }
 }
-BENCHMARK(BM_SupportBinning_OneCounter)->Unit(benchmark::kMicrosecond)->Repetitions(7)->ReportAggregatesOnly(true);
+BENCHMARK(BM_SupportBinning_OneCounter)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond)->Repetitions(7)->ReportAggregatesOnly(true);
 
 }  // namespace
 

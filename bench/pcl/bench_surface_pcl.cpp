@@ -21,6 +21,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -210,6 +211,28 @@ void print_quality() {
                 t.score.fn, t.score.f_score(), t.score.afp());
   }
   std::printf("| speed ratio (PCL / ours) | %.1fx | | | | | |\n", pcl.ms / std::max(1e-9, ours.ms));
+
+  // Our stages on the same frames: each frame run kRuns times, the median per stage over all runs.
+  constexpr int kRuns = 15;
+  std::vector<std::vector<double>> stage(8);
+  for (int run = 0; run < kRuns; ++run) {
+    for (const auto& f : d.frames) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const ts::StageTimes t = detector.detect_cloud(f.cloud, f.imu).times;
+      const double call_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const double values[] = {t.range_ms, t.plane_ms, t.above_ms, t.density_ms, t.objects_ms, t.boxes_ms, t.post_stereo_ms(), call_ms};
+      for (std::size_t s = 0; s < stage.size(); ++s) stage[s].push_back(values[s]);
+    }
+  }
+  const auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  std::printf("\n| tidewatch stage (median over %d runs x %ld frames) | range | plane | above | density | objects | boxes | stages' sum | detect_cloud call |\n",
+              kRuns, frames);
+  std::printf("|---|---|---|---|---|---|---|---|---|\n| ms |");
+  for (const auto& v : stage) std::printf(" %.3f |", median(v));
+  std::printf("\n");
 }
 
 }  // namespace

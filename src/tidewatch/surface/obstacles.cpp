@@ -291,13 +291,36 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
       slice_hi.assign(slices, -finf);
       slice_count.assign(slices, 0);
       slice_index.resize(members.size());
+      // Each member's slice, in a loop of its own that the compiler vectorises (slices <= 100000, so
+      // the quotient fits an int; the same truncation as the size_t conversion).
+      const int last_slice = static_cast<int>(slices) - 1;
       for (std::size_t m = 0; m < members.size(); ++m) {
-        const auto sl = static_cast<std::uint32_t>(
-            std::min(slices - 1, static_cast<std::size_t>((lateral[m] - lat_min) / width)));
-        slice_index[m] = sl;
-        slice_lo[sl] = std::min(slice_lo[sl], member_q[m].z());
-        slice_hi[sl] = std::max(slice_hi[sl], member_q[m].z());
-        ++slice_count[sl];
+        slice_index[m] = static_cast<std::uint32_t>(std::min(last_slice, static_cast<int>((lateral[m] - lat_min) / width)));
+      }
+      {
+        // Neighbouring members mostly share a slice: as in the grouping pass, a run of one slice is
+        // accumulated in locals and folded into the arrays when the slice changes.
+        std::uint32_t run = 0;
+        float run_lo = finf, run_hi = -finf;
+        int run_count = 0;
+        for (std::size_t m = 0; m < members.size(); ++m) {
+          const std::uint32_t sl = slice_index[m];
+          if (sl != run) {
+            slice_lo[run] = std::min(slice_lo[run], run_lo);
+            slice_hi[run] = std::max(slice_hi[run], run_hi);
+            slice_count[run] += run_count;
+            run = sl;
+            run_lo = finf;
+            run_hi = -finf;
+            run_count = 0;
+          }
+          run_lo = std::min(run_lo, member_q[m].z());
+          run_hi = std::max(run_hi, member_q[m].z());
+          ++run_count;
+        }
+        slice_lo[run] = std::min(slice_lo[run], run_lo);
+        slice_hi[run] = std::max(slice_hi[run], run_hi);
+        slice_count[run] += run_count;
       }
       // Only slices that can fail (enough points and height, below the camera) need their sums: the
       // slices of a boat or a pier mostly reach above the camera.
@@ -420,10 +443,15 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     o.member_points.resize(o.members.size());
     // Accumulated in locals (not in the object's members, which would chain every iteration through memory).
     // The extents of float inputs are taken in float: the same values as in double, for half the work.
+    // With the grid's plane points the plane-frame extents are lo[k] / hi[k], the same minima and maxima
+    // of the same floats, kept up to date through the slices' trimming and the merges.
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     Eigen::Vector3f min_camera = Eigen::Vector3f::Constant(finf), max_camera = Eigen::Vector3f::Constant(-finf);
-    Eigen::Vector3d min_plane = Eigen::Vector3d::Constant(inf), max_plane = Eigen::Vector3d::Constant(-inf);
-    Eigen::Vector3f min_plane_f = min_camera, max_plane_f = max_camera;
+    Eigen::Vector3d min_plane = lo[k].cast<double>(), max_plane = hi[k].cast<double>();
+    if (!have_plane_points) {
+      min_plane = Eigen::Vector3d::Constant(inf);
+      max_plane = Eigen::Vector3d::Constant(-inf);
+    }
     double nearest2 = inf;
     for (std::size_t m = 0; m < o.members.size(); ++m) {
       const auto idx = static_cast<std::size_t>(o.members[m]);
@@ -433,19 +461,12 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
       sum += p;
       min_camera = min_camera.cwiseMin(pf);
       max_camera = max_camera.cwiseMax(pf);
-      if (have_plane_points) {
-        min_plane_f = min_plane_f.cwiseMin(grid.plane_points[idx]);
-        max_plane_f = max_plane_f.cwiseMax(grid.plane_points[idx]);
-      } else {
+      if (!have_plane_points) {
         const Eigen::Vector3d q = frame.to_plane(p);
         min_plane = min_plane.cwiseMin(q);
         max_plane = max_plane.cwiseMax(q);
       }
       nearest2 = std::min(nearest2, p.squaredNorm());
-    }
-    if (have_plane_points) {
-      min_plane = min_plane_f.cast<double>();
-      max_plane = max_plane_f.cast<double>();
     }
     o.min_camera = min_camera.cast<double>();
     o.max_camera = max_camera.cast<double>();
@@ -472,16 +493,19 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     o.centre = sum / o.point_count;
     const Eigen::Vector3d c_plane = frame.to_plane(o.centre);
     o.view_bearing_rad = std::atan2(c_plane.x(), c_plane.y());
-    const Eigen::Matrix3d to_view = view_from_plane(o.view_bearing_rad);
-    Eigen::Vector3d min_view = Eigen::Vector3d::Constant(inf), max_view = Eigen::Vector3d::Constant(-inf);
+    // The view frame turns about the up axis (view_from_plane): its height is the plane frame's (with
+    // an unseen base, 0 as min_plane.z), and only lateral and forward are turned, as the matrix would.
+    const double cb = std::cos(o.view_bearing_rad), sb = std::sin(o.view_bearing_rad);
+    Eigen::Vector3d min_view(inf, inf, o.min_plane.z()), max_view(-inf, -inf, o.max_plane.z());
     for (int idx : o.members) {
       const Eigen::Vector3d q = have_plane_points ? grid.plane_points[static_cast<std::size_t>(idx)].cast<double>()
                                                   : frame.to_plane(points[static_cast<std::size_t>(idx)].cast<double>());
-      const Eigen::Vector3d v = to_view * q;
-      min_view = min_view.cwiseMin(v);
-      max_view = max_view.cwiseMax(v);
+      const double vx = cb * q.x() - sb * q.y(), vy = sb * q.x() + cb * q.y();
+      min_view.x() = std::min(min_view.x(), vx);
+      max_view.x() = std::max(max_view.x(), vx);
+      min_view.y() = std::min(min_view.y(), vy);
+      max_view.y() = std::max(max_view.y(), vy);
     }
-    if (o.base_unseen) min_view.z() = 0.0;  // the view frame turns about the up axis: z is the height
     o.min_view = min_view;
     o.max_view = max_view;
     o.range_m = std::sqrt(nearest2);
@@ -539,7 +563,17 @@ void bin_support_sample(const std::vector<Eigen::Vector3f>& points, const std::v
     }
   }
   support.bin_start[bins] = start;
-  for (std::size_t i = 0; i < n; ++i) binned[next[scratch[i]][i % kLanes]++] = points[i];
+  // The writes go to 4 x 256 places at once, too many for the hardware prefetcher, and the destination
+  // was last touched a frame ago: each stream's next cache line is prefetched, which halves the time
+  // of this loop on a cold buffer (bench_surface_pcl's per-stage table).
+  Eigen::Vector3f* out = binned.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t slot = next[scratch[i]][i % kLanes]++;
+#if defined(__GNUC__)
+    __builtin_prefetch(out + std::min<std::size_t>(slot + 8, n - 1), 1, 3);
+#endif
+    out[slot] = points[i];
+  }
 }
 
 SeeThrough see_through(double tan_lo, double tan_hi, double far_m, double low_m,
