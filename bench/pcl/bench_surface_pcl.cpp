@@ -160,15 +160,28 @@ struct Tally {
   double ms = 0;
 };
 
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+// Our stages are reported as counters: the median of each stage's time over the iterations.
 void BM_PostStereo_Ours(benchmark::State& state) {
   const Data& d = data();
   ts::SurfaceDetector detector(ts::SurfaceConfig{}, d.geometry);
   std::size_t i = 0;
+  std::vector<std::vector<double>> stage(7);
   for (auto _ : state) {
     const auto& f = d.frames[i++ % d.frames.size()];
     auto r = detector.detect_cloud(f.cloud, f.imu);
     benchmark::DoNotOptimize(r.obstacles.data());
+    const ts::StageTimes& t = r.times;
+    const double values[] = {t.range_ms, t.plane_ms, t.above_ms, t.density_ms, t.objects_ms, t.boxes_ms, t.post_stereo_ms()};
+    for (std::size_t s = 0; s < stage.size(); ++s) stage[s].push_back(values[s]);
   }
+  const char* names[] = {"range_ms", "plane_ms", "above_ms", "density_ms", "objects_ms", "boxes_ms", "stages_ms"};
+  for (std::size_t s = 0; s < stage.size(); ++s) state.counters[names[s]] = median(stage[s]);
 }
 BENCHMARK(BM_PostStereo_Ours)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -212,27 +225,6 @@ void print_quality() {
   }
   std::printf("| speed ratio (PCL / ours) | %.1fx | | | | | |\n", pcl.ms / std::max(1e-9, ours.ms));
 
-  // Our stages on the same frames: each frame run kRuns times, the median per stage over all runs.
-  constexpr int kRuns = 15;
-  std::vector<std::vector<double>> stage(8);
-  for (int run = 0; run < kRuns; ++run) {
-    for (const auto& f : d.frames) {
-      const auto t0 = std::chrono::steady_clock::now();
-      const ts::StageTimes t = detector.detect_cloud(f.cloud, f.imu).times;
-      const double call_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-      const double values[] = {t.range_ms, t.plane_ms, t.above_ms, t.density_ms, t.objects_ms, t.boxes_ms, t.post_stereo_ms(), call_ms};
-      for (std::size_t s = 0; s < stage.size(); ++s) stage[s].push_back(values[s]);
-    }
-  }
-  const auto median = [](std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-    return v[v.size() / 2];
-  };
-  std::printf("\n| tidewatch stage (median over %d runs x %ld frames) | range | plane | above | density | objects | boxes | stages' sum | detect_cloud call |\n",
-              kRuns, frames);
-  std::printf("|---|---|---|---|---|---|---|---|---|\n| ms |");
-  for (const auto& v : stage) std::printf(" %.3f |", median(v));
-  std::printf("\n");
 }
 
 }  // namespace
