@@ -62,4 +62,5 @@ boxes:
   min_area_px2: 25  # image boxes smaller than this are dropped [px^2]; a number in [0, 100000000]
   max_overlap_fraction: 0.5  # a box covered to this share by a box with more points is dropped; a number in [0.01, 1]
   overlap_3d_margin_m: 0.5  # ... only when the two obstacles' plane-frame footprints grown by this meet; < 0 = image only [m]; a number in [-1, 100]
+  footprint_percentile: 2  # ... footprints from this percentile to 100 minus it of the members' lateral and forward (depth noise stretches far obstacles' min/max); 0 = min/max [%]; a number in [0, 49]
   extend_to_water: true  # cuboid bottom at the water line (height 0); true or false

@@ -4,6 +4,7 @@
 #include <Eigen/Dense>
 #include <opencv2/calib3d.hpp>
 
+#include <algorithm>
 #include <random>
 
 #include "tidewatch/surface/box_projection.hpp"
@@ -107,6 +108,76 @@ TEST(ProjectObstacles, OverlapNeedsFootprintsToMeet) {
   EXPECT_FALSE(ts::project_obstacles(obs, frame, p1, 640, 480, o).kept[1]);
   o.overlap_3d_margin_m = -1.0;  // image-only (the filter as section 4 describes it)
   EXPECT_FALSE(ts::project_obstacles(obs, frame, p1, 640, 480, o).kept[1]);
+}
+
+// obstacle_footprint against a direct computation: sort every sampled member's lateral and forward and
+// take the ranks; min/max extents for percentile 0, no members, or an unseen base.
+TEST(ObstacleFootprint, MatchesSortedPercentilesOfTheSampledMembers) {
+  const Eigen::Vector3d up = Eigen::Vector3d(0.02, -0.999, 0.03).normalized();  // a tilted camera
+  const auto frame = ts::make_plane_frame(Eigen::Vector4d(up.x(), up.y(), up.z(), 0.7));
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  for (const int n : {1, 7, 512, 513, 3000}) {
+    ts::Obstacle o;
+    o.min_plane = Eigen::Vector3d(-9, -9, 0);
+    o.max_plane = Eigen::Vector3d(9, 9, 1);
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d q(0.5 * noise(rng), 12.0 + 0.8 * noise(rng), 0.4);
+      o.member_points.push_back(frame.to_camera(q).cast<float>());
+    }
+    for (const double p : {1.0, 2.0, 10.0, 49.0}) {
+      // Reference: the members the rule samples, every ceil(n / 512)-th from the first.
+      const std::size_t step = (static_cast<std::size_t>(n) + 511) / 512;
+      std::vector<double> xs, ys;
+      for (std::size_t i = 0; i < o.member_points.size(); i += step) {
+        const Eigen::Vector3d q = frame.to_plane(o.member_points[i].cast<double>());
+        xs.push_back(q.x());
+        ys.push_back(q.y());
+      }
+      std::sort(xs.begin(), xs.end());
+      std::sort(ys.begin(), ys.end());
+      const std::size_t m = xs.size(), lo = static_cast<std::size_t>(p / 100.0 * static_cast<double>(m - 1));
+      const ts::Footprint f = ts::obstacle_footprint(o, frame, p);
+      EXPECT_DOUBLE_EQ(f.lo.x(), xs[lo]) << n << " " << p;
+      EXPECT_DOUBLE_EQ(f.hi.x(), xs[m - 1 - lo]) << n << " " << p;
+      EXPECT_DOUBLE_EQ(f.lo.y(), ys[lo]) << n << " " << p;
+      EXPECT_DOUBLE_EQ(f.hi.y(), ys[m - 1 - lo]) << n << " " << p;
+    }
+    const ts::Footprint whole = ts::obstacle_footprint(o, frame, 0.0);
+    EXPECT_EQ(whole.lo, Eigen::Vector2d(-9, -9));
+    EXPECT_EQ(whole.hi, Eigen::Vector2d(9, 9));
+    o.base_unseen = true;
+    EXPECT_EQ(ts::obstacle_footprint(o, frame, 2.0).lo, Eigen::Vector2d(-9, -9));
+  }
+  EXPECT_EQ(ts::obstacle_footprint(ts::Obstacle{}, frame, 2.0).hi, Eigen::Vector2d::Zero());
+}
+
+// A far boat whose members have a tail stretched 2 m towards the camera (stereo depth noise) and a buoy
+// in front of it, inside its image box: min/max footprints meet (the buoy is dropped as a duplicate),
+// the 2nd-98th percentile footprints do not.
+TEST(ProjectObstacles, RobustFootprintKeepsAnObstacleInFrontOfANoisyFarOne) {
+  const auto frame = ts::make_plane_frame(Eigen::Vector4d(0, -1, 0, 0.7));
+  Eigen::Matrix<double, 3, 4> p1;
+  p1 << 500, 0, 320, 0, 0, 500, 240, 0, 0, 0, 1, 0;
+  std::vector<ts::Obstacle> obs;
+  ts::Obstacle boat = make_obstacle({-2, 13.0, 0.2}, {2, 16, 2.5}, 3000);
+  for (int i = 0; i < 3000; ++i) {
+    // 1 % of the members on the tail (forward 11-13 m), the rest on the hull (15-16 m).
+    const double forward = (i % 100 == 0) ? 11.0 + 2.0 * (i / 3000.0) : 15.0 + (i % 7) / 7.0;
+    boat.member_points.push_back(frame.to_camera(Eigen::Vector3d(-2.0 + 4.0 * (i % 13) / 13.0, forward, 1.0)).cast<float>());
+  }
+  boat.min_plane.y() = boat.min_view.y() = 11.0;
+  obs.push_back(boat);
+  obs.push_back(make_obstacle({-0.3, 9.8, 0.2}, {0.3, 10.2, 0.9}, 300));  // the buoy, 10 m
+  ts::BoxOptions o;
+  const auto& b = ts::project_obstacles(obs, frame, p1, 640, 480, o).boxes;
+  ASSERT_GE(b[1].x, b[0].x);  // the buoy's box lies within the boat's columns
+  ASSERT_LE(b[1].x + b[1].width, b[0].x + b[0].width);
+  EXPECT_TRUE(ts::project_obstacles(obs, frame, p1, 640, 480, o).kept[1]);
+  o.footprint_percentile = 0.0;
+  EXPECT_FALSE(ts::project_obstacles(obs, frame, p1, 640, 480, o).kept[1]);
+  o.footprint_percentile = 50.0;
+  EXPECT_THROW(ts::project_obstacles(obs, frame, p1, 640, 480, o), std::invalid_argument);
 }
 
 TEST(BoxResult, KeptRectsAreTheKeptBoxesInOrder) {

@@ -42,16 +42,40 @@ ImageBox project_cuboid(const std::array<Eigen::Vector3d, 8>& corners, const Eig
   return b;
 }
 
+Footprint obstacle_footprint(const Obstacle& obstacle, const PlaneFrame& frame, double percentile) {
+  Footprint f;
+  f.lo = obstacle.min_plane.head<2>();
+  f.hi = obstacle.max_plane.head<2>();
+  const std::size_t n = obstacle.member_points.size();
+  if (percentile <= 0.0 || n == 0 || obstacle.base_unseen) return f;
+  constexpr std::size_t kMaxSamples = 512;
+  const std::size_t step = (n + kMaxSamples - 1) / kMaxSamples;
+  std::vector<double> lateral, forward;
+  for (std::size_t i = 0; i < n; i += step) {
+    const Eigen::Vector3d q = frame.to_plane(obstacle.member_points[i].cast<double>());
+    lateral.push_back(q.x());
+    forward.push_back(q.y());
+  }
+  const std::size_t m = lateral.size();
+  const auto lo_rank = static_cast<std::size_t>(std::floor(percentile / 100.0 * static_cast<double>(m - 1)));
+  const std::size_t hi_rank = m - 1 - lo_rank;
+  const auto at = [](std::vector<double>& v, std::size_t rank) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(rank), v.end());
+    return v[rank];
+  };
+  f.lo = Eigen::Vector2d(at(lateral, lo_rank), at(forward, lo_rank));
+  f.hi = Eigen::Vector2d(at(lateral, hi_rank), at(forward, hi_rank));
+  return f;
+}
+
 namespace {
 
 /// The plane-frame footprints (lateral x forward) of two obstacles, each grown by margin_m, intersect;
 /// always true for a negative margin (image-only filter).
-bool footprints_meet(const Obstacle& a, const Obstacle& b, double margin_m) {
+bool footprints_meet(const Footprint& a, const Footprint& b, double margin_m) {
   if (margin_m < 0.0) return true;
-  return a.min_plane.x() - margin_m <= b.max_plane.x() + margin_m &&
-         b.min_plane.x() - margin_m <= a.max_plane.x() + margin_m &&
-         a.min_plane.y() - margin_m <= b.max_plane.y() + margin_m &&
-         b.min_plane.y() - margin_m <= a.max_plane.y() + margin_m;
+  return a.lo.x() - margin_m <= b.hi.x() + margin_m && b.lo.x() - margin_m <= a.hi.x() + margin_m &&
+         a.lo.y() - margin_m <= b.hi.y() + margin_m && b.lo.y() - margin_m <= a.hi.y() + margin_m;
 }
 
 }  // namespace
@@ -70,6 +94,9 @@ BoxResult project_obstacles(const std::vector<Obstacle>& obstacles, const PlaneF
   if (!(options.max_overlap_fraction > 0.0 && options.max_overlap_fraction <= 1.0)) {
     throw std::invalid_argument("box options: max_overlap_fraction must be in (0, 1]");
   }
+  if (!(options.footprint_percentile >= 0.0 && options.footprint_percentile < 50.0)) {
+    throw std::invalid_argument("box options: footprint_percentile must be in [0, 50)");
+  }
   if (image_width <= 0 || image_height <= 0) throw std::invalid_argument("project_obstacles: empty image size");
   BoxResult result;
   result.boxes.reserve(obstacles.size());
@@ -81,6 +108,9 @@ BoxResult project_obstacles(const std::vector<Obstacle>& obstacles, const PlaneF
       ++result.dropped_small;
     }
   }
+  std::vector<Footprint> footprints;
+  footprints.reserve(obstacles.size());
+  for (const Obstacle& o : obstacles) footprints.push_back(obstacle_footprint(o, frame, options.footprint_percentile));
   std::vector<std::size_t> order(obstacles.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
@@ -96,7 +126,7 @@ BoxResult project_obstacles(const std::vector<Obstacle>& obstacles, const PlaneF
       const double iw = std::min(b.x + b.width, k.x + k.width) - std::max(b.x, k.x);
       const double ih = std::min(b.y + b.height, k.y + k.height) - std::max(b.y, k.y);
       if (iw > 0 && ih > 0 && iw * ih >= options.max_overlap_fraction * b.area() &&
-          footprints_meet(obstacles[i], obstacles[j], options.overlap_3d_margin_m)) {
+          footprints_meet(footprints[i], footprints[j], options.overlap_3d_margin_m)) {
         covered = true;
         break;
       }

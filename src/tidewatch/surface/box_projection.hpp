@@ -13,6 +13,11 @@
 //     (not in the paper) the two obstacles' plane-frame footprints, grown by overlap_3d_margin_m, meet:
 //     a box overlapping in the image only because its obstacle is in front of a larger one (a boat before a
 //     pier) is a different obstacle, not a duplicate. A negative margin gives the image-only filter.
+//     The footprints are the members' footprint_percentile-th to (100 - footprint_percentile)-th
+//     percentiles of lateral and forward (from at most 512 evenly spaced members): stereo depth noise
+//     grows with the square of the range and stretches a far obstacle's min/max extents towards the
+//     camera by metres, onto an obstacle in front of it. Obstacles without member points, or whose
+//     extents were widened over an unmatched base (base_unseen), use their min/max extents.
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
@@ -34,6 +39,8 @@ struct BoxOptions {
   double max_overlap_fraction = 0.5;   ///< drop a box covered by a kept box to this share, (0, 1]
   /// ... only when the two footprints (lateral x forward), each grown by this, meet; < 0: image only, m
   double overlap_3d_margin_m = 0.5;
+  /// ... footprints from this percentile to 100 minus it of the members' lateral and forward; 0 = min/max, %
+  double footprint_percentile = 2.0;
   bool extend_to_water = true;         ///< cuboid bottom at the water (height 0) instead of the lowest point
   double min_depth_m = 0.1;            ///< corners are clamped to at least this camera depth, m
 };
@@ -47,6 +54,17 @@ ImageBox project_cuboid(const std::array<Eigen::Vector3d, 8>& corners, const Eig
 /// through project_cuboid. What project_obstacles computes for each obstacle before filtering.
 ImageBox obstacle_box(const Obstacle& obstacle, const PlaneFrame& frame, const Eigen::Matrix<double, 3, 4>& p1,
                       int image_width, int image_height, const BoxOptions& options);
+
+/// An obstacle's plane-frame footprint for the overlap filter: lateral (x) and forward (y), m.
+struct Footprint {
+  Eigen::Vector2d lo = Eigen::Vector2d::Zero(), hi = Eigen::Vector2d::Zero();
+};
+
+/// The footprint the overlap filter compares (see the filtering notes above): the members' percentile-th
+/// and (100 - percentile)-th lateral and forward, over at most 512 members evenly spaced in their order
+/// (rank floor(p / 100 * (m - 1)) and its mirror of the m sorted values); min/max_plane for percentile 0,
+/// no member points, or base_unseen.
+Footprint obstacle_footprint(const Obstacle& obstacle, const PlaneFrame& frame, double percentile);
 
 struct BoxResult {
   std::vector<ImageBox> boxes;      ///< one per obstacle (same order)

@@ -119,6 +119,9 @@ void SurfaceConfig::describe(ParamList& list) {
              "a box covered to this share by a box with more points is dropped");
     list.add("overlap_3d_margin_m", &boxes.overlap_3d_margin_m, -1.0, 100.0, "m",
              "... only when the two obstacles' plane-frame footprints grown by this meet; < 0 = image only");
+    list.add("footprint_percentile", &boxes.footprint_percentile, 0.0, 49.0, "%",
+             "... footprints from this percentile to 100 minus it of the members' lateral and forward "
+             "(depth noise stretches far obstacles' min/max); 0 = min/max");
     list.add("extend_to_water", &boxes.extend_to_water, "cuboid bottom at the water line (height 0)");
   }
 }
