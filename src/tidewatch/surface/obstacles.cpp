@@ -160,6 +160,222 @@ bool fails_slope_test(const RiseMoments& m, float lo_z, float hi_z, double camer
   return gentle || overhang;
 }
 
+/// A plane-frame point widens a box and a bearing interval (as lateral / forward; points with forward
+/// <= 0.05 m have no bearing).
+void grow_box(Eigen::Vector3f& box_lo, Eigen::Vector3f& box_hi, float& t_lo, float& t_hi, const Eigen::Vector3f& q) {
+  box_lo = box_lo.cwiseMin(q);
+  box_hi = box_hi.cwiseMax(q);
+  if (q.y() > 0.05f) {
+    const float t = q.x() / q.y();
+    t_lo = std::min(t_lo, t);
+    t_hi = std::max(t_hi, t);
+  }
+}
+
+/// What extract_obstacles keeps per flood-fill component besides its members: the plane-frame box, the
+/// bearing interval (tangents) and the slope test's sums (n > 0 only for components tested whole).
+struct ComponentGeometry {
+  std::vector<Eigen::Vector3f> lo, hi;
+  std::vector<float> tan_lo, tan_hi;
+  std::vector<RiseMoments> moments;
+};
+
+/// The slope test (see ObstacleOptions): drops components that are a steady gentle ramp or overhang
+/// wholly below the camera, then removes such vertical slices (rise_slice_m across the bearing) from
+/// the others, updating their box and bearing interval. `plane_point(i)` is member i in the plane frame.
+template <class PlanePoint>
+void apply_slope_test(std::vector<Obstacle>& objects, ComponentGeometry& g, const PlanePoint& plane_point,
+                      double camera_height_m, const ObstacleOptions& options, ObstacleResult& result) {
+  const float finf = std::numeric_limits<float>::infinity();
+  std::vector<RiseMoments> slice_moments;
+  std::vector<float> slice_lo, slice_hi, lateral;
+  std::vector<Eigen::Vector3f> member_q;
+  std::vector<std::uint32_t> slice_index;
+  std::vector<int> slice_count;
+  std::vector<std::uint8_t> slice_fails;
+  for (std::size_t k = 0; k < objects.size(); ++k) {
+    auto& members = objects[k].members;
+    if (static_cast<int>(members.size()) < options.min_points) continue;
+    if (g.hi[k].z() - g.lo[k].z() >= options.min_rise_height_m && g.hi[k].z() < camera_height_m) {
+      // The whole component. Only components below the camera are tested whole, and they are few and
+      // small: their sums are gathered here rather than for every point in the grouping pass.
+      for (int i : members) g.moments[k].add(plane_point(static_cast<std::size_t>(i)));
+      if (fails_slope_test(g.moments[k], g.lo[k].z(), g.hi[k].z(), camera_height_m, options)) {
+        members.clear();
+        ++result.rejected_slope;
+        continue;
+      }
+    }
+    // Then its vertical slices across the bearing: a false patch that touches a real obstacle in 3D
+    // is one component with it, and only its own slices are a ramp.
+    if (options.rise_slice_m <= 0.0 || !(g.tan_lo[k] <= g.tan_hi[k])) continue;
+    const double b = std::atan(0.5 * (static_cast<double>(g.tan_lo[k]) + g.tan_hi[k]));
+    const float sb = static_cast<float>(std::sin(b)), cb = static_cast<float>(std::cos(b));
+    // The members' points are copied once, so that the passes below read them in sequence.
+    member_q.resize(members.size());
+    lateral.resize(members.size());
+    float lat_min = finf, lat_max = -finf;
+    for (std::size_t m = 0; m < members.size(); ++m) {
+      const Eigen::Vector3f q = member_q[m] = plane_point(static_cast<std::size_t>(members[m]));
+      lateral[m] = cb * q.x() - sb * q.y();  // view-frame lateral (view_from_plane)
+      lat_min = std::min(lat_min, lateral[m]);
+      lat_max = std::max(lat_max, lateral[m]);
+    }
+    const auto width = static_cast<float>(options.rise_slice_m);
+    const std::size_t slices = static_cast<std::size_t>((lat_max - lat_min) / width) + 1;
+    if (slices < 2 || slices > 100000) continue;
+    slice_lo.assign(slices, finf);
+    slice_hi.assign(slices, -finf);
+    slice_count.assign(slices, 0);
+    slice_index.resize(members.size());
+    // Each member's slice, in a loop of its own that the compiler vectorises (slices <= 100000, so
+    // the quotient fits an int; the same truncation as the size_t conversion).
+    const int last_slice = static_cast<int>(slices) - 1;
+    for (std::size_t m = 0; m < members.size(); ++m) {
+      slice_index[m] = static_cast<std::uint32_t>(std::min(last_slice, static_cast<int>((lateral[m] - lat_min) / width)));
+    }
+    {
+      // Neighbouring members mostly share a slice: as in the grouping pass, a run of one slice is
+      // accumulated in locals and folded into the arrays when the slice changes.
+      std::uint32_t run = 0;
+      float run_lo = finf, run_hi = -finf;
+      int run_count = 0;
+      for (std::size_t m = 0; m < members.size(); ++m) {
+        const std::uint32_t sl = slice_index[m];
+        if (sl != run) {
+          slice_lo[run] = std::min(slice_lo[run], run_lo);
+          slice_hi[run] = std::max(slice_hi[run], run_hi);
+          slice_count[run] += run_count;
+          run = sl;
+          run_lo = finf;
+          run_hi = -finf;
+          run_count = 0;
+        }
+        run_lo = std::min(run_lo, member_q[m].z());
+        run_hi = std::max(run_hi, member_q[m].z());
+        ++run_count;
+      }
+      slice_lo[run] = std::min(slice_lo[run], run_lo);
+      slice_hi[run] = std::max(slice_hi[run], run_hi);
+      slice_count[run] += run_count;
+    }
+    // Only slices that can fail (enough points and height, below the camera) need their sums: the
+    // slices of a boat or a pier mostly reach above the camera.
+    slice_fails.assign(slices, 0);
+    bool any_candidate = false;
+    for (std::size_t sl = 0; sl < slices; ++sl) {
+      slice_fails[sl] = slice_count[sl] >= options.min_points && slice_hi[sl] - slice_lo[sl] >= options.min_rise_height_m &&
+                        slice_hi[sl] < camera_height_m;
+      any_candidate |= slice_fails[sl] != 0;
+    }
+    if (!any_candidate) continue;
+    slice_moments.assign(slices, RiseMoments{});
+    for (std::size_t m = 0; m < members.size(); ++m) {
+      if (slice_fails[slice_index[m]]) slice_moments[slice_index[m]].add(member_q[m]);
+    }
+    int failing = 0;
+    for (std::size_t sl = 0; sl < slices; ++sl) {
+      slice_fails[sl] = slice_fails[sl] &&
+                        fails_slope_test(slice_moments[sl], slice_lo[sl], slice_hi[sl], camera_height_m, options);
+      failing += slice_fails[sl];
+    }
+    if (failing == 0) continue;
+    result.slope_slices += failing;
+    // Keep the members of the other slices, and their box and bearing interval.
+    std::size_t kept = 0;
+    g.lo[k] = Eigen::Vector3f::Constant(finf);
+    g.hi[k] = Eigen::Vector3f::Constant(-finf);
+    g.tan_lo[k] = finf;
+    g.tan_hi[k] = -finf;
+    g.moments[k] = RiseMoments{};
+    for (std::size_t m = 0; m < members.size(); ++m) {
+      if (slice_fails[slice_index[m]]) continue;
+      grow_box(g.lo[k], g.hi[k], g.tan_lo[k], g.tan_hi[k], member_q[m]);
+      members[kept++] = members[m];
+    }
+    members.resize(kept);
+    if (static_cast<int>(kept) < options.min_points) {
+      members.clear();
+      ++result.rejected_slope;
+    }
+  }
+}
+
+/// The support test (see ObstacleOptions::max_see_through): per component, the support sample's points on
+/// the window rays under it, from its bearing wedge's bins; components seen through are dropped.
+std::vector<SeeThrough> apply_support_test(std::vector<Obstacle>& objects, const ComponentGeometry& g,
+                                           const SupportInput& support, const ObstacleOptions& options,
+                                           ObstacleResult& result) {
+  std::vector<SeeThrough> support_of(objects.size());
+  const std::vector<Eigen::Vector3f>& pts = *support.plane_points;
+  const std::size_t bins = support.bin_start.size() > 1 ? support.bin_start.size() - 1 : 0;
+  for (std::size_t k = 0; k < objects.size(); ++k) {
+    // Components below min_points are dropped anyway.
+    if (static_cast<int>(objects[k].members.size()) < options.min_points) continue;
+    const double z_far = g.hi[k].y();
+    const double beyond = options.see_through_tolerance_m + 3.0 * support.depth_spread_per_m2 * z_far * z_far;
+    const Eigen::Vector3f* first = pts.data();
+    const Eigen::Vector3f* last = pts.data() + pts.size();
+    if (bins > 0 && support.bin_start.back() == pts.size() && g.tan_lo[k] <= g.tan_hi[k]) {
+      first = pts.data() + support.bin_start[support.bin_of(g.tan_lo[k])];
+      last = pts.data() + support.bin_start[support.bin_of(g.tan_hi[k]) + 1];
+    }
+    support_of[k] = see_through(g.tan_lo[k], g.tan_hi[k], g.hi[k].y(), g.lo[k].z(), first, last,
+                                support.camera_height_m, beyond);
+    if (support_of[k].rays >= options.min_see_through_rays && support_of[k].fraction() > options.max_see_through) {
+      objects[k].members.clear();
+      ++result.rejected_see_through;
+    }
+  }
+  return support_of;
+}
+
+/// Fragments of one object (see ObstacleOptions::merge_gap_m): union-find over components whose boxes
+/// are closer than merge_gap_m on every axis, repeated until no merge happens (a merged box can reach a
+/// third component). The merged component takes the members (in point order), voxels, support counts,
+/// slope sums and box of both; the other is left empty.
+void merge_components(std::vector<Obstacle>& objects, ComponentGeometry& g, std::vector<int>& cells_per,
+                      std::vector<SeeThrough>& support_of, const ObstacleOptions& options, ObstacleResult& result) {
+  std::vector<std::size_t> parent(objects.size());
+  for (std::size_t k = 0; k < parent.size(); ++k) parent[k] = k;
+  auto find = [&](std::size_t k) {
+    while (parent[k] != k) k = parent[k] = parent[parent[k]];
+    return k;
+  };
+  const float gap = static_cast<float>(options.merge_gap_m);
+  bool merged = true;
+  while (merged) {
+    merged = false;
+    for (std::size_t a = 0; a < objects.size(); ++a) {
+      if (find(a) != a || objects[a].members.empty()) continue;
+      for (std::size_t b = a + 1; b < objects.size(); ++b) {
+        if (find(b) != b || objects[b].members.empty()) continue;
+        const bool near = ((g.lo[b] - g.hi[a]).array() <= gap).all() && ((g.lo[a] - g.hi[b]).array() <= gap).all();
+        if (!near) continue;
+        parent[b] = a;
+        // Both member lists are in point order; merging keeps the union in point order.
+        auto& into = objects[a].members;
+        const auto old_size = static_cast<std::ptrdiff_t>(into.size());
+        into.insert(into.end(), objects[b].members.begin(), objects[b].members.end());
+        std::inplace_merge(into.begin(), into.begin() + old_size, into.end());
+        objects[b].members.clear();
+        cells_per[a] += cells_per[b];
+        support_of[a].rays += support_of[b].rays;
+        support_of[a].beyond += support_of[b].beyond;
+        if (g.moments[a].n > 0 && g.moments[b].n > 0) {
+          g.moments[a] += g.moments[b];
+        } else {
+          g.moments[a] = RiseMoments{};  // one part was not tested: no fit for the whole
+        }
+        g.lo[a] = g.lo[a].cwiseMin(g.lo[b]);
+        g.hi[a] = g.hi[a].cwiseMax(g.hi[b]);
+        ++result.merged;
+        merged = true;
+      }
+    }
+  }
+}
+
 }  // namespace
 
 ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const VoxelGrid& grid,
@@ -192,29 +408,20 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
   const auto plane_point = [&](std::size_t i) -> Eigen::Vector3f {
     return have_plane_points ? grid.plane_points[i] : frame.to_plane(points[i].cast<double>()).cast<float>();
   };
-  // A plane-frame point widens a box and a bearing interval (as lateral / forward).
-  const auto grow = [](Eigen::Vector3f& box_lo, Eigen::Vector3f& box_hi, float& t_lo, float& t_hi, const Eigen::Vector3f& q) {
-    box_lo = box_lo.cwiseMin(q);
-    box_hi = box_hi.cwiseMax(q);
-    if (q.y() > 0.05f) {
-      const float t = q.x() / q.y();
-      t_lo = std::min(t_lo, t);
-      t_hi = std::max(t_hi, t);
-    }
-  };
   result.components = ff.count;
   if (ff.count == 0) return result;
   std::vector<Obstacle> objects(static_cast<std::size_t>(ff.count));
   std::vector<int> cells_per(static_cast<std::size_t>(ff.count), 0);
   for (std::uint32_t l : ff.cell_labels) ++cells_per[l - 1];
-  // Plane-frame boxes of the components, to merge fragments of one object (see ObstacleOptions).
+  // Plane-frame boxes of the components (to merge fragments of one object, see ObstacleOptions), their
+  // bearing intervals as lateral / forward, and the slope test's sums (only for the components it tests).
   const float finf = std::numeric_limits<float>::infinity();
-  std::vector<Eigen::Vector3f> lo(objects.size(), Eigen::Vector3f::Constant(finf));
-  std::vector<Eigen::Vector3f> hi(objects.size(), Eigen::Vector3f::Constant(-finf));
-  // Bearing interval of each component as lateral / forward (tangent of the bearing).
-  std::vector<float> tan_lo(objects.size(), finf), tan_hi(objects.size(), -finf);
-  // The slope test's sums, gathered only for the components it tests (moments[k].n > 0).
-  std::vector<RiseMoments> moments(objects.size());
+  ComponentGeometry g;
+  g.lo.assign(objects.size(), Eigen::Vector3f::Constant(finf));
+  g.hi.assign(objects.size(), Eigen::Vector3f::Constant(-finf));
+  g.tan_lo.assign(objects.size(), finf);
+  g.tan_hi.assign(objects.size(), -finf);
+  g.moments.resize(objects.size());
   {
     // Neighbouring points mostly share a component: its box and bearing interval are accumulated in
     // locals while the label stays the same and folded into the arrays when it changes (min and max are
@@ -225,10 +432,10 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     const auto fold = [&] {
       if (current == 0) return;
       const std::size_t k = current - 1;
-      lo[k] = lo[k].cwiseMin(run_lo);
-      hi[k] = hi[k].cwiseMax(run_hi);
-      tan_lo[k] = std::min(tan_lo[k], run_tan_lo);
-      tan_hi[k] = std::max(tan_hi[k], run_tan_hi);
+      g.lo[k] = g.lo[k].cwiseMin(run_lo);
+      g.hi[k] = g.hi[k].cwiseMax(run_hi);
+      g.tan_lo[k] = std::min(g.tan_lo[k], run_tan_lo);
+      g.tan_hi[k] = std::max(g.tan_hi[k], run_tan_hi);
     };
     for (std::size_t i = 0; i < points.size(); ++i) {
       const std::int32_t c = grid.point_cell[i];
@@ -244,196 +451,24 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
         run_tan_hi = -finf;
       }
       objects[l - 1].members.push_back(static_cast<int>(i));
-      grow(run_lo, run_hi, run_tan_lo, run_tan_hi, plane_point(i));
+      grow_box(run_lo, run_hi, run_tan_lo, run_tan_hi, plane_point(i));
     }
     fold();
   }
   if (options.min_rise_angle_deg > 0.0 || options.max_rise_angle_deg < 180.0) {
-    const double camera_height_m = frame.to_plane(Eigen::Vector3d::Zero()).z();
-    std::vector<RiseMoments> slice_moments;
-    std::vector<float> slice_lo, slice_hi, lateral;
-    std::vector<Eigen::Vector3f> member_q;
-    std::vector<std::uint32_t> slice_index;
-    std::vector<int> slice_count;
-    std::vector<std::uint8_t> slice_fails;
-    for (std::size_t k = 0; k < objects.size(); ++k) {
-      auto& members = objects[k].members;
-      if (static_cast<int>(members.size()) < options.min_points) continue;
-      if (hi[k].z() - lo[k].z() >= options.min_rise_height_m && hi[k].z() < camera_height_m) {
-        // The whole component. Only components below the camera are tested whole, and they are few and
-        // small: their sums are gathered here rather than for every point in the pass above.
-        for (int i : members) moments[k].add(plane_point(static_cast<std::size_t>(i)));
-        if (fails_slope_test(moments[k], lo[k].z(), hi[k].z(), camera_height_m, options)) {
-          members.clear();
-          ++result.rejected_slope;
-          continue;
-        }
-      }
-      // Then its vertical slices across the bearing: a false patch that touches a real obstacle in 3D
-      // is one component with it, and only its own slices are a ramp.
-      if (options.rise_slice_m <= 0.0 || !(tan_lo[k] <= tan_hi[k])) continue;
-      const double b = std::atan(0.5 * (static_cast<double>(tan_lo[k]) + tan_hi[k]));
-      const float sb = static_cast<float>(std::sin(b)), cb = static_cast<float>(std::cos(b));
-      // The members' points are copied once, so that the passes below read them in sequence.
-      member_q.resize(members.size());
-      lateral.resize(members.size());
-      float lat_min = finf, lat_max = -finf;
-      for (std::size_t m = 0; m < members.size(); ++m) {
-        const Eigen::Vector3f q = member_q[m] = plane_point(static_cast<std::size_t>(members[m]));
-        lateral[m] = cb * q.x() - sb * q.y();  // view-frame lateral (view_from_plane)
-        lat_min = std::min(lat_min, lateral[m]);
-        lat_max = std::max(lat_max, lateral[m]);
-      }
-      const auto width = static_cast<float>(options.rise_slice_m);
-      const std::size_t slices = static_cast<std::size_t>((lat_max - lat_min) / width) + 1;
-      if (slices < 2 || slices > 100000) continue;
-      slice_lo.assign(slices, finf);
-      slice_hi.assign(slices, -finf);
-      slice_count.assign(slices, 0);
-      slice_index.resize(members.size());
-      // Each member's slice, in a loop of its own that the compiler vectorises (slices <= 100000, so
-      // the quotient fits an int; the same truncation as the size_t conversion).
-      const int last_slice = static_cast<int>(slices) - 1;
-      for (std::size_t m = 0; m < members.size(); ++m) {
-        slice_index[m] = static_cast<std::uint32_t>(std::min(last_slice, static_cast<int>((lateral[m] - lat_min) / width)));
-      }
-      {
-        // Neighbouring members mostly share a slice: as in the grouping pass, a run of one slice is
-        // accumulated in locals and folded into the arrays when the slice changes.
-        std::uint32_t run = 0;
-        float run_lo = finf, run_hi = -finf;
-        int run_count = 0;
-        for (std::size_t m = 0; m < members.size(); ++m) {
-          const std::uint32_t sl = slice_index[m];
-          if (sl != run) {
-            slice_lo[run] = std::min(slice_lo[run], run_lo);
-            slice_hi[run] = std::max(slice_hi[run], run_hi);
-            slice_count[run] += run_count;
-            run = sl;
-            run_lo = finf;
-            run_hi = -finf;
-            run_count = 0;
-          }
-          run_lo = std::min(run_lo, member_q[m].z());
-          run_hi = std::max(run_hi, member_q[m].z());
-          ++run_count;
-        }
-        slice_lo[run] = std::min(slice_lo[run], run_lo);
-        slice_hi[run] = std::max(slice_hi[run], run_hi);
-        slice_count[run] += run_count;
-      }
-      // Only slices that can fail (enough points and height, below the camera) need their sums: the
-      // slices of a boat or a pier mostly reach above the camera.
-      slice_fails.assign(slices, 0);
-      bool any_candidate = false;
-      for (std::size_t sl = 0; sl < slices; ++sl) {
-        slice_fails[sl] = slice_count[sl] >= options.min_points && slice_hi[sl] - slice_lo[sl] >= options.min_rise_height_m &&
-                          slice_hi[sl] < camera_height_m;
-        any_candidate |= slice_fails[sl] != 0;
-      }
-      if (!any_candidate) continue;
-      slice_moments.assign(slices, RiseMoments{});
-      for (std::size_t m = 0; m < members.size(); ++m) {
-        if (slice_fails[slice_index[m]]) slice_moments[slice_index[m]].add(member_q[m]);
-      }
-      int failing = 0;
-      for (std::size_t sl = 0; sl < slices; ++sl) {
-        slice_fails[sl] = slice_fails[sl] &&
-                          fails_slope_test(slice_moments[sl], slice_lo[sl], slice_hi[sl], camera_height_m, options);
-        failing += slice_fails[sl];
-      }
-      if (failing == 0) continue;
-      result.slope_slices += failing;
-      // Keep the members of the other slices, and their box and bearing interval.
-      std::size_t kept = 0;
-      lo[k] = Eigen::Vector3f::Constant(finf);
-      hi[k] = Eigen::Vector3f::Constant(-finf);
-      tan_lo[k] = finf;
-      tan_hi[k] = -finf;
-      moments[k] = RiseMoments{};
-      for (std::size_t m = 0; m < members.size(); ++m) {
-        if (slice_fails[slice_index[m]]) continue;
-        grow(lo[k], hi[k], tan_lo[k], tan_hi[k], member_q[m]);
-        members[kept++] = members[m];
-      }
-      members.resize(kept);
-      if (static_cast<int>(kept) < options.min_points) {
-        members.clear();
-        ++result.rejected_slope;
-      }
-    }
+    apply_slope_test(objects, g, plane_point, frame.to_plane(Eigen::Vector3d::Zero()).z(), options, result);
   }
   std::vector<SeeThrough> support_of(objects.size());
   if (support != nullptr && support->plane_points != nullptr && options.max_see_through < 1.0) {
-    const std::vector<Eigen::Vector3f>& pts = *support->plane_points;
-    const std::size_t bins = support->bin_start.size() > 1 ? support->bin_start.size() - 1 : 0;
-    for (std::size_t k = 0; k < objects.size(); ++k) {
-      // Components below min_points are dropped anyway.
-      if (static_cast<int>(objects[k].members.size()) < options.min_points) continue;
-      const double z_far = hi[k].y();
-      const double beyond = options.see_through_tolerance_m + 3.0 * support->depth_spread_per_m2 * z_far * z_far;
-      const Eigen::Vector3f* first = pts.data();
-      const Eigen::Vector3f* last = pts.data() + pts.size();
-      if (bins > 0 && support->bin_start.back() == pts.size() && tan_lo[k] <= tan_hi[k]) {
-        first = pts.data() + support->bin_start[support->bin_of(tan_lo[k])];
-        last = pts.data() + support->bin_start[support->bin_of(tan_hi[k]) + 1];
-      }
-      support_of[k] = see_through(tan_lo[k], tan_hi[k], hi[k].y(), lo[k].z(), first, last,
-                                  support->camera_height_m, beyond);
-      if (support_of[k].rays >= options.min_see_through_rays && support_of[k].fraction() > options.max_see_through) {
-        objects[k].members.clear();
-        ++result.rejected_see_through;
-      }
-    }
+    support_of = apply_support_test(objects, g, *support, options, result);
   }
-  if (options.merge_gap_m > 0.0 && objects.size() > 1) {
-    // Union-find over components whose boxes are closer than merge_gap_m on every axis; repeated until
-    // no merge happens (a merged box can reach a third component).
-    std::vector<std::size_t> parent(objects.size());
-    for (std::size_t k = 0; k < parent.size(); ++k) parent[k] = k;
-    auto find = [&](std::size_t k) {
-      while (parent[k] != k) k = parent[k] = parent[parent[k]];
-      return k;
-    };
-    const float gap = static_cast<float>(options.merge_gap_m);
-    bool merged = true;
-    while (merged) {
-      merged = false;
-      for (std::size_t a = 0; a < objects.size(); ++a) {
-        if (find(a) != a || objects[a].members.empty()) continue;
-        for (std::size_t b = a + 1; b < objects.size(); ++b) {
-          if (find(b) != b || objects[b].members.empty()) continue;
-          const bool near = ((lo[b] - hi[a]).array() <= gap).all() && ((lo[a] - hi[b]).array() <= gap).all();
-          if (!near) continue;
-          parent[b] = a;
-          // Both member lists are in point order; merging keeps the union in point order.
-          auto& into = objects[a].members;
-          const auto old_size = static_cast<std::ptrdiff_t>(into.size());
-          into.insert(into.end(), objects[b].members.begin(), objects[b].members.end());
-          std::inplace_merge(into.begin(), into.begin() + old_size, into.end());
-          objects[b].members.clear();
-          cells_per[a] += cells_per[b];
-          support_of[a].rays += support_of[b].rays;
-          support_of[a].beyond += support_of[b].beyond;
-          if (moments[a].n > 0 && moments[b].n > 0) {
-            moments[a] += moments[b];
-          } else {
-            moments[a] = RiseMoments{};  // one part was not tested: no fit for the whole
-          }
-          lo[a] = lo[a].cwiseMin(lo[b]);
-          hi[a] = hi[a].cwiseMax(hi[b]);
-          ++result.merged;
-          merged = true;
-        }
-      }
-    }
-  }
+  if (options.merge_gap_m > 0.0 && objects.size() > 1) merge_components(objects, g, cells_per, support_of, options, result);
   const double inf = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < objects.size(); ++k) {
     Obstacle& o = objects[k];
     o.voxels = cells_per[k];
     o.support = support_of[k];
-    if (moments[k].n > 0) o.rise = moments[k].fit();
+    if (g.moments[k].n > 0) o.rise = g.moments[k].fit();
     o.point_count = static_cast<int>(o.members.size());
     if (o.members.empty()) continue;  // merged into another component
     if (o.point_count < options.min_points) {
@@ -443,11 +478,11 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     o.member_points.resize(o.members.size());
     // Accumulated in locals (not in the object's members, which would chain every iteration through memory).
     // The extents of float inputs are taken in float: the same values as in double, for half the work.
-    // With the grid's plane points the plane-frame extents are lo[k] / hi[k], the same minima and maxima
+    // With the grid's plane points the plane-frame extents are g.lo[k] / g.hi[k], the same minima and maxima
     // of the same floats, kept up to date through the slices' trimming and the merges.
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     Eigen::Vector3f min_camera = Eigen::Vector3f::Constant(finf), max_camera = Eigen::Vector3f::Constant(-finf);
-    Eigen::Vector3d min_plane = lo[k].cast<double>(), max_plane = hi[k].cast<double>();
+    Eigen::Vector3d min_plane = g.lo[k].cast<double>(), max_plane = g.hi[k].cast<double>();
     if (!have_plane_points) {
       min_plane = Eigen::Vector3d::Constant(inf);
       max_plane = Eigen::Vector3d::Constant(-inf);
