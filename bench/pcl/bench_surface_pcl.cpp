@@ -166,22 +166,32 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// Our stages are reported as counters: the median of each stage's time over the iterations.
+// Our stages are reported as counters: the median of each stage's time over the iterations, and the mean
+// of their sum over each scenario's frames (the benchmark's time is the mean over all 8 frames; the
+// reflections frames, with a boat filling the view, take about twice as long as the open ones).
 void BM_PostStereo_Ours(benchmark::State& state) {
   const Data& d = data();
   ts::SurfaceDetector detector(ts::SurfaceConfig{}, d.geometry);
   std::size_t i = 0;
   std::vector<std::vector<double>> stage(7);
+  double scenario_ms[2] = {0, 0};
+  long scenario_frames[2] = {0, 0};
   for (auto _ : state) {
-    const auto& f = d.frames[i++ % d.frames.size()];
+    const std::size_t k = i++ % d.frames.size();
+    const auto& f = d.frames[k];
     auto r = detector.detect_cloud(f.cloud, f.imu);
     benchmark::DoNotOptimize(r.obstacles.data());
     const ts::StageTimes& t = r.times;
     const double values[] = {t.range_ms, t.plane_ms, t.above_ms, t.density_ms, t.objects_ms, t.boxes_ms, t.post_stereo_ms()};
     for (std::size_t s = 0; s < stage.size(); ++s) stage[s].push_back(values[s]);
+    const std::size_t scenario = k < d.frames.size() / 2 ? 0 : 1;  // open frames first, then reflections
+    scenario_ms[scenario] += t.post_stereo_ms();
+    ++scenario_frames[scenario];
   }
   const char* names[] = {"range_ms", "plane_ms", "above_ms", "density_ms", "objects_ms", "boxes_ms", "stages_ms"};
   for (std::size_t s = 0; s < stage.size(); ++s) state.counters[names[s]] = median(stage[s]);
+  state.counters["open_mean_ms"] = scenario_ms[0] / static_cast<double>(std::max(1L, scenario_frames[0]));
+  state.counters["reflections_mean_ms"] = scenario_ms[1] / static_cast<double>(std::max(1L, scenario_frames[1]));
 }
 BENCHMARK(BM_PostStereo_Ours)->Unit(benchmark::kMillisecond)->UseRealTime();
 

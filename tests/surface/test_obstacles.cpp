@@ -3,6 +3,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <map>
@@ -201,6 +202,61 @@ TEST(ExtractObstacles, StatisticsMatchDirectComputation) {
   // Sorted by range.
   for (std::size_t i = 1; i < result.obstacles.size(); ++i) {
     EXPECT_LE(result.obstacles[i - 1].range_m, result.obstacles[i].range_m);
+  }
+}
+
+// The member lists against the flood fill's labels: every point whose cell carries an obstacle's label, in
+// point order. extract_obstacles sizes the lists from the grid's cell counts; with counts that do not add
+// up (here: all zero, or one cell short) it must rebuild them and give the same lists.
+TEST(ExtractObstacles, MembersAreThePointsOfTheLabelledCellsWhateverTheCounts) {
+  std::mt19937 rng(8);
+  const ts::PlaneFrame frame = ts::make_plane_frame(Eigen::Vector4d(0, -1, 0, 0.7));
+  std::vector<ts::Point3f> pts;
+  std::uniform_real_distribution<double> box(-0.3, 0.3);
+  for (const Eigen::Vector3d& centre : {Eigen::Vector3d(-2, 6, 0.6), Eigen::Vector3d(2, 9, 0.8)}) {
+    for (int i = 0; i < 600; ++i) {
+      pts.push_back(frame.to_camera(centre + Eigen::Vector3d(box(rng), box(rng), box(rng))).cast<float>());
+    }
+  }
+  std::shuffle(pts.begin(), pts.end(), rng);  // the clumps' points interleaved in the cloud
+  ts::DensityOptions d;
+  d.voxel_size_m = 0.1;
+  d.focal_px = 60;
+  d.min_required_points = 5;
+  ts::VoxelGrid grid;
+  ts::voxelise(pts, frame, d, grid);
+  ts::DensityResult density;
+  std::vector<std::uint16_t> tmp;
+  ts::threshold_density(grid, frame, d, 1.0, density, tmp);
+  ts::ObstacleOptions o;
+  o.min_points = 50;
+  o.max_base_height_m = 0.0;
+  o.merge_gap_m = 0.0;
+  ts::FloodFillResult ff;
+  const auto result = ts::extract_obstacles(pts, grid, density, frame, o, &ff);
+  ASSERT_EQ(result.obstacles.size(), 2u);
+  for (const auto& ob : result.obstacles) {
+    ASSERT_FALSE(ob.members.empty());
+    const auto label_of = [&](std::size_t i) { return ff.label_of(grid.point_cell[i]); };
+    const std::uint32_t label = label_of(static_cast<std::size_t>(ob.members.front()));
+    std::vector<int> expected;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      if (grid.point_cell[i] >= 0 && label_of(i) == label) expected.push_back(static_cast<int>(i));
+    }
+    EXPECT_EQ(ob.members, expected);
+  }
+  for (int variant = 0; variant < 2; ++variant) {
+    ts::VoxelGrid wrong = grid;
+    if (variant == 0) {
+      std::fill(wrong.counts.begin(), wrong.counts.end(), std::uint16_t{0});
+    } else {
+      --wrong.counts[static_cast<std::size_t>(wrong.point_cell[static_cast<std::size_t>(result.obstacles[0].members[0])])];
+    }
+    const auto again = ts::extract_obstacles(pts, wrong, density, frame, o);
+    ASSERT_EQ(again.obstacles.size(), result.obstacles.size()) << variant;
+    for (std::size_t k = 0; k < again.obstacles.size(); ++k) {
+      EXPECT_EQ(again.obstacles[k].members, result.obstacles[k].members) << variant;
+    }
   }
 }
 

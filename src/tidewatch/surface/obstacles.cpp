@@ -423,12 +423,27 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
   g.tan_hi.assign(objects.size(), -finf);
   g.moments.resize(objects.size());
   {
-    // Neighbouring points mostly share a component: its box and bearing interval are accumulated in
-    // locals while the label stays the same and folded into the arrays when it changes (min and max are
-    // exact, so the order does not matter), instead of every point updating the arrays through memory.
+    // Each component's member count is the sum of its cells' point counts: the member lists are sized
+    // once and written through a local index (a push_back per point chains every point through the
+    // vector's end in memory). Should the counts not add up (a cell saturated at 65535 points, or a
+    // grid whose counts do not describe these points), the lists are rebuilt with push_back below.
+    std::vector<std::size_t> expected(objects.size(), 0), written(objects.size(), 0);
+    const std::size_t grid_cells = static_cast<std::size_t>(grid.dims[0]) * static_cast<std::size_t>(grid.dims[1]) *
+                                   static_cast<std::size_t>(grid.dims[2]);
+    if (grid.counts.size() == grid_cells) {
+      for (std::size_t j = 0; j < ff.cells.size(); ++j) {
+        expected[ff.cell_labels[j] - 1] += grid.counts[static_cast<std::size_t>(ff.cells[j])];
+      }
+    }
+    for (std::size_t k = 0; k < objects.size(); ++k) objects[k].members.resize(expected[k]);
+    // Neighbouring points mostly share a component: its box, bearing interval and write position are
+    // kept in locals while the label stays the same and folded into the arrays when it changes (min and
+    // max are exact, so the order does not matter), instead of every point updating them through memory.
     std::uint32_t current = 0;
     Eigen::Vector3f run_lo, run_hi;
     float run_tan_lo = finf, run_tan_hi = -finf;
+    int* run_out = nullptr;
+    std::size_t run_written = 0, run_capacity = 0;
     const auto fold = [&] {
       if (current == 0) return;
       const std::size_t k = current - 1;
@@ -436,6 +451,7 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
       g.hi[k] = g.hi[k].cwiseMax(run_hi);
       g.tan_lo[k] = std::min(g.tan_lo[k], run_tan_lo);
       g.tan_hi[k] = std::max(g.tan_hi[k], run_tan_hi);
+      written[k] = run_written;
     };
     for (std::size_t i = 0; i < points.size(); ++i) {
       const std::int32_t c = grid.point_cell[i];
@@ -449,11 +465,23 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
         run_hi = Eigen::Vector3f::Constant(-finf);
         run_tan_lo = finf;
         run_tan_hi = -finf;
+        run_out = objects[l - 1].members.data();
+        run_written = written[l - 1];
+        run_capacity = expected[l - 1];
       }
-      objects[l - 1].members.push_back(static_cast<int>(i));
+      if (run_written < run_capacity) run_out[run_written] = static_cast<int>(i);
+      ++run_written;
       grow_box(run_lo, run_hi, run_tan_lo, run_tan_hi, plane_point(i));
     }
     fold();
+    if (written != expected) {
+      for (auto& o : objects) o.members.clear();
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        const std::int32_t c = grid.point_cell[i];
+        const std::uint32_t l = c < 0 ? 0u : ff.dense[static_cast<std::size_t>(c)];
+        if (l) objects[l - 1].members.push_back(static_cast<int>(i));
+      }
+    }
   }
   if (options.min_rise_angle_deg > 0.0 || options.max_rise_angle_deg < 180.0) {
     apply_slope_test(objects, g, plane_point, frame.to_plane(Eigen::Vector3d::Zero()).z(), options, result);
