@@ -10,6 +10,7 @@
 #include <random>
 #include <set>
 #include <tuple>
+#include <utility>
 
 #include "tidewatch/surface/obstacles.hpp"
 
@@ -102,6 +103,22 @@ TEST(FloodFill, RejectsBadConnectivity) {
   EXPECT_THROW(ts::flood_fill(std::vector<std::uint8_t>(7), {2, 2, 2}, 6), std::invalid_argument);
 }
 
+namespace {
+// Voxel grid (0.1 m) and thresholded density of `pts`, with a modest requirement (focal 60 px, at least 5
+// points) so that clumps of a few hundred points pass and isolated points do not.
+std::pair<ts::VoxelGrid, ts::DensityResult> dense_cells(const std::vector<ts::Point3f>& pts, const ts::PlaneFrame& frame) {
+  ts::DensityOptions d;
+  d.voxel_size_m = 0.1;
+  d.focal_px = 60;
+  d.min_required_points = 5;
+  std::pair<ts::VoxelGrid, ts::DensityResult> out;
+  ts::voxelise(pts, frame, d, out.first);
+  std::vector<std::uint16_t> tmp;
+  ts::threshold_density(out.first, frame, d, 1.0, out.second, tmp);
+  return out;
+}
+}  // namespace
+
 TEST(ExtractObstacles, StatisticsMatchDirectComputation) {
   std::mt19937 rng(5);
   Eigen::Vector3d n(0.03, -1.0, -0.05);
@@ -125,15 +142,7 @@ TEST(ExtractObstacles, StatisticsMatchDirectComputation) {
     pts.push_back(frame.to_camera({lat(rng), fwd(rng), up(rng)}).cast<float>());
     truth.push_back(-1);
   }
-  ts::DensityOptions d;
-  d.voxel_size_m = 0.1;
-  d.focal_px = 60;  // modest requirement so the clumps pass and isolated points do not
-  d.min_required_points = 5;
-  ts::VoxelGrid grid;
-  ts::voxelise(pts, frame, d, grid);
-  ts::DensityResult density;
-  std::vector<std::uint16_t> tmp;
-  ts::threshold_density(grid, frame, d, 1.0, density, tmp);
+  const auto [grid, density] = dense_cells(pts, frame);
   ts::ObstacleOptions o;
   o.min_points = 50;
   o.max_base_height_m = 0.0;  // off: the third clump floats (base ~0.75 m)
@@ -219,15 +228,7 @@ TEST(ExtractObstacles, MembersAreThePointsOfTheLabelledCellsWhateverTheCounts) {
     }
   }
   std::shuffle(pts.begin(), pts.end(), rng);  // the clumps' points interleaved in the cloud
-  ts::DensityOptions d;
-  d.voxel_size_m = 0.1;
-  d.focal_px = 60;
-  d.min_required_points = 5;
-  ts::VoxelGrid grid;
-  ts::voxelise(pts, frame, d, grid);
-  ts::DensityResult density;
-  std::vector<std::uint16_t> tmp;
-  ts::threshold_density(grid, frame, d, 1.0, density, tmp);
+  const auto [grid, density] = dense_cells(pts, frame);
   ts::ObstacleOptions o;
   o.min_points = 50;
   o.max_base_height_m = 0.0;
