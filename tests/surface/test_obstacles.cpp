@@ -142,7 +142,9 @@ TEST(ExtractObstacles, StatisticsMatchDirectComputation) {
     pts.push_back(frame.to_camera({lat(rng), fwd(rng), up(rng)}).cast<float>());
     truth.push_back(-1);
   }
-  const auto [grid, density] = dense_cells(pts, frame);
+  const auto cells = dense_cells(pts, frame);
+  const ts::VoxelGrid& grid = cells.first;
+  const ts::DensityResult& density = cells.second;
   ts::ObstacleOptions o;
   o.min_points = 50;
   o.max_base_height_m = 0.0;  // off: the third clump floats (base ~0.75 m)
@@ -228,7 +230,9 @@ TEST(ExtractObstacles, MembersAreThePointsOfTheLabelledCellsWhateverTheCounts) {
     }
   }
   std::shuffle(pts.begin(), pts.end(), rng);  // the clumps' points interleaved in the cloud
-  const auto [grid, density] = dense_cells(pts, frame);
+  const auto cells = dense_cells(pts, frame);
+  const ts::VoxelGrid& grid = cells.first;
+  const ts::DensityResult& density = cells.second;
   ts::ObstacleOptions o;
   o.min_points = 50;
   o.max_base_height_m = 0.0;
