@@ -322,6 +322,55 @@ TEST(Voxelise, HeightAndRangeLimits) {
   EXPECT_THROW(ts::voxelise(pts, frame, o, grid), std::invalid_argument);
 }
 
+// voxelise's counts and row spans against a direct count per point: each point's cell from its own
+// plane-frame coordinates, counts saturating at 65535, and per (forward, up) row the range of x cells
+// holding a point. Points in cloud order with long runs in one cell (70000 in one, past saturation)
+// and in shuffled order (runs of one).
+TEST(Voxelise, CountsAndRowSpansMatchADirectCount) {
+  const Eigen::Vector3d up = Eigen::Vector3d(0.01, -1.0, 0.02).normalized();
+  const auto frame = ts::make_plane_frame(Eigen::Vector4d(up.x(), up.y(), up.z(), 0.7));
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> lat(-3, 3), fwd(2, 9), high(0.2, 1.5);
+  std::vector<ts::Point3f> pts;
+  for (int i = 0; i < 70000; ++i) pts.push_back(frame.to_camera({0.51, 4.03, 0.62}).cast<float>());
+  for (int i = 0; i < 20000; ++i) {
+    const Eigen::Vector3d c(lat(rng), fwd(rng), high(rng));
+    for (int j = 0; j < 1 + i % 4; ++j) pts.push_back(frame.to_camera(c).cast<float>());  // short runs
+  }
+  ts::DensityOptions o;
+  for (int order = 0; order < 2; ++order) {
+    if (order == 1) std::shuffle(pts.begin(), pts.end(), rng);
+    ts::VoxelGrid grid;
+    ts::voxelise(pts, frame, o, grid);
+    const auto& d = grid.dims;
+    std::vector<long> count(static_cast<std::size_t>(d[0]) * d[1] * d[2], 0);
+    std::vector<std::pair<int, int>> span(static_cast<std::size_t>(d[1]) * d[2], {1 << 30, -1});
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const Eigen::Vector3f q = grid.plane_points[i];
+      const Eigen::Vector3f rel = (q - grid.origin.cast<float>()) * static_cast<float>(1.0 / o.voxel_size_m);
+      const int x = std::min(d[0] - 1, static_cast<int>(rel.x()));
+      const int y = std::min(d[1] - 1, static_cast<int>(rel.y()));
+      const int z = std::min(d[2] - 1, static_cast<int>(rel.z()));
+      ASSERT_EQ(grid.point_cell[i], grid.index(x, y, z)) << i;
+      ++count[static_cast<std::size_t>(grid.index(x, y, z))];
+      auto& sp = span[static_cast<std::size_t>(z) * d[1] + y];
+      sp = {std::min(sp.first, x), std::max(sp.second, x)};
+    }
+    for (std::size_t c = 0; c < count.size(); ++c) {
+      ASSERT_EQ(grid.counts[c], std::min(count[c], 65535L)) << order << " cell " << c;
+    }
+    EXPECT_EQ(*std::max_element(grid.counts.begin(), grid.counts.end()), 65535);
+    for (std::size_t r = 0; r < span.size(); ++r) {
+      if (span[r].second < 0) {
+        EXPECT_TRUE(grid.row_spans[r].empty()) << order << " row " << r;
+      } else {
+        EXPECT_EQ(grid.row_spans[r].begin, span[r].first) << order << " row " << r;
+        EXPECT_EQ(grid.row_spans[r].end, span[r].second + 1) << order << " row " << r;
+      }
+    }
+  }
+}
+
 TEST(PlaneFrame, OrthonormalAndHeight) {
   Eigen::Vector3d n(0.1, -0.98, 0.15);
   n.normalize();

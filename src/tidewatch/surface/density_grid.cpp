@@ -148,6 +148,29 @@ void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const
   grid.counts.resize(static_cast<std::size_t>(cells), 0);  // all zero: cleared cell by cell above
   grid.row_spans.assign(static_cast<std::size_t>(dims[1]) * static_cast<std::size_t>(dims[2]), RowSpan{});
   const float inv = static_cast<float>(1.0 / v);
+  // Neighbouring points mostly share a cell and a row: the count of a run of one cell and the x range of
+  // a run of one row are kept in locals and folded into the arrays when the cell or row changes (a
+  // count or span updated per point chains every point through memory). The same saturating counts
+  // (min(65535, n)) and spans as one update per point.
+  long run_cell = -1;
+  unsigned run_count = 0;
+  std::size_t run_row = 0;
+  int run_x_lo = 0, run_x_hi = -1;  // empty
+  const auto fold_cell = [&] {
+    if (run_cell < 0) return;
+    std::uint16_t& c = grid.counts[static_cast<std::size_t>(run_cell)];
+    c = static_cast<std::uint16_t>(std::min<unsigned>(65535u, c + run_count));
+  };
+  const auto fold_row = [&] {
+    if (run_x_hi < run_x_lo) return;
+    RowSpan& span = grid.row_spans[run_row];
+    if (span.empty()) {
+      span = {run_x_lo, run_x_hi + 1};
+    } else {
+      span.begin = std::min(span.begin, run_x_lo);
+      span.end = std::max(span.end, run_x_hi + 1);
+    }
+  };
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector3f& q = grid.plane_points[i];
     if (std::abs(q.x()) > rmax || std::abs(q.y()) > rmax || q.z() > hmax || q.z() < -hmax) continue;
@@ -155,17 +178,25 @@ void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const
     const int iy = std::min(dims[1] - 1, static_cast<int>((q.y() - lo.y()) * inv));
     const int iz = std::min(dims[2] - 1, static_cast<int>((q.z() - lo.z()) * inv));
     const long idx = grid.index(ix, iy, iz);
-    RowSpan& span = grid.row_spans[static_cast<std::size_t>(iz) * static_cast<std::size_t>(dims[1]) + static_cast<std::size_t>(iy)];
-    if (span.empty()) {
-      span = {ix, ix + 1};
+    const std::size_t row = static_cast<std::size_t>(iz) * static_cast<std::size_t>(dims[1]) + static_cast<std::size_t>(iy);
+    if (row != run_row || run_x_hi < run_x_lo) {
+      fold_row();
+      run_row = row;
+      run_x_lo = run_x_hi = ix;
     } else {
-      span.begin = std::min(span.begin, ix);
-      span.end = std::max(span.end, ix + 1);
+      run_x_lo = std::min(run_x_lo, ix);
+      run_x_hi = std::max(run_x_hi, ix);
     }
     grid.point_cell[i] = static_cast<std::int32_t>(idx);
-    std::uint16_t& c = grid.counts[static_cast<std::size_t>(idx)];
-    if (c < 65535) ++c;
+    if (idx != run_cell) {
+      fold_cell();
+      run_cell = idx;
+      run_count = 0;
+    }
+    ++run_count;
   }
+  fold_cell();
+  fold_row();
 }
 
 void box_filter(const std::vector<std::uint16_t>& counts, const std::array<int, 3>& dims, int k,

@@ -161,8 +161,13 @@ bool fails_slope_test(const RiseMoments& m, float lo_z, float hi_z, double camer
 }
 
 /// A plane-frame point widens a box and a bearing interval (as lateral / forward; points with forward
-/// <= 0.05 m have no bearing).
-void grow_box(Eigen::Vector3f& box_lo, Eigen::Vector3f& box_hi, float& t_lo, float& t_hi, const Eigen::Vector3f& q) {
+/// <= 0.05 m have no bearing). Called once per member in the grouping pass: kept inline (as a separate
+/// function the compiler did not inline it, which cost the pass about a fifth on a cloud with a boat
+/// filling the view).
+#if defined(__GNUC__)
+[[gnu::always_inline]]
+#endif
+inline void grow_box(Eigen::Vector3f& box_lo, Eigen::Vector3f& box_hi, float& t_lo, float& t_hi, const Eigen::Vector3f& q) {
   box_lo = box_lo.cwiseMin(q);
   box_hi = box_hi.cwiseMax(q);
   if (q.y() > 0.05f) {
