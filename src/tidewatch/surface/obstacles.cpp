@@ -150,10 +150,16 @@ RiseFit RiseMoments::fit() const {
 
 namespace {
 
+/// Whether the slope test judges n points with heights [lo_z, hi_z] at all (see ObstacleOptions): at
+/// least min_points of them, min_rise_height_m of height, wholly below the camera.
+bool slope_testable(double n, float lo_z, float hi_z, double camera_height_m, const ObstacleOptions& o) {
+  return n >= o.min_points && hi_z - lo_z >= o.min_rise_height_m && hi_z < camera_height_m;
+}
+
 /// The slope test's verdict on points with sums `m` and heights [lo_z, hi_z] (see ObstacleOptions): a
 /// steady gentle ramp or a steady overhang, wholly below the camera.
 bool fails_slope_test(const RiseMoments& m, float lo_z, float hi_z, double camera_height_m, const ObstacleOptions& o) {
-  if (m.n < o.min_points || hi_z - lo_z < o.min_rise_height_m || hi_z >= camera_height_m) return false;
+  if (!slope_testable(m.n, lo_z, hi_z, camera_height_m, o)) return false;
   const RiseFit f = m.fit();
   const bool gentle = f.angle_deg < o.min_rise_angle_deg && f.correlation >= o.min_rise_correlation;
   const bool overhang = f.angle_deg > o.max_rise_angle_deg && f.correlation <= -o.min_rise_correlation;
@@ -201,7 +207,7 @@ void apply_slope_test(std::vector<Obstacle>& objects, ComponentGeometry& g, cons
   for (std::size_t k = 0; k < objects.size(); ++k) {
     auto& members = objects[k].members;
     if (static_cast<int>(members.size()) < options.min_points) continue;
-    if (g.hi[k].z() - g.lo[k].z() >= options.min_rise_height_m && g.hi[k].z() < camera_height_m) {
+    if (slope_testable(static_cast<double>(members.size()), g.lo[k].z(), g.hi[k].z(), camera_height_m, options)) {
       // The whole component. Only components below the camera are tested whole, and they are few and
       // small: their sums are gathered here rather than for every point in the grouping pass.
       for (int i : members) g.moments[k].add(plane_point(static_cast<std::size_t>(i)));
@@ -245,12 +251,15 @@ void apply_slope_test(std::vector<Obstacle>& objects, ComponentGeometry& g, cons
       std::uint32_t run = 0;
       float run_lo = finf, run_hi = -finf;
       int run_count = 0;
+      const auto fold = [&] {
+        slice_lo[run] = std::min(slice_lo[run], run_lo);
+        slice_hi[run] = std::max(slice_hi[run], run_hi);
+        slice_count[run] += run_count;
+      };
       for (std::size_t m = 0; m < members.size(); ++m) {
         const std::uint32_t sl = slice_index[m];
         if (sl != run) {
-          slice_lo[run] = std::min(slice_lo[run], run_lo);
-          slice_hi[run] = std::max(slice_hi[run], run_hi);
-          slice_count[run] += run_count;
+          fold();
           run = sl;
           run_lo = finf;
           run_hi = -finf;
@@ -260,17 +269,14 @@ void apply_slope_test(std::vector<Obstacle>& objects, ComponentGeometry& g, cons
         run_hi = std::max(run_hi, member_q[m].z());
         ++run_count;
       }
-      slice_lo[run] = std::min(slice_lo[run], run_lo);
-      slice_hi[run] = std::max(slice_hi[run], run_hi);
-      slice_count[run] += run_count;
+      fold();
     }
     // Only slices that can fail (enough points and height, below the camera) need their sums: the
     // slices of a boat or a pier mostly reach above the camera.
     slice_fails.assign(slices, 0);
     bool any_candidate = false;
     for (std::size_t sl = 0; sl < slices; ++sl) {
-      slice_fails[sl] = slice_count[sl] >= options.min_points && slice_hi[sl] - slice_lo[sl] >= options.min_rise_height_m &&
-                        slice_hi[sl] < camera_height_m;
+      slice_fails[sl] = slope_testable(slice_count[sl], slice_lo[sl], slice_hi[sl], camera_height_m, options);
       any_candidate |= slice_fails[sl] != 0;
     }
     if (!any_candidate) continue;
@@ -433,9 +439,7 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     // vector's end in memory). Should the counts not add up (a cell saturated at 65535 points, or a
     // grid whose counts do not describe these points), the lists are rebuilt with push_back below.
     std::vector<std::size_t> expected(objects.size(), 0), written(objects.size(), 0);
-    const std::size_t grid_cells = static_cast<std::size_t>(grid.dims[0]) * static_cast<std::size_t>(grid.dims[1]) *
-                                   static_cast<std::size_t>(grid.dims[2]);
-    if (grid.counts.size() == grid_cells) {
+    if (grid.counts.size() == static_cast<std::size_t>(grid.cells())) {
       for (std::size_t j = 0; j < ff.cells.size(); ++j) {
         expected[ff.cell_labels[j] - 1] += grid.counts[static_cast<std::size_t>(ff.cells[j])];
       }
