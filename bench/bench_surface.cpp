@@ -117,7 +117,7 @@ void BM_PostStereo_RenderedCloud(benchmark::State& state) {
   std::size_t i = 0;
   long points = 0;
   for (auto _ : state) {
-    const auto r = detector.detect_stereo_result(stereo[i % stereo.size()], f.imu[i % stereo.size()]);
+    const auto r = detector.detect_stereo_result(stereo[i % stereo.size()], f.imu[i % stereo.size()], f.left[i % stereo.size()]);
     record(t, r);
     points = r.input_points;
     benchmark::DoNotOptimize(r.obstacles.data());
@@ -206,7 +206,7 @@ void BM_FullPipelineOverlapped(benchmark::State& state) {
     ts::StereoCloudResult current = next.get();
     const std::size_t j = (i + 1) % n;
     next = std::async(std::launch::async, [&, j] { return stereo.compute(f.left[j], f.right[j]); });
-    const auto r = detector.detect_stereo_result(current, f.imu[i % n]);
+    const auto r = detector.detect_stereo_result(current, f.imu[i % n], f.left[i % n]);
     post.push_back(r.times.post_stereo_ms());
     stereo_ms.push_back(current.rectify_ms + current.match_ms + current.reproject_ms);
     benchmark::DoNotOptimize(r.obstacles.data());

@@ -65,6 +65,21 @@ surface:
     overlap_3d_margin_m: 0.5  # ... only when the two obstacles' plane-frame footprints grown by this meet; < 0 = image only [m]; a number in [-1, 100]
     footprint_percentile: 2  # ... footprints from this percentile to 100 minus it of the members' lateral and forward (depth noise stretches far obstacles' min/max); 0 = min/max [%]; a number in [0, 49]
     extend_to_water: true  # cuboid bottom at the water line (height 0); true or false
+  reflections:
+    enabled: true  # mirror test (colour left image only): drop a box under a farther obstacle's water line that has that obstacle's colour blended into the water's; true or false
+    min_range_gap_m: 1  # the mirrored obstacle is at least this much farther than the candidate [m]; a number in [0, 100]
+    min_column_overlap: 0.5  # share of the candidate's box width under the obstacle's box; a number in [0.01, 1]
+    max_top_gap_fraction: 0.3  # candidate top within this many obstacle box heights (plus top_gap_px) of its bottom; a number in [0, 10]
+    top_gap_px: 4  # see max_top_gap_fraction [px]; a number in [0, 1000]
+    lower_rows_fraction: 0.4  # obstacle colour from its members in this lowest share of its box (near the water line); a number in [0.01, 1]
+    water_strip_from: 0.25  # water colour from strips this many candidate box widths off each side ...; a number in [0, 10]
+    water_strip_to: 0.75  # ... to this many; a number in [0.01, 10]
+    min_contrast: 0.08  # obstacle-water colour distance (BGR 0-1) under which the test is inconclusive (box kept); a number in [0.001, 2]
+    min_colour_share: 0.25  # t in candidate - water = t (obstacle - water): at least this ...; a number in [0, 10]
+    max_colour_share: 0.9  # ... and at most this; a number in [0, 10]
+    max_colour_residual: 0.25  # residual off that line relative to the obstacle-water distance: at most this; a number in [0, 10]
+    use_image_above: true  # no detected obstacle in mirror geometry: take the obstacle colour from the image strip above the box; true or false
+    above_rows_fraction: 0.3  # that strip's height as a share of the box height (at least 3 rows); a number in [0.01, 10]
 tracking:
   association:
     alpha: 0.5  # alpha of Eq. 1: weight of the centre distance vs. the fingerprint Hellinger distance; 1 = plain Munkres; a number in [0, 1]

@@ -88,7 +88,8 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
   j["rejected"] = {{"floating", r.rejected_floating},
                    {"see_through", r.rejected_see_through},
                    {"slope", r.rejected_slope},
-                   {"slope_slices", r.slope_slices}};
+                   {"slope_slices", r.slope_slices},
+                   {"reflection", r.reflections.dropped}};
   j["unseen_base"] = {{"kept", r.kept_unseen_base}, {"widened", r.widened_unseen}};
   json obs = json::array();
   for (std::size_t i = 0; i < r.obstacles.size(); ++i) {
@@ -108,6 +109,17 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
       const auto& b = r.boxes.boxes[i];
       jo["box_px"] = json::array({b.x, b.y, b.width, b.height});
       jo["box_kept"] = static_cast<bool>(r.boxes.kept[i]);
+    }
+    if (i < r.reflections.checks.size() && r.reflections.checks[i].checked) {
+      // The mirror test's reading; the colour fields only where they were computed (never NaN).
+      const auto& c = r.reflections.checks[i];
+      json jr = {{"of", c.object}, {"dropped", c.reflection}};
+      if (std::isfinite(c.contrast)) jr["contrast"] = c.contrast;
+      if (std::isfinite(c.colour_share)) jr["colour_share"] = c.colour_share;
+      if (std::isfinite(c.colour_residual)) jr["colour_residual"] = c.colour_residual;
+      if (std::isfinite(c.strip_depth_m)) jr["strip_depth_m"] = c.strip_depth_m;
+      if (std::isfinite(c.strip_contrast)) jr["strip_contrast"] = c.strip_contrast;
+      jo["reflection"] = jr;
     }
     obs.push_back(jo);
   }

@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 #include <opencv2/core/eigen.hpp>
 
+#include <algorithm>
 #include <iostream>
 
 #include "tidewatch/io/stereo_calibration.hpp"
@@ -168,4 +169,50 @@ TEST(DetectorStereo, PlainHullUnderAMatchedCabin) {
     EXPECT_FALSE(s0.obstacles[static_cast<std::size_t>(near_boat)].matched) << "frame " << i;
     EXPECT_GE(r0.rejected_floating, 1);
   }
+}
+
+// The mirror test (reflection_test.hpp) on seed 9 of the open scenario, whose boat 10.8 m away casts a
+// reflection patch reconstructed 4 m in front of the camera (docs/surface.md): against the same detector
+// without the test, every box it drops lies on a reflection or glint of the renderer's ground truth and
+// on no obstacle that counts, and no true positive is lost.
+TEST(DetectorStereo, MirrorTestDropsReflectionsOnly) {
+  sim::MaritimeSimConfig config = sim::MaritimeSimConfig::scenario("open");
+  config.seed = 9;
+  const sim::MaritimeRenderer renderer(config, 3);
+  ts::SurfaceConfig off;
+  off.reflections.enabled = false;
+  ts::SurfaceDetector with_test(ts::SurfaceConfig{}, geometry_of(renderer));
+  ts::SurfaceDetector without_test(off, geometry_of(renderer));
+  int dropped = 0;
+  Score with, without;
+  for (int i = 0; i < 3; ++i) {
+    const auto f = renderer.render(i);
+    const ts::ImuAttitude imu{f.imu.roll_rad, f.imu.pitch_rad, 0.0};
+    const auto a = with_test.detect_stereo(f.left, f.right, imu);
+    const auto b = without_test.detect_stereo(f.left, f.right, imu);
+    ASSERT_EQ(a.obstacles.size(), b.obstacles.size()) << "frame " << i << ": the test must act on the boxes only";
+    EXPECT_TRUE(std::none_of(b.reflections.checks.begin(), b.reflections.checks.end(),
+                             [](const ts::ReflectionCheck& c) { return c.checked; }));
+    with.add(sim::score_frame(f.truth, a.boxes.kept_rects()));
+    without.add(sim::score_frame(f.truth, b.boxes.kept_rects()));
+    for (std::size_t k = 0; k < a.obstacles.size(); ++k) {
+      if (!a.reflections.checks[k].reflection) continue;
+      ++dropped;
+      EXPECT_TRUE(b.boxes.kept[k]);
+      const auto& box = a.boxes.boxes[k];
+      const cv::Rect2d r(box.x, box.y, box.width, box.height);
+      double on_distractor = 0.0;
+      for (const auto& d : f.truth.distractor_boxes) on_distractor = std::max(on_distractor, (r & d).area() / r.area());
+      EXPECT_GT(on_distractor, 0.5) << "frame " << i << ": dropped box " << r << " is not on a reflection or glint";
+      for (const auto& o : f.truth.obstacles) {
+        if (sim::truth_status(o, {}) != sim::TruthStatus::kCounts) continue;
+        EXPECT_LT(sim::box_iou(r, o.box_px), 0.5) << "frame " << i << ": dropped box " << r << " is obstacle " << o.id;
+      }
+    }
+  }
+  std::cout << "[ mirror test, open seed 9 ] dropped " << dropped << "; with the test TP " << with.tp << " FP " << with.fp
+            << ", without TP " << without.tp << " FP " << without.fp << "\n";
+  EXPECT_GE(dropped, 2);
+  EXPECT_EQ(with.tp, without.tp);
+  EXPECT_EQ(with.fp, without.fp - dropped);
 }

@@ -124,6 +124,35 @@ void SurfaceConfig::describe(ParamList& list) {
              "(depth noise stretches far obstacles' min/max); 0 = min/max");
     list.add("extend_to_water", &boxes.extend_to_water, "cuboid bottom at the water line (height 0)");
   }
+  {
+    ScopedPrefix s(list, "reflections");
+    list.add("enabled", &reflections.enabled,
+             "mirror test (colour left image only): drop a box under a farther obstacle's water line that has "
+             "that obstacle's colour blended into the water's");
+    list.add("min_range_gap_m", &reflections.min_range_gap_m, 0.0, 100.0, "m",
+             "the mirrored obstacle is at least this much farther than the candidate");
+    list.add("min_column_overlap", &reflections.min_column_overlap, 0.01, 1.0, "1",
+             "share of the candidate's box width under the obstacle's box");
+    list.add("max_top_gap_fraction", &reflections.max_top_gap_fraction, 0.0, 10.0, "1",
+             "candidate top within this many obstacle box heights (plus top_gap_px) of its bottom");
+    list.add("top_gap_px", &reflections.top_gap_px, 0.0, 1000.0, "px", "see max_top_gap_fraction");
+    list.add("lower_rows_fraction", &reflections.lower_rows_fraction, 0.01, 1.0, "1",
+             "obstacle colour from its members in this lowest share of its box (near the water line)");
+    list.add("water_strip_from", &reflections.water_strip_from, 0.0, 10.0, "1",
+             "water colour from strips this many candidate box widths off each side ...");
+    list.add("water_strip_to", &reflections.water_strip_to, 0.01, 10.0, "1", "... to this many");
+    list.add("min_contrast", &reflections.min_contrast, 0.001, 2.0, "1",
+             "obstacle-water colour distance (BGR 0-1) under which the test is inconclusive (box kept)");
+    list.add("min_colour_share", &reflections.min_colour_share, 0.0, 10.0, "1",
+             "t in candidate - water = t (obstacle - water): at least this ...");
+    list.add("max_colour_share", &reflections.max_colour_share, 0.0, 10.0, "1", "... and at most this");
+    list.add("max_colour_residual", &reflections.max_colour_residual, 0.0, 10.0, "1",
+             "residual off that line relative to the obstacle-water distance: at most this");
+    list.add("use_image_above", &reflections.use_image_above,
+             "no detected obstacle in mirror geometry: take the obstacle colour from the image strip above the box");
+    list.add("above_rows_fraction", &reflections.above_rows_fraction, 0.01, 10.0, "1",
+             "that strip's height as a share of the box height (at least 3 rows)");
+  }
 }
 
 void SurfaceConfig::validate() const {
@@ -152,6 +181,7 @@ void SurfaceConfig::validate() const {
   wrap([&] { surface::validate(stereo_options()); });
   wrap([&] { surface::validate(plane); });
   wrap([&] { surface::validate(density_options()); });
+  wrap([&] { surface::validate(reflections); });
 }
 
 StereoOptions SurfaceConfig::stereo_options() const {

@@ -6,6 +6,7 @@
 #include "tidewatch/surface/box_projection.hpp"
 #include "tidewatch/surface/density_grid.hpp"
 #include "tidewatch/surface/obstacles.hpp"
+#include "tidewatch/surface/reflection_test.hpp"
 #include "tidewatch/surface/stereo_cloud.hpp"
 #include "tidewatch/surface/water_plane.hpp"
 
@@ -38,6 +39,7 @@ struct SurfaceConfig {
   bool density_from_calibration = true;
   ObstacleOptions objects;
   BoxOptions boxes;
+  ReflectionOptions reflections;  // stereo input with a colour left image only
 
   void describe(ParamList& list);
   /// Cross-field checks; throws ConfigError naming the keys.

@@ -63,14 +63,20 @@ DetectionResult SurfaceDetector::detect_stereo(const cv::Mat& left, const cv::Ma
                                                const std::optional<ImuAttitude>& imu) {
   if (!stereo_) throw std::logic_error("SurfaceDetector::detect_stereo: constructed without a stereo geometry");
   // 2: Cloud <- Stereo(ImagePair): rectify, block matching, reprojection with Q, range limits.
-  return detect_stereo_result(stereo_->compute(left, right), imu);
+  return detect_stereo_result(stereo_->compute(left, right), imu, left);
 }
 
 DetectionResult SurfaceDetector::detect_stereo_result(const StereoCloudResult& stereo,
-                                                      const std::optional<ImuAttitude>& imu) {
+                                                      const std::optional<ImuAttitude>& imu, const cv::Mat& left) {
   if (!stereo_) throw std::logic_error("SurfaceDetector::detect_stereo_result: constructed without a stereo geometry");
   if (stereo.disparity.size() != geometry_->image_size) {
     throw std::invalid_argument("SurfaceDetector::detect_stereo_result: disparity image is not of the calibration size");
+  }
+  if (!left.empty() && left.size() != geometry_->image_size) {
+    throw std::invalid_argument("SurfaceDetector::detect_stereo_result: left image is " + std::to_string(left.cols) + "x" +
+                                std::to_string(left.rows) + " but the calibration is for " +
+                                std::to_string(geometry_->image_size.width) + "x" +
+                                std::to_string(geometry_->image_size.height));
   }
   DetectionResult result;
   result.times.rectify_ms = stereo.rectify_ms;
@@ -78,7 +84,7 @@ DetectionResult SurfaceDetector::detect_stereo_result(const StereoCloudResult& s
   result.times.reproject_ms = stereo.reproject_ms;
   result.input_points = stereo.valid_disparities;
   // The reprojection applied the range limits already.
-  detect_from_cloud(stereo.cloud.points, false, imu, &stereo.disparity, result);
+  detect_from_cloud(stereo.cloud.points, false, imu, &stereo.disparity, left.empty() ? nullptr : &left, result);
   return result;
 }
 
@@ -86,13 +92,13 @@ DetectionResult SurfaceDetector::detect_cloud(const PointCloud& cloud, const std
   DetectionResult result;
   // 2: Cloud (given); the range limits are applied inside the plane sampling and the above-surface pass.
   result.input_points = static_cast<long>(cloud.size());
-  detect_from_cloud(cloud.points, true, imu, nullptr, result);
+  detect_from_cloud(cloud.points, true, imu, nullptr, nullptr, result);
   return result;
 }
 
 void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool apply_range,
                                         const std::optional<ImuAttitude>& imu, const cv::Mat* disparity16,
-                                        DetectionResult& result) {
+                                        const cv::Mat* left, DetectionResult& result) {
   const auto rmin2 = static_cast<float>(config_.range.min_range_m * config_.range.min_range_m);
   const auto rmax2 = static_cast<float>(config_.range.max_range_m * config_.range.max_range_m);
   auto in_range = [&](const Point3f& p) {
@@ -241,6 +247,13 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
   if (geometry_) {
     result.boxes = project_obstacles(result.obstacles, result.frame, geometry_->p1, geometry_->image_size.width,
                                      geometry_->image_size.height, config_.boxes);
+    // Not in the paper: boxes that are a farther obstacle's reflection (the mirror test).
+    if (left != nullptr) {
+      const LeftImage image{*left, geometry_->left_map_x, geometry_->left_map_y,
+                            disparity16 != nullptr ? *disparity16 : cv::Mat(), geometry_->q};
+      result.reflections = drop_reflections(result.obstacles, geometry_->p1, result.plane.offset(), image,
+                                            config_.reflections, result.boxes);
+    }
   }
   result.times.boxes_ms = ms_since(t0);
 }

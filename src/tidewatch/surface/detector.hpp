@@ -39,6 +39,7 @@ struct DetectionResult {
   PointCloud above_water;          ///< AboveSurface (camera frame); obstacles' members index into it
   std::vector<Obstacle> obstacles; ///< Obstacles (MeanMinMax), nearest first
   BoxResult boxes;                 ///< per obstacle; empty when no camera projection is known
+  ReflectionResult reflections;    ///< the mirror test per obstacle (stereo with a colour left image only)
   long input_points = 0;           ///< points before the range limits (stereo: valid disparities)
   long cloud_points = 0;           ///< points within the range limits
   long marked_voxels = 0;          ///< thresholded voxels (3Dblobs)
@@ -64,7 +65,10 @@ class SurfaceDetector {
   /// Algorithm 1 from step 3 on a stereo result computed elsewhere (StereoCloud::compute with this
   /// detector's geometry and stereo options, e.g. on another thread): the same as detect_stereo after
   /// its matching step, including the rules that read the disparity image.
-  DetectionResult detect_stereo_result(const StereoCloudResult& stereo, const std::optional<ImuAttitude>& imu);
+  /// `left`: the left image as given to detect_stereo (raw when the geometry has rectification maps), for
+  /// the mirror test (reflections.*); empty or grey: the test is not run.
+  DetectionResult detect_stereo_result(const StereoCloudResult& stereo, const std::optional<ImuAttitude>& imu,
+                                       const cv::Mat& left = cv::Mat());
   /// Algorithm 1 from step 3 on any camera-frame cloud (the range limits are applied first).
   DetectionResult detect_cloud(const PointCloud& cloud, const std::optional<ImuAttitude>& imu);
 
@@ -75,9 +79,10 @@ class SurfaceDetector {
 
  private:
   /// Steps 3-11 and the boxes; with apply_range the range limits are applied on the way.
-  /// `disparity16`: the stereo matcher's output (stereo input; the unseen-base rule), else null.
+  /// `disparity16`: the stereo matcher's output (stereo input; the unseen-base rule), else null;
+  /// `left`: the colour left image for the mirror test, else null.
   void detect_from_cloud(const std::vector<Point3f>& cloud, bool apply_range, const std::optional<ImuAttitude>& imu,
-                         const cv::Mat* disparity16, DetectionResult& result);
+                         const cv::Mat* disparity16, const cv::Mat* left, DetectionResult& result);
 
   SurfaceConfig config_;
   DensityOptions density_options_;

@@ -1,0 +1,234 @@
+#include "tidewatch/surface/reflection_test.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace tidewatch::surface {
+
+namespace {
+
+void require(bool ok, const char* field, const std::string& expected) {
+  if (!ok) throw std::invalid_argument(std::string("reflection options: ") + field + " must be " + expected);
+}
+
+/// The BGR (0-1) of the left image at rectified pixel (u, v); false outside the image.
+bool pixel_at(const LeftImage& left, double u, double v, Eigen::Vector3d& bgr) {
+  const bool mapped = !left.map_x.empty();
+  const int cols = mapped ? left.map_x.cols : left.image.cols;
+  const int rows = mapped ? left.map_x.rows : left.image.rows;
+  const int iu = static_cast<int>(std::lround(u)), iv = static_cast<int>(std::lround(v));
+  if (iu < 0 || iv < 0 || iu >= cols || iv >= rows) return false;
+  int ru = iu, rv = iv;
+  if (mapped) {
+    ru = static_cast<int>(std::lround(left.map_x.at<float>(iv, iu)));
+    rv = static_cast<int>(std::lround(left.map_y.at<float>(iv, iu)));
+    if (ru < 0 || rv < 0 || ru >= left.image.cols || rv >= left.image.rows) return false;
+  }
+  const cv::Vec3b p = left.image.at<cv::Vec3b>(rv, ru);
+  bgr = Eigen::Vector3d(p[0], p[1], p[2]) / 255.0;
+  return true;
+}
+
+/// Per-channel median of the water beside `box`: a grid of pixels in a strip on each side, from `from`
+/// to `to` box widths off the box, over the box's rows. False with fewer than 8 pixels.
+bool water_colour(const LeftImage& left, const ImageBox& box, double from, double to, Eigen::Vector3d& bgr) {
+  constexpr int kGrid = 8;
+  std::vector<double> c[3];
+  for (const double side : {-1.0, 1.0}) {
+    const double edge = side < 0 ? box.x : box.x + box.width;
+    for (int i = 0; i < kGrid; ++i) {
+      const double off = (from + (to - from) * (i + 0.5) / kGrid) * box.width;
+      const double u = edge + side * std::max(1.0, off);
+      for (int j = 0; j < kGrid; ++j) {
+        const double v = box.y + box.height * (j + 0.5) / kGrid;
+        Eigen::Vector3d p;
+        if (!pixel_at(left, u, v, p)) continue;
+        for (int k = 0; k < 3; ++k) c[k].push_back(p[k]);
+      }
+    }
+  }
+  if (c[0].size() < 8) return false;
+  for (int k = 0; k < 3; ++k) {
+    auto mid = c[k].begin() + static_cast<std::ptrdiff_t>(c[k].size() / 2);
+    std::nth_element(c[k].begin(), mid, c[k].end());
+    bgr[k] = *mid;
+  }
+  return true;
+}
+
+/// Per-channel median of a kGrid x 4 grid over the image strip just above `box` (see the header).
+bool strip_above_colour(const LeftImage& left, const ImageBox& box, double rows_fraction, Eigen::Vector3d& bgr) {
+  constexpr int kGrid = 8, kRows = 4;
+  const double rows = std::max(3.0, rows_fraction * box.height);
+  std::vector<double> c[3];
+  for (int j = 0; j < kRows; ++j) {
+    const double v = box.y - rows * (j + 0.5) / kRows;
+    for (int i = 0; i < kGrid; ++i) {
+      const double u = box.x + box.width * (0.2 + 0.6 * (i + 0.5) / kGrid);
+      Eigen::Vector3d p;
+      if (!pixel_at(left, u, v, p)) continue;
+      for (int k = 0; k < 3; ++k) c[k].push_back(p[k]);
+    }
+  }
+  if (c[0].size() < 8) return false;
+  for (int k = 0; k < 3; ++k) {
+    auto mid = c[k].begin() + static_cast<std::ptrdiff_t>(c[k].size() / 2);
+    std::nth_element(c[k].begin(), mid, c[k].end());
+    bgr[k] = *mid;
+  }
+  return true;
+}
+
+/// Median camera depth of the matched pixels of the strip above `box` (every 2nd pixel); NaN with fewer
+/// than 8 of them.
+double strip_above_depth(const LeftImage& left, const ImageBox& box, double rows_fraction) {
+  const cv::Mat& d = left.disparity16;
+  if (d.empty() || d.type() != CV_16S) return std::numeric_limits<double>::quiet_NaN();
+  const double rows = std::max(3.0, rows_fraction * box.height);
+  const int v0 = std::max(0, static_cast<int>(std::floor(box.y - rows))), v1 = std::min(d.rows, static_cast<int>(box.y));
+  const int u0 = std::max(0, static_cast<int>(box.x + 0.2 * box.width));
+  const int u1 = std::min(d.cols, static_cast<int>(box.x + 0.8 * box.width));
+  const cv::Matx44d& q = left.q;
+  std::vector<double> z;
+  for (int v = v0; v < v1; v += 2) {
+    const short* row = d.ptr<short>(v);
+    for (int u = u0; u < u1; u += 2) {
+      if (row[u] <= 0) continue;
+      const double disparity = row[u] / 16.0;
+      const double w = q(3, 0) * u + q(3, 1) * v + q(3, 2) * disparity + q(3, 3);
+      const double depth = (q(2, 0) * u + q(2, 1) * v + q(2, 2) * disparity + q(2, 3)) / w;
+      if (std::isfinite(depth) && depth > 0.0) z.push_back(depth);
+    }
+  }
+  if (z.size() < 8) return std::numeric_limits<double>::quiet_NaN();
+  auto mid = z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2);
+  std::nth_element(z.begin(), mid, z.end());
+  return *mid;
+}
+
+/// The candidate's box lies under the object's in mirror geometry (see the header).
+bool mirror_geometry(const ImageBox& candidate, const ImageBox& object, const ReflectionOptions& o) {
+  const double overlap = std::min(candidate.x + candidate.width, object.x + object.width) - std::max(candidate.x, object.x);
+  if (candidate.width <= 0.0 || overlap < o.min_column_overlap * candidate.width) return false;
+  const double gap = std::abs(candidate.y - (object.y + object.height));
+  return gap <= o.max_top_gap_fraction * object.height + o.top_gap_px;
+}
+
+}  // namespace
+
+void validate(const ReflectionOptions& o) {
+  require(o.min_range_gap_m >= 0.0, "min_range_gap_m", ">= 0");
+  require(o.min_column_overlap > 0.0 && o.min_column_overlap <= 1.0, "min_column_overlap", "in (0, 1]");
+  require(o.max_top_gap_fraction >= 0.0, "max_top_gap_fraction", ">= 0");
+  require(o.top_gap_px >= 0.0, "top_gap_px", ">= 0");
+  require(o.lower_rows_fraction > 0.0 && o.lower_rows_fraction <= 1.0, "lower_rows_fraction", "in (0, 1]");
+  require(o.water_strip_from >= 0.0 && o.water_strip_from < o.water_strip_to, "water_strip_from / water_strip_to",
+          "0 <= from < to");
+  require(o.min_contrast > 0.0, "min_contrast", "> 0");
+  require(o.min_colour_share >= 0.0 && o.min_colour_share < o.max_colour_share, "min_colour_share / max_colour_share",
+          "0 <= min < max");
+  require(o.max_colour_residual >= 0.0, "max_colour_residual", ">= 0");
+  require(o.above_rows_fraction > 0.0, "above_rows_fraction", "> 0");
+}
+
+bool mean_point_colour(const std::vector<Point3f>& points, const Eigen::Matrix<double, 3, 4>& p1, const LeftImage& left,
+                       double min_row_px, int max_samples, Eigen::Vector3d& colour) {
+  if (points.empty() || max_samples <= 0) return false;
+  const std::size_t step = (points.size() + static_cast<std::size_t>(max_samples) - 1) / static_cast<std::size_t>(max_samples);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (std::size_t i = 0; i < points.size(); i += step) {
+    const Eigen::Vector3d h = p1 * points[i].cast<double>().homogeneous();
+    if (!(h.z() > 0.0)) continue;
+    const double u = h.x() / h.z(), v = h.y() / h.z();
+    if (v < min_row_px) continue;
+    Eigen::Vector3d p;
+    if (!pixel_at(left, u, v, p)) continue;
+    sum += p;
+    ++n;
+  }
+  if (n == 0) return false;
+  colour = sum / n;
+  return true;
+}
+
+ReflectionResult drop_reflections(const std::vector<Obstacle>& obstacles,
+                                  const Eigen::Matrix<double, 3, 4>& p1, double camera_height_m,
+                                  const LeftImage& left, const ReflectionOptions& options, BoxResult& boxes) {
+  validate(options);
+  if (boxes.boxes.size() != obstacles.size() || boxes.kept.size() != obstacles.size()) {
+    throw std::invalid_argument("drop_reflections: " + std::to_string(obstacles.size()) + " obstacles but " +
+                                std::to_string(boxes.boxes.size()) + " boxes");
+  }
+  ReflectionResult result;
+  result.checks.resize(obstacles.size());
+  if (!options.enabled || left.image.empty() || left.image.type() != CV_8UC3) return result;
+  if (!left.map_x.empty() && (left.map_x.type() != CV_32F || left.map_y.type() != CV_32F ||
+                              left.map_x.size() != left.map_y.size())) {
+    throw std::invalid_argument("drop_reflections: rectification maps must be two CV_32F maps of one size");
+  }
+  constexpr int kSamples = 256;
+  // Judged against the boxes kept before this test, so that the order of the obstacles does not matter.
+  const std::vector<bool> kept = boxes.kept;
+  for (std::size_t i = 0; i < obstacles.size(); ++i) {
+    if (!kept[i] || !(obstacles[i].max_plane.z() < camera_height_m)) continue;
+    const ImageBox& b = boxes.boxes[i];
+    ReflectionCheck& check = result.checks[i];
+    // The object above it: the nearest (in range) of the farther kept boxes in mirror geometry.
+    for (std::size_t j = 0; j < obstacles.size(); ++j) {
+      if (j == i || !kept[j] || obstacles[j].range_m < obstacles[i].range_m + options.min_range_gap_m) continue;
+      if (!mirror_geometry(b, boxes.boxes[j], options)) continue;
+      if (check.object < 0 || obstacles[j].range_m < obstacles[static_cast<std::size_t>(check.object)].range_m) {
+        check.object = static_cast<int>(j);
+      }
+    }
+    if (check.object < 0 && !options.use_image_above) continue;
+    check.checked = true;
+    Eigen::Vector3d A, B, W;
+    bool have_object_colour = false;
+    if (check.object >= 0) {
+      const Obstacle& a = obstacles[static_cast<std::size_t>(check.object)];
+      const ImageBox& ab = boxes.boxes[static_cast<std::size_t>(check.object)];
+      const double lower_rows_from = ab.y + ab.height * (1.0 - options.lower_rows_fraction);
+      have_object_colour = mean_point_colour(a.member_points, p1, left, lower_rows_from, kSamples, A);
+    } else {
+      check.strip_depth_m = strip_above_depth(left, b, options.above_rows_fraction);
+      have_object_colour = check.strip_depth_m >= obstacles[i].centre.z() + options.min_range_gap_m &&
+                           strip_above_colour(left, b, options.above_rows_fraction, A);
+      // The strip must be an object, not more water: against the water beside the strip itself (the
+      // water's colour changes with range, so the water beside the candidate is not the reference).
+      Eigen::Vector3d water_above;
+      const double rows = std::max(3.0, options.above_rows_fraction * b.height);
+      const ImageBox strip{b.x, b.y - rows, b.width, rows};
+      if (have_object_colour && water_colour(left, strip, options.water_strip_from, options.water_strip_to, water_above)) {
+        check.strip_contrast = (A - water_above).norm();
+        have_object_colour = check.strip_contrast >= options.min_contrast;
+      } else {
+        have_object_colour = false;
+      }
+    }
+    if (!have_object_colour || !mean_point_colour(obstacles[i].member_points, p1, left, -1e300, kSamples, B) ||
+        !water_colour(left, b, options.water_strip_from, options.water_strip_to, W)) {
+      continue;
+    }
+    const Eigen::Vector3d object = A - W, candidate = B - W;
+    check.contrast = object.norm();
+    if (check.contrast < options.min_contrast) continue;
+    check.colour_share = candidate.dot(object) / object.squaredNorm();
+    check.colour_residual = (candidate - check.colour_share * object).norm() / check.contrast;
+    check.reflection = check.colour_share >= options.min_colour_share && check.colour_share <= options.max_colour_share &&
+                       check.colour_residual <= options.max_colour_residual;
+    if (check.reflection) {
+      boxes.kept[i] = false;
+      ++result.dropped;
+    }
+  }
+  return result;
+}
+
+}  // namespace tidewatch::surface
