@@ -34,54 +34,52 @@ bool pixel_at(const LeftImage& left, double u, double v, Eigen::Vector3d& bgr) {
   return true;
 }
 
+/// Pixels read from the left image, for their per-channel median (robust to a stray object or glint).
+struct ColourSamples {
+  std::vector<double> channel[3];
+  void add(const LeftImage& left, double u, double v) {
+    Eigen::Vector3d p;
+    if (!pixel_at(left, u, v, p)) return;
+    for (int k = 0; k < 3; ++k) channel[k].push_back(p[k]);
+  }
+  /// False with fewer than 8 pixels.
+  bool median(Eigen::Vector3d& bgr) {
+    if (channel[0].size() < 8) return false;
+    for (int k = 0; k < 3; ++k) {
+      auto mid = channel[k].begin() + static_cast<std::ptrdiff_t>(channel[k].size() / 2);
+      std::nth_element(channel[k].begin(), mid, channel[k].end());
+      bgr[k] = *mid;
+    }
+    return true;
+  }
+};
+
 /// Per-channel median of the water beside `box`: a grid of pixels in a strip on each side, from `from`
 /// to `to` box widths off the box, over the box's rows. False with fewer than 8 pixels.
 bool water_colour(const LeftImage& left, const ImageBox& box, double from, double to, Eigen::Vector3d& bgr) {
   constexpr int kGrid = 8;
-  std::vector<double> c[3];
+  ColourSamples samples;
   for (const double side : {-1.0, 1.0}) {
     const double edge = side < 0 ? box.x : box.x + box.width;
     for (int i = 0; i < kGrid; ++i) {
       const double off = (from + (to - from) * (i + 0.5) / kGrid) * box.width;
       const double u = edge + side * std::max(1.0, off);
-      for (int j = 0; j < kGrid; ++j) {
-        const double v = box.y + box.height * (j + 0.5) / kGrid;
-        Eigen::Vector3d p;
-        if (!pixel_at(left, u, v, p)) continue;
-        for (int k = 0; k < 3; ++k) c[k].push_back(p[k]);
-      }
+      for (int j = 0; j < kGrid; ++j) samples.add(left, u, box.y + box.height * (j + 0.5) / kGrid);
     }
   }
-  if (c[0].size() < 8) return false;
-  for (int k = 0; k < 3; ++k) {
-    auto mid = c[k].begin() + static_cast<std::ptrdiff_t>(c[k].size() / 2);
-    std::nth_element(c[k].begin(), mid, c[k].end());
-    bgr[k] = *mid;
-  }
-  return true;
+  return samples.median(bgr);
 }
 
 /// Per-channel median of a kGrid x 4 grid over the image strip just above `box` (see the header).
 bool strip_above_colour(const LeftImage& left, const ImageBox& box, double rows_fraction, Eigen::Vector3d& bgr) {
   constexpr int kGrid = 8, kRows = 4;
   const double rows = std::max(3.0, rows_fraction * box.height);
-  std::vector<double> c[3];
+  ColourSamples samples;
   for (int j = 0; j < kRows; ++j) {
     const double v = box.y - rows * (j + 0.5) / kRows;
-    for (int i = 0; i < kGrid; ++i) {
-      const double u = box.x + box.width * (0.2 + 0.6 * (i + 0.5) / kGrid);
-      Eigen::Vector3d p;
-      if (!pixel_at(left, u, v, p)) continue;
-      for (int k = 0; k < 3; ++k) c[k].push_back(p[k]);
-    }
+    for (int i = 0; i < kGrid; ++i) samples.add(left, box.x + box.width * (0.2 + 0.6 * (i + 0.5) / kGrid), v);
   }
-  if (c[0].size() < 8) return false;
-  for (int k = 0; k < 3; ++k) {
-    auto mid = c[k].begin() + static_cast<std::ptrdiff_t>(c[k].size() / 2);
-    std::nth_element(c[k].begin(), mid, c[k].end());
-    bgr[k] = *mid;
-  }
-  return true;
+  return samples.median(bgr);
 }
 
 /// Median camera depth of the matched pixels of the strip above `box` (every 2nd pixel); NaN with fewer
