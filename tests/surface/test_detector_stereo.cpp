@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <iostream>
+#include <string>
 
 #include "tidewatch/io/stereo_calibration.hpp"
 #include "tidewatch/sim/maritime_config.hpp"
@@ -156,7 +157,8 @@ TEST(DetectorStereo, PlainHullUnderAMatchedCabin) {
     EXPECT_GE(r.widened_unseen, 1);
     // The same from a stereo result computed outside the detector (as a two-thread pipeline does).
     const ts::StereoCloud stereo(with_rule.stereo_options(), geometry_of(renderer));
-    const auto rs = detector.detect_stereo_result(stereo.compute(f.left, f.right), imu);
+    const ts::StereoCloudResult computed = stereo.compute(f.left, f.right);
+    const auto rs = detector.detect_stereo_result(computed, imu, f.left);
     ASSERT_EQ(rs.boxes.kept_rects().size(), r.boxes.kept_rects().size());
     for (std::size_t k = 0; k < rs.boxes.kept_rects().size(); ++k)
       EXPECT_EQ(rs.boxes.kept_rects()[k], r.boxes.kept_rects()[k]);
@@ -164,6 +166,13 @@ TEST(DetectorStereo, PlainHullUnderAMatchedCabin) {
     ts::StereoCloudResult small;
     small.disparity = cv::Mat(10, 10, CV_16S, cv::Scalar(0));
     EXPECT_THROW(detector.detect_stereo_result(small, imu), std::invalid_argument);
+    // A left image (for the mirror test) of another size than the calibration: a clear error.
+    try {
+      detector.detect_stereo_result(computed, imu, cv::Mat(10, 12, CV_8UC3, cv::Scalar::all(0)));
+      ADD_FAILURE() << "no throw for a 12x10 left image";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("left image is 12x10"), std::string::npos) << e.what();
+    }
     const auto r0 = plain.detect_stereo(f.left, f.right, imu);
     const auto s0 = sim::score_frame(f.truth, r0.boxes.kept_rects());
     EXPECT_FALSE(s0.obstacles[static_cast<std::size_t>(near_boat)].matched) << "frame " << i;
