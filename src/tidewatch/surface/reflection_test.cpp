@@ -70,27 +70,32 @@ bool water_colour(const LeftImage& left, const ImageBox& box, double from, doubl
   return samples.median(bgr);
 }
 
-/// Per-channel median of a kGrid x 4 grid over the image strip just above `box` (see the header).
-bool strip_above_colour(const LeftImage& left, const ImageBox& box, double rows_fraction, Eigen::Vector3d& bgr) {
-  constexpr int kGrid = 8, kRows = 4;
+/// The image strip just above `box`: rows_fraction of its height (at least 3 rows), its full width.
+ImageBox strip_above(const ImageBox& box, double rows_fraction) {
   const double rows = std::max(3.0, rows_fraction * box.height);
+  return ImageBox{box.x, box.y - rows, box.width, rows};
+}
+
+/// Per-channel median of a kGrid x 4 grid over the middle 60 % of the columns of `strip`.
+bool strip_colour(const LeftImage& left, const ImageBox& strip, Eigen::Vector3d& bgr) {
+  constexpr int kGrid = 8, kRows = 4;
   ColourSamples samples;
   for (int j = 0; j < kRows; ++j) {
-    const double v = box.y - rows * (j + 0.5) / kRows;
-    for (int i = 0; i < kGrid; ++i) samples.add(left, box.x + box.width * (0.2 + 0.6 * (i + 0.5) / kGrid), v);
+    const double v = strip.y + strip.height * (j + 0.5) / kRows;
+    for (int i = 0; i < kGrid; ++i) samples.add(left, strip.x + strip.width * (0.2 + 0.6 * (i + 0.5) / kGrid), v);
   }
   return samples.median(bgr);
 }
 
-/// Median camera depth of the matched pixels of the strip above `box` (every 2nd pixel); NaN with fewer
-/// than 8 of them.
-double strip_above_depth(const LeftImage& left, const ImageBox& box, double rows_fraction) {
+/// Median camera depth of the matched pixels (every 2nd) in the middle 60 % of the columns of `strip`;
+/// NaN with fewer than 8 of them.
+double strip_depth(const LeftImage& left, const ImageBox& strip) {
   const cv::Mat& d = left.disparity16;
   if (d.empty() || d.type() != CV_16S) return std::numeric_limits<double>::quiet_NaN();
-  const double rows = std::max(3.0, rows_fraction * box.height);
-  const int v0 = std::max(0, static_cast<int>(std::floor(box.y - rows))), v1 = std::min(d.rows, static_cast<int>(box.y));
-  const int u0 = std::max(0, static_cast<int>(box.x + 0.2 * box.width));
-  const int u1 = std::min(d.cols, static_cast<int>(box.x + 0.8 * box.width));
+  const int v0 = std::max(0, static_cast<int>(std::floor(strip.y)));
+  const int v1 = std::min(d.rows, static_cast<int>(strip.y + strip.height));
+  const int u0 = std::max(0, static_cast<int>(strip.x + 0.2 * strip.width));
+  const int u1 = std::min(d.cols, static_cast<int>(strip.x + 0.8 * strip.width));
   const cv::Matx44d& q = left.q;
   std::vector<double> z;
   for (int v = v0; v < v1; v += 2) {
@@ -195,14 +200,13 @@ ReflectionResult drop_reflections(const std::vector<Obstacle>& obstacles,
       const double lower_rows_from = ab.y + ab.height * (1.0 - options.lower_rows_fraction);
       have_object_colour = mean_point_colour(a.member_points, p1, left, lower_rows_from, kSamples, A);
     } else {
-      check.strip_depth_m = strip_above_depth(left, b, options.above_rows_fraction);
+      const ImageBox strip = strip_above(b, options.above_rows_fraction);
+      check.strip_depth_m = strip_depth(left, strip);
       have_object_colour = check.strip_depth_m >= obstacles[i].centre.z() + options.min_range_gap_m &&
-                           strip_above_colour(left, b, options.above_rows_fraction, A);
+                           strip_colour(left, strip, A);
       // The strip must be an object, not more water: against the water beside the strip itself (the
       // water's colour changes with range, so the water beside the candidate is not the reference).
       Eigen::Vector3d water_above;
-      const double rows = std::max(3.0, options.above_rows_fraction * b.height);
-      const ImageBox strip{b.x, b.y - rows, b.width, rows};
       if (have_object_colour && water_colour(left, strip, options.water_strip_from, options.water_strip_to, water_above)) {
         check.strip_contrast = (A - water_above).norm();
         have_object_colour = check.strip_contrast >= options.min_contrast;
