@@ -68,6 +68,7 @@ void record(std::map<std::string, std::vector<double>>& t, const ts::DetectionRe
   t["reproject_ms"].push_back(r.times.reproject_ms);
   t["range_ms"].push_back(r.times.range_ms);
   t["plane_ms"].push_back(r.times.plane_ms);
+  t["level_ms"].push_back(r.times.level_ms);
   t["above_ms"].push_back(r.times.above_ms);
   t["density_ms"].push_back(r.times.density_ms);
   t["objects_ms"].push_back(r.times.objects_ms);
@@ -108,11 +109,14 @@ void BM_StereoBM(benchmark::State& state) {
 }
 BENCHMARK(BM_StereoBM)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// Stages after stereo on the real stereo clouds of rendered frames (one core).
+// Stages after stereo on the real stereo clouds of rendered frames (one core). Arg: the local water
+// level (level.enabled) off / on, side by side.
 void BM_PostStereo_RenderedCloud(benchmark::State& state) {
   const Frames& f = rendered_frames();
   const auto& stereo = stereo_results();
-  ts::SurfaceDetector detector(ts::SurfaceConfig{}, f.geometry);
+  ts::SurfaceConfig config;
+  config.level.enabled = state.range(0) != 0;
+  ts::SurfaceDetector detector(config, f.geometry);
   std::map<std::string, std::vector<double>> t;
   std::size_t i = 0;
   long points = 0;
@@ -126,7 +130,7 @@ void BM_PostStereo_RenderedCloud(benchmark::State& state) {
   report_stages(state, t);
   state.counters["points"] = static_cast<double>(points);
 }
-BENCHMARK(BM_PostStereo_RenderedCloud)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PostStereo_RenderedCloud)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Stages after stereo on a ray-cast cloud with one point per pixel of 1278x958 and obstacles, plus a
 // pier wall that puts a large share of the points above the water (worst case for the density grid).

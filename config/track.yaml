@@ -33,6 +33,14 @@ surface:
     refine_iterations: 2  # least-squares refinement rounds; an integer in [0, 10]
   above:
     epsilon_m: 0.2  # epsilon: points higher than this are above the surface [m]; a number in [0, 10]
+  level:
+    enabled: true  # local water level (not in the paper): cut at epsilon above the water's measured level ahead, not above the plane; true or false
+    band_m: 2  # forward-distance band the level is measured in [m]; a number in [0.1, 100]
+    window_m: 0.3  # points this close to the plane count as water [m]; a number in [0.001, 10]
+    peak_window_m: 0.06  # a band's level: the mean height in the window this tall that holds the most of its water points [m]; a number in [0.001, 20]
+    min_band_points: 12  # a band with fewer is not used [points]; an integer in [3, 1000000]
+    max_band_weight: 200  # cap on a band's weight (its point count) in the quadratic fit [points]; a number in [1, 1000000000]
+    max_level_m: 0.25  # the level is clamped to [0, this] (it raises the cut, never lowers it) [m]; a number in [0, 10]
   density:
     voxel_size_m: 0.1  # voxel edge of the density grid [m]; a number in [0.01, 5]
     min_obstacle_size_m: 0.2  # s: smallest obstacle (paper: 20 cm); sets the 3D box filter and required density [m]; a number in [0.01, 20]

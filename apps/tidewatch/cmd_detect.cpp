@@ -78,6 +78,15 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
                 {"fallback", p.used_imu_fallback ? "imu" : (p.used_level_fallback ? "level" : "none")},
                 {"imu_constraint", p.used_imu_constraint},
                 {"reason", p.reason}};
+  {
+    const auto& wl = r.water_level;
+    json bands = json::array();
+    for (const auto& b : wl.bands) bands.push_back({round3(b.forward_m), round3(b.level_m), b.points});
+    j["water_level"] = {{"applied", wl.applied},
+                        {"level_at_m", {round3(wl.level_at(5.0)), round3(wl.level_at(10.0)),
+                                        round3(wl.level_at(15.0)), round3(wl.level_at(20.0))}},
+                        {"bands", bands}};
+  }
   j["imu"] = r.imu_available;
   j["imu_missing"] = imu_missing;
   j["points"] = {{"input", r.input_points},
@@ -126,7 +135,7 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
   j["obstacles"] = obs;
   const auto& t = r.times;
   j["times_ms"] = {{"rectify", t.rectify_ms}, {"stereo", t.stereo_ms},     {"reproject", t.reproject_ms},
-                   {"range", t.range_ms},     {"plane", t.plane_ms},       {"above", t.above_ms},
+                   {"range", t.range_ms},     {"plane", t.plane_ms},       {"level", t.level_ms},      {"above", t.above_ms},
                    {"density", t.density_ms}, {"objects", t.objects_ms},   {"boxes", t.boxes_ms},
                    {"post_stereo", t.post_stereo_ms()}, {"total", t.total_ms()}};
   return j;

@@ -173,7 +173,7 @@ void BM_PostStereo_Ours(benchmark::State& state) {
   const Data& d = data();
   ts::SurfaceDetector detector(ts::SurfaceConfig{}, d.geometry);
   std::size_t i = 0;
-  std::vector<std::vector<double>> stage(7);
+  std::vector<std::vector<double>> stage(8);
   double scenario_ms[2] = {0, 0};
   long scenario_frames[2] = {0, 0};
   for (auto _ : state) {
@@ -182,13 +182,13 @@ void BM_PostStereo_Ours(benchmark::State& state) {
     auto r = detector.detect_cloud(f.cloud, f.imu);
     benchmark::DoNotOptimize(r.obstacles.data());
     const ts::StageTimes& t = r.times;
-    const double values[] = {t.range_ms, t.plane_ms, t.above_ms, t.density_ms, t.objects_ms, t.boxes_ms, t.post_stereo_ms()};
+    const double values[] = {t.range_ms, t.plane_ms, t.level_ms, t.above_ms, t.density_ms, t.objects_ms, t.boxes_ms, t.post_stereo_ms()};
     for (std::size_t s = 0; s < stage.size(); ++s) stage[s].push_back(values[s]);
     const std::size_t scenario = k < d.frames.size() / 2 ? 0 : 1;  // open frames first, then reflections
     scenario_ms[scenario] += t.post_stereo_ms();
     ++scenario_frames[scenario];
   }
-  const char* names[] = {"range_ms", "plane_ms", "above_ms", "density_ms", "objects_ms", "boxes_ms", "stages_ms"};
+  const char* names[] = {"range_ms", "plane_ms", "level_ms", "above_ms", "density_ms", "objects_ms", "boxes_ms", "stages_ms"};
   for (std::size_t s = 0; s < stage.size(); ++s) state.counters[names[s]] = median(stage[s]);
   state.counters["open_mean_ms"] = scenario_ms[0] / static_cast<double>(std::max(1L, scenario_frames[0]));
   state.counters["reflections_mean_ms"] = scenario_ms[1] / static_cast<double>(std::max(1L, scenario_frames[1]));

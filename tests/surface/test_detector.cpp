@@ -396,12 +396,15 @@ TEST(DetectorCloud, SupportBinsHoldEveryPointOfATangentWindow) {
   EXPECT_THROW(ts::bin_support_sample({}, {}, 257, empty, none, scratch), std::invalid_argument);
 }
 
-// Algorithm 1 step 7 (the blocked, vectorised pass) against a plain loop in double precision: the points
-// within the range limits and higher than epsilon above the fitted plane, in cloud order; the in-range
+// Algorithm 1 step 7 (the blocked, vectorised pass; without the local water level) against a plain loop
+// in double precision: the points within the range limits and higher than epsilon above the fitted
+// plane, in cloud order; the in-range
 // count. Points within 1e-4 m of a limit may go either way (float against double) and are not compared.
 TEST(DetectorCloud, AboveSurfaceMatchesPlainFilter) {
   const auto cam = test_camera();
-  auto detector = make_detector(cam);
+  ts::SurfaceConfig config;
+  config.level.enabled = false;  // the cut with the local water level: test_water_level.cpp
+  auto detector = make_detector(cam, config);
   const tt::RayScene scene = random_scene(21, cam);
   ts::PointCloud cloud;
   cloud.points = tt::ray_cast(scene, cam, {}).points;

@@ -59,6 +59,21 @@ void SurfaceConfig::describe(ParamList& list) {
     list.add("epsilon_m", &above.epsilon_m, 0.0, 10.0, "m", "epsilon: points higher than this are above the surface");
   }
   {
+    ScopedPrefix s(list, "level");
+    list.add("enabled", &level.enabled,
+             "local water level (not in the paper): cut at epsilon above the water's measured level ahead, "
+             "not above the plane");
+    list.add("band_m", &level.band_m, 0.1, 100.0, "m", "forward-distance band the level is measured in");
+    list.add("window_m", &level.window_m, 0.001, 10.0, "m", "points this close to the plane count as water");
+    list.add("peak_window_m", &level.peak_window_m, 0.001, 20.0, "m",
+             "a band's level: the mean height in the window this tall that holds the most of its water points");
+    list.add("min_band_points", &level.min_band_points, 3, 1000000, "points", "a band with fewer is not used");
+    list.add("max_band_weight", &level.max_band_weight, 1.0, 1e9, "points",
+             "cap on a band's weight (its point count) in the quadratic fit");
+    list.add("max_level_m", &level.max_level_m, 0.0, 10.0, "m",
+             "the level is clamped to [0, this] (it raises the cut, never lowers it)");
+  }
+  {
     ScopedPrefix s(list, "density");
     list.add("voxel_size_m", &density.voxel_size_m, 0.01, 5.0, "m", "voxel edge of the density grid");
     list.add("min_obstacle_size_m", &density.min_obstacle_size_m, 0.01, 20.0, "m",
@@ -182,6 +197,7 @@ void SurfaceConfig::validate() const {
   wrap([&] { surface::validate(plane); });
   wrap([&] { surface::validate(density_options()); });
   wrap([&] { surface::validate(reflections); });
+  wrap([&] { surface::validate(level); });
 }
 
 StereoOptions SurfaceConfig::stereo_options() const {

@@ -8,6 +8,7 @@
 #include "tidewatch/surface/obstacles.hpp"
 #include "tidewatch/surface/reflection_test.hpp"
 #include "tidewatch/surface/stereo_cloud.hpp"
+#include "tidewatch/surface/water_level.hpp"
 #include "tidewatch/surface/water_plane.hpp"
 
 namespace tidewatch::surface {
@@ -34,6 +35,7 @@ struct SurfaceConfig {
   ImuOptions imu;
   WaterPlaneOptions plane;
   AboveSurfaceOptions above;
+  WaterLevelOptions level;    // added to above.epsilon_m per forward distance
   DensityOptions density;     // max_range_m is overwritten from `range`
   /// For stereo input take density.focal_px and density.baseline_m from the calibration.
   bool density_from_calibration = true;

@@ -153,8 +153,9 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     above_buffer_.clear();
     support_sample_.clear();
     support_tangent_.clear();
-    const bool support = config_.objects.max_see_through < 1.0;
-    // Every stride-th point (about kSupportSamples in all) for the support test, in the plane frame.
+    // Every stride-th point (about kSupportSamples in all) for the support test and the local water level,
+    // in the plane frame.
+    const bool support = config_.objects.max_see_through < 1.0 || config_.level.enabled;
     constexpr std::size_t kSupportSamples = 60000;
     const std::size_t stride = std::max<std::size_t>(1, cloud.size() / kSupportSamples);
     const Eigen::Matrix3f rot = result.frame.rotation.cast<float>();
@@ -169,11 +170,12 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     // Without range limits every (finite) point passes the two comparisons.
     const float lo2 = apply_range ? rmin2 : -1.0f;
     const float hi2 = apply_range ? rmax2 : std::numeric_limits<float>::infinity();
+    const AboveTest test{nx, ny, nz, d, eps, lo2, hi2};
     long kept = 0;
     std::size_t next_support = 0;  // the support sample: points 0, stride, 2 stride, ... that are in range
     for (std::size_t b0 = 0; b0 < cloud.size(); b0 += kBlock) {
       const std::size_t nb = std::min(kBlock, cloud.size() - b0);
-      kept += mark_above_surface(cloud[b0].data(), nb, {nx, ny, nz, d, eps, lo2, hi2}, marked.data());
+      kept += mark_above_surface(cloud[b0].data(), nb, test, marked.data());
       for (std::size_t j = 0; j < nb;) {
         if (j + 8 <= nb) {
           std::uint64_t word;
@@ -197,9 +199,28 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
       }
     }
     result.cloud_points = kept;
-    result.above_water.points.assign(above_buffer_.begin(), above_buffer_.end());
   }
   result.times.above_ms = ms_since(t0);
+
+  // Not in the paper: the local water level ahead (water_level.hpp), measured on the sample just drawn;
+  // the points above epsilon are cut again at epsilon plus the level where they are.
+  t0 = Clock::now();
+  if (config_.level.enabled) {
+    result.water_level = fit_water_level(support_sample_, config_.range.max_range_m, config_.level);
+    if (result.water_level.applied) {
+      const Eigen::Vector3f up = result.frame.rotation.row(2).transpose().cast<float>();
+      const Eigen::Vector3f ahead = result.frame.rotation.row(1).transpose().cast<float>();
+      const Eigen::Vector3f origin = result.frame.origin.cast<float>();
+      const double eps = config_.above.epsilon_m;
+      const auto low = std::remove_if(above_buffer_.begin(), above_buffer_.end(), [&](const Point3f& p) {
+        const Eigen::Vector3f q = p - origin;
+        return static_cast<double>(up.dot(q)) <= eps + result.water_level.level_at(static_cast<double>(ahead.dot(q)));
+      });
+      above_buffer_.erase(low, above_buffer_.end());
+    }
+  }
+  result.above_water.points.assign(above_buffer_.begin(), above_buffer_.end());
+  result.times.level_ms = ms_since(t0);
 
   // 8-9: PointDensity <- PDEstimation(AboveSurface) (voxels + 3D box filter); 3Dblobs <- Threshold.
   t0 = Clock::now();
@@ -223,6 +244,7 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     bin_support_sample(support_sample_, support_tangent_, 256, support, binned_support_, support_bin_);
     support.plane_points = &binned_support_;
     support.camera_height_m = result.plane.offset();
+    support.water_level = &result.water_level;
     support.matched = matched ? &*matched : nullptr;
     support.depth_spread_per_m2 = density_options_.disparity_noise_px /
                                   std::max(1e-9, density_options_.focal_px * density_options_.baseline_m);

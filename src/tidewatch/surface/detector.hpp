@@ -16,6 +16,7 @@
 #include "tidewatch/surface/point_cloud.hpp"
 #include "tidewatch/surface/stereo_cloud.hpp"
 #include "tidewatch/surface/unseen_base.hpp"
+#include "tidewatch/surface/water_level.hpp"
 #include "tidewatch/surface/water_plane.hpp"
 
 namespace tidewatch::surface {
@@ -25,17 +26,19 @@ struct StageTimes {
   double rectify_ms = 0, stereo_ms = 0, reproject_ms = 0;  ///< step 2 (stereo input only)
   double range_ms = 0;      ///< drawing the in-range subset the plane fit scores
   double plane_ms = 0;      ///< steps 3-6
+  double level_ms = 0;      ///< the local water level (level.*; not in the paper)
   double above_ms = 0;      ///< step 7
   double density_ms = 0;    ///< steps 8-9 (voxelise, box filter, threshold)
   double objects_ms = 0;    ///< steps 10-11 (flood fill, MeanMinMax), the support test and the unseen-base rule
   double boxes_ms = 0;      ///< section 4 box projection and filtering
-  double post_stereo_ms() const { return range_ms + plane_ms + above_ms + density_ms + objects_ms + boxes_ms; }
+  double post_stereo_ms() const { return range_ms + plane_ms + level_ms + above_ms + density_ms + objects_ms + boxes_ms; }
   double total_ms() const { return rectify_ms + stereo_ms + reproject_ms + post_stereo_ms(); }
 };
 
 struct DetectionResult {
   WaterPlaneResult plane;          ///< SeaSurface
   PlaneFrame frame;                ///< plane-aligned frame of the voxel grid
+  WaterLevelResult water_level;    ///< local water level ahead, added to epsilon (level.*; not in the paper)
   PointCloud above_water;          ///< AboveSurface (camera frame); obstacles' members index into it
   std::vector<Obstacle> obstacles; ///< Obstacles (MeanMinMax), nearest first
   BoxResult boxes;                 ///< per obstacle; empty when no camera projection is known

@@ -545,7 +545,9 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     o.min_plane = min_plane;
     o.max_plane = max_plane;
     BaseWindow window;
-    if (options.max_base_height_m > 0.0 && o.min_plane.z() > options.max_base_height_m) {
+    const double base_level =
+        support != nullptr && support->water_level != nullptr ? support->water_level->level_at(o.min_plane.y()) : 0.0;
+    if (options.max_base_height_m > 0.0 && o.min_plane.z() - base_level > options.max_base_height_m) {
       // Floating: a false match, unless the matcher saw nothing of what lies below it (unseen_base.hpp).
       bool unseen = false;
       if (options.max_seen_below > 0.0 && support != nullptr && support->matched != nullptr) {

@@ -10,6 +10,7 @@
 
 #include "tidewatch/surface/density_grid.hpp"
 #include "tidewatch/surface/plane_frame.hpp"
+#include "tidewatch/surface/water_level.hpp"
 #include "tidewatch/surface/point_cloud.hpp"
 #include "tidewatch/surface/unseen_base.hpp"
 
@@ -236,6 +237,9 @@ struct SupportInput {
     return b >= static_cast<float>(bins - 1) ? bins - 1 : static_cast<std::size_t>(static_cast<int>(b));
   }
   double camera_height_m = 0.7;  ///< the plane's offset
+  /// The local water level ahead (water_level.hpp), or null: the floating rule (max_base_height_m)
+  /// measures an object's base above the water's level at its near side, not above the plane.
+  const WaterLevelResult* water_level = nullptr;
   /// dz(Z) = depth_spread_per_m2 * Z^2 (sigma_d / (f b)); 0 for LIDAR.
   double depth_spread_per_m2 = 0.0;
   /// Stereo input: where the matcher found a disparity (the unseen-base rule); null for other clouds.

@@ -1,0 +1,107 @@
+#include "tidewatch/surface/water_level.hpp"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace tidewatch::surface {
+
+void validate(const WaterLevelOptions& o) {
+  auto bad = [](const char* field, double v, const char* range) {
+    throw std::invalid_argument(std::string("level.") + field + " = " + std::to_string(v) + ", expected " +
+                                range);
+  };
+  if (!(o.band_m >= 0.1 && o.band_m <= 100.0)) bad("band_m", o.band_m, "[0.1, 100]");
+  if (!(o.window_m > 0.0 && o.window_m <= 10.0)) bad("window_m", o.window_m, "(0, 10]");
+  if (!(o.peak_window_m >= 0.001 && o.peak_window_m <= 2.0 * o.window_m))
+    bad("peak_window_m", o.peak_window_m, "[0.001, 2 window_m]");
+  if (o.min_band_points < 3) bad("min_band_points", o.min_band_points, ">= 3");
+  if (!(o.max_band_weight >= 1.0)) bad("max_band_weight", o.max_band_weight, ">= 1");
+  if (!(o.max_level_m >= 0.0 && o.max_level_m <= 10.0)) bad("max_level_m", o.max_level_m, "[0, 10]");
+}
+
+double WaterLevelResult::level_at(double forward_m) const {
+  if (!applied) return 0.0;
+  const double f = std::clamp(forward_m, forward_lo, forward_hi);
+  return std::clamp(c0 + f * (c1 + f * c2), 0.0, max_level_m);
+}
+
+WaterLevelResult fit_water_level(const std::vector<Eigen::Vector3f>& plane_points, double max_forward_m,
+                                 const WaterLevelOptions& options) {
+  validate(options);
+  WaterLevelResult result;
+  result.max_level_m = options.max_level_m;
+  if (!options.enabled || !(max_forward_m > 0.0)) return result;
+  const auto n_bands = static_cast<std::size_t>(std::ceil(max_forward_m / options.band_m));
+  // Per band, a histogram of the water points' heights in kBinM bins over (-window, window), in one pass.
+  constexpr double kBinM = 0.001;
+  const auto window = static_cast<float>(options.window_m);
+  const auto n_bins = static_cast<std::size_t>(std::ceil(2.0 * options.window_m / kBinM));
+  std::vector<std::uint32_t> histogram(n_bands * n_bins, 0);
+  std::vector<double> forward_sum(n_bands, 0.0);
+  std::vector<int> count(n_bands, 0);
+  const auto inv_band = static_cast<float>(1.0 / options.band_m);
+  const auto inv_bin = static_cast<float>(1.0 / kBinM);
+  for (const Eigen::Vector3f& q : plane_points) {
+    const float h = q.z(), f = q.y();
+    if (!(std::abs(h) < window) || !(f >= 0.0f)) continue;
+    const auto b = static_cast<std::size_t>(f * inv_band);
+    if (b >= n_bands) continue;
+    const auto bin = std::min(n_bins - 1, static_cast<std::size_t>((h + window) * inv_bin));
+    ++histogram[b * n_bins + bin];
+    forward_sum[b] += f;
+    ++count[b];
+  }
+  // The band's level: the mean height in the peak_window_m window that holds the most of its water
+  // points (the water's peak). Obstacles' lower parts spread over the whole window_m and, unlike for a
+  // median, do not shift it (a boat filling a band's view would).
+  const auto peak_bins = std::clamp<std::size_t>(
+      static_cast<std::size_t>(std::lround(options.peak_window_m / kBinM)), 1, n_bins);
+  for (std::size_t b = 0; b < n_bands; ++b) {
+    if (count[b] < options.min_band_points) continue;
+    const std::uint32_t* hb = histogram.data() + b * n_bins;
+    std::uint64_t in_window = 0, best = 0;
+    std::size_t best_start = 0;
+    for (std::size_t i = 0; i < n_bins; ++i) {
+      in_window += hb[i];
+      if (i >= peak_bins) in_window -= hb[i - peak_bins];
+      if (i + 1 >= peak_bins && in_window > best) {
+        best = in_window;
+        best_start = i + 1 - peak_bins;
+      }
+    }
+    double sum = 0.0;
+    for (std::size_t i = best_start; i < best_start + peak_bins; ++i) sum += hb[i] * (static_cast<double>(i) + 0.5);
+    const double level = -options.window_m + sum / static_cast<double>(std::max<std::uint64_t>(1, best)) * kBinM;
+    result.bands.push_back({forward_sum[b] / count[b], level, count[b]});
+  }
+  if (result.bands.size() < 2) return result;
+  // Weighted least squares, quadratic from three bands on (linear with two).
+  const int terms = result.bands.size() >= 3 ? 3 : 2;
+  Eigen::MatrixXd a(static_cast<Eigen::Index>(result.bands.size()), terms);
+  Eigen::VectorXd rhs(static_cast<Eigen::Index>(result.bands.size()));
+  for (std::size_t i = 0; i < result.bands.size(); ++i) {
+    const WaterLevelBand& band = result.bands[i];
+    const double w = std::sqrt(std::min(static_cast<double>(band.points), options.max_band_weight));
+    const auto r = static_cast<Eigen::Index>(i);
+    a(r, 0) = w;
+    a(r, 1) = w * band.forward_m;
+    if (terms == 3) a(r, 2) = w * band.forward_m * band.forward_m;
+    rhs(r) = w * band.level_m;
+  }
+  const Eigen::VectorXd c = a.colPivHouseholderQr().solve(rhs);
+  if (!c.allFinite()) return result;
+  result.c0 = c(0);
+  result.c1 = c(1);
+  result.c2 = terms == 3 ? c(2) : 0.0;
+  result.forward_lo = result.bands.front().forward_m;
+  result.forward_hi = result.bands.back().forward_m;
+  result.applied = true;
+  return result;
+}
+
+}  // namespace tidewatch::surface
