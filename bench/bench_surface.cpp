@@ -340,4 +340,27 @@ BENCHMARK(BM_SupportBinning_OneCounter)->Arg(0)->Arg(1)->Unit(benchmark::kMicros
 
 }  // namespace
 
+// The local water level's fit alone (water_level.hpp) on 60 000 plane-frame points in pixel order (rows of
+// one forward distance, as the support sample of a stereo cloud), 90 % water within 0.3 m of the plane.
+void BM_WaterLevelFit(benchmark::State& state) {
+  std::mt19937 rng(3);
+  std::normal_distribution<float> noise(0.0f, 0.04f);
+  std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+  std::vector<Eigen::Vector3f> pts;
+  for (int row = 0; row < 240; ++row) {
+    const float forward = 1.5f + 18.5f * static_cast<float>(row) / 240.0f;
+    for (int col = 0; col < 250; ++col) {
+      const float h = u01(rng) < 0.9f ? noise(rng) : 0.3f + u01(rng);
+      pts.emplace_back(-5.0f + 0.04f * static_cast<float>(col), forward, h);
+    }
+  }
+  ts::WaterLevelOptions options;
+  for (auto _ : state) {
+    const auto r = ts::fit_water_level(pts, 20.0, options);
+    benchmark::DoNotOptimize(r.c0);
+  }
+  state.counters["points"] = static_cast<double>(pts.size());
+}
+BENCHMARK(BM_WaterLevelFit)->Unit(benchmark::kMicrosecond);
+
 BENCHMARK_MAIN();

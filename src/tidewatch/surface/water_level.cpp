@@ -42,19 +42,35 @@ WaterLevelResult fit_water_level(const std::vector<Eigen::Vector3f>& plane_point
   const auto window = static_cast<float>(options.window_m);
   const auto n_bins = static_cast<std::size_t>(std::ceil(2.0 * options.window_m / kBinM));
   std::vector<std::uint32_t> histogram(n_bands * n_bins, 0);
-  std::vector<double> forward_sum(n_bands, 0.0);
-  std::vector<int> count(n_bands, 0);
+  // Forward distances are summed in whole millimetres, in a register while consecutive points stay in one
+  // band (they mostly do: a stereo cloud is in pixel order) and into the band's total when the band
+  // changes. A running sum in the band's memory slot chained every point on the one before (store, load,
+  // add: half the stage's time).
+  std::vector<std::int64_t> forward_sum_mm(n_bands, 0);
   const auto inv_band = static_cast<float>(1.0 / options.band_m);
   const auto inv_bin = static_cast<float>(1.0 / kBinM);
+  // Indices through int (both are small here): float -> unsigned 64-bit costs a branch and a fix-up on x86.
+  const int bands_i = static_cast<int>(n_bands), bins_i = static_cast<int>(n_bins);
+  int current = -1;
+  std::int64_t run_mm = 0;
   for (const Eigen::Vector3f& q : plane_points) {
     const float h = q.z(), f = q.y();
     if (!(std::abs(h) < window) || !(f >= 0.0f)) continue;
-    const auto b = static_cast<std::size_t>(f * inv_band);
-    if (b >= n_bands) continue;
-    const auto bin = std::min(n_bins - 1, static_cast<std::size_t>((h + window) * inv_bin));
-    ++histogram[b * n_bins + bin];
-    forward_sum[b] += f;
-    ++count[b];
+    const int b = static_cast<int>(f * inv_band);
+    if (b >= bands_i) continue;
+    const int bin = std::min(bins_i - 1, static_cast<int>((h + window) * inv_bin));
+    ++histogram[static_cast<std::size_t>(b * bins_i + bin)];
+    if (b != current) {
+      if (current >= 0) forward_sum_mm[static_cast<std::size_t>(current)] += run_mm;
+      current = b;
+      run_mm = 0;
+    }
+    run_mm += static_cast<std::int64_t>(f * 1000.0f + 0.5f);
+  }
+  if (current >= 0) forward_sum_mm[static_cast<std::size_t>(current)] += run_mm;
+  std::vector<int> count(n_bands, 0);
+  for (std::size_t b = 0; b < n_bands; ++b) {
+    for (std::size_t i = 0; i < n_bins; ++i) count[b] += static_cast<int>(histogram[b * n_bins + i]);
   }
   // The band's level: the mean height in the peak_window_m window that holds the most of its water
   // points (the water's peak). Obstacles' lower parts spread over the whole window_m and, unlike for a
@@ -77,7 +93,7 @@ WaterLevelResult fit_water_level(const std::vector<Eigen::Vector3f>& plane_point
     double sum = 0.0;
     for (std::size_t i = best_start; i < best_start + peak_bins; ++i) sum += hb[i] * (static_cast<double>(i) + 0.5);
     const double level = -options.window_m + sum / static_cast<double>(std::max<std::uint64_t>(1, best)) * kBinM;
-    result.bands.push_back({forward_sum[b] / count[b], level, count[b]});
+    result.bands.push_back({1e-3 * static_cast<double>(forward_sum_mm[b]) / count[b], level, count[b]});
   }
   if (result.bands.size() < 2) return result;
   // Weighted least squares, quadratic from three bands on (linear with two).
