@@ -23,6 +23,17 @@ struct RayCamera {
   }
 };
 
+/// The 640x480 camera (f = 500 px) of the detector's ray-cast tests.
+inline RayCamera vga_camera() {
+  RayCamera cam;
+  cam.width = 640;
+  cam.height = 480;
+  cam.f = 500;
+  cam.cx = 319.5;
+  cam.cy = 239.5;
+  return cam;
+}
+
 /// An axis-aligned box in the world frame (x lateral/right, y forward, z up; the water is z = 0).
 struct WorldBox {
   Eigen::Vector3d lo, hi;

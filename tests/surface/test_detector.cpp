@@ -22,16 +22,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-tt::RayCamera test_camera() {
-  tt::RayCamera cam;
-  cam.width = 640;
-  cam.height = 480;
-  cam.f = 500;
-  cam.cx = 319.5;
-  cam.cy = 239.5;
-  return cam;
-}
-
 // Random obstacles on the water, separated so that their image boxes do not overlap much.
 tt::RayScene random_scene(unsigned seed, const tt::RayCamera& cam) {
   std::mt19937 rng(seed);
@@ -87,7 +77,7 @@ ts::SurfaceDetector make_detector(const tt::RayCamera& cam, ts::SurfaceConfig co
 }  // namespace
 
 TEST(DetectorCloud, FScoreOnRandomScenes) {
-  const auto cam = test_camera();
+  const auto cam = tt::vga_camera();
   auto detector = make_detector(cam);
   Score with_imu, without_imu;
   for (unsigned seed = 1; seed <= 12; ++seed) {
@@ -114,7 +104,7 @@ TEST(DetectorCloud, FScoreOnRandomScenes) {
 }
 
 TEST(DetectorCloud, PierWallDoesNotBecomeTheWater) {
-  const auto cam = test_camera();
+  const auto cam = tt::vga_camera();
   tt::RayScene scene;
   scene.pitch_rad = 2 * kPi / 180;
   // A pier wall across most of the view at 7 m, 3 m high, and a buoy in front of it.
@@ -137,7 +127,7 @@ TEST(DetectorCloud, PierWallDoesNotBecomeTheWater) {
 }
 
 TEST(DetectorCloud, WaterHiddenUsesImuFallback) {
-  const auto cam = test_camera();
+  const auto cam = tt::vga_camera();
   tt::RayScene scene;
   scene.water_visible = false;
   scene.boxes.push_back({{-12, 5, -1}, {12, 6, 3}});
@@ -151,7 +141,7 @@ TEST(DetectorCloud, WaterHiddenUsesImuFallback) {
 }
 
 TEST(DetectorCloud, EmptyAndRangeLimitedClouds) {
-  const auto cam = test_camera();
+  const auto cam = tt::vga_camera();
   auto detector = make_detector(cam);
   const auto r = detector.detect_cloud({}, std::nullopt);
   EXPECT_TRUE(r.plane.used_level_fallback);
@@ -181,7 +171,7 @@ TEST(DetectorCloud, InvalidConfigThrows) {
 // for the floating test, its lowest point above epsilon is at 0.2 m -- lets the camera see the water
 // under it and is dropped; a box standing in the water next to it is kept.
 TEST(DetectorCloud, SupportTestDropsHoveringPatch) {
-  const auto cam = test_camera();
+  const auto cam = tt::vga_camera();
   tt::RayScene scene;
   scene.boxes.push_back({{-2.0, 6.0, 0.15}, {-0.8, 6.2, 0.5}});  // hovering
   scene.boxes.push_back({{0.8, 6.0, -0.2}, {1.6, 6.4, 0.6}});     // standing
@@ -216,7 +206,7 @@ TEST(DetectorCloud, SupportTestDropsHoveringPatch) {
 // overhangs its waterline by 0.1 m (a flared bow). The support test is off, so that the slope test alone
 // is measured.
 TEST(DetectorCloud, SlopeTestDropsFalseMatchRampsAndOverhangs) {
-  const auto cam = test_camera();
+  const auto cam = tt::vga_camera();
   tt::RayScene scene;
   scene.boxes.push_back({{-4.5, 9.0, -0.3}, {-0.5, 9.4, 2.2}});  // a boat with its cabin
   scene.boxes.push_back({{0.0, 11.0, -0.3}, {1.0, 11.4, 1.2}});  // a narrow buoy
@@ -282,7 +272,7 @@ TEST(DetectorCloud, SlopeTestDropsFalseMatchRampsAndOverhangs) {
 // 0.27 when written); tested in slices, the patch's slices are removed and the buoy's box is its own
 // (0.83). The support test is off, so that the slope test alone is measured.
 TEST(DetectorCloud, SlopeTestSlicesPeelAFalsePatchOffAnObstacle) {
-  const auto cam = test_camera();
+  const auto cam = tt::vga_camera();
   tt::RayScene scene;
   scene.boxes.push_back({{1.0, 15.0, -0.3}, {5.0, 15.5, 2.0}});  // far boat
   scene.boxes.push_back({{1.4, 5.2, -0.3}, {2.0, 5.6, 0.8}});    // buoy beside where its patch lands
@@ -401,7 +391,7 @@ TEST(DetectorCloud, SupportBinsHoldEveryPointOfATangentWindow) {
 // plane, in cloud order; the in-range
 // count. Points within 1e-4 m of a limit may go either way (float against double) and are not compared.
 TEST(DetectorCloud, AboveSurfaceMatchesPlainFilter) {
-  const auto cam = test_camera();
+  const auto cam = tt::vga_camera();
   ts::SurfaceConfig config;
   config.level.enabled = false;  // the cut with the local water level: test_water_level.cpp
   auto detector = make_detector(cam, config);

@@ -104,16 +104,6 @@ std::vector<ts::Point3f> rising_water_cloud(const RisingWater& w, const std::vec
   return pts;
 }
 
-tt::RayCamera test_camera() {
-  tt::RayCamera cam;
-  cam.width = 640;
-  cam.height = 480;
-  cam.f = 500;
-  cam.cx = 319.5;
-  cam.cy = 239.5;
-  return cam;
-}
-
 }  // namespace
 
 TEST(WaterLevel, RecoversARisingLevel) {
@@ -253,7 +243,7 @@ TEST(WaterLevel, BadOptionsNameTheField) {
 // plus level_at(forward) above the fitted plane, in cloud order. Points within 1e-4 m of the cut are not
 // compared (float against double).
 TEST(WaterLevel, AboveSurfaceWithTheLevelMatchesPlainFilter) {
-  const auto cam = test_camera();
+  const auto cam = tt::vga_camera();
   RisingWater w;
   w.b = 0.0;
   w.c = 0.0017;
@@ -295,7 +285,7 @@ TEST(WaterLevel, AboveSurfaceWithTheLevelMatchesPlainFilter) {
 // around it) comes through a plain epsilon cut and not through the level; a buoy standing on the same
 // far water is found either way, its base measured from the local water (not floating).
 TEST(WaterLevel, DropsAFarCrestAndKeepsAnObstacleOnTheSameWater) {
-  const auto cam = test_camera();
+  const auto cam = tt::vga_camera();
   RisingWater w;
   w.b = 0.0;
   w.c = 0.0017;
