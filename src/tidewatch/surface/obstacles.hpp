@@ -10,9 +10,9 @@
 
 #include "tidewatch/surface/density_grid.hpp"
 #include "tidewatch/surface/plane_frame.hpp"
-#include "tidewatch/surface/water_level.hpp"
 #include "tidewatch/surface/point_cloud.hpp"
 #include "tidewatch/surface/unseen_base.hpp"
+#include "tidewatch/surface/water_level.hpp"
 
 namespace tidewatch::surface {
 
