@@ -20,7 +20,9 @@ namespace tt = tidewatch::surface::testing;
 
 namespace {
 
-constexpr double kCameraHeight = 0.7;
+// A level camera 0.7 m above the plane z = 0 (ray_scene.hpp's world and camera frames).
+const tt::RayScene kLevelCamera{};
+const double kCameraHeight = kLevelCamera.camera_height_m;
 
 // Water that stands higher the farther it is: b y + c max(0, y - y0)^2 above the plane z = 0 (world:
 // x right, y forward, z up).
@@ -29,14 +31,11 @@ struct RisingWater {
   double at(double y) const { return b * y + c * std::max(0.0, y - y0) * std::max(0.0, y - y0); }
 };
 
-// A level camera kCameraHeight above the plane z = 0: camera (x, y down, z forward) = (x, h - z, y).
-ts::Point3f to_camera(double x, double y, double z) {
-  return {static_cast<float>(x), static_cast<float>(kCameraHeight - z), static_cast<float>(y)};
-}
+ts::Point3f to_camera(double x, double y, double z) { return kLevelCamera.to_camera({x, y, z}).cast<float>(); }
 
 // The same points in the plane frame of the water z = 0 (lateral, forward, height), as the stage takes them.
 std::vector<Eigen::Vector3f> in_plane_frame(const std::vector<ts::Point3f>& camera_points) {
-  const ts::PlaneFrame frame = ts::make_plane_frame(Eigen::Vector4d(0, -1, 0, kCameraHeight));
+  const ts::PlaneFrame frame = ts::make_plane_frame(kLevelCamera.camera_plane());
   std::vector<Eigen::Vector3f> out;
   for (const auto& p : camera_points) out.push_back(frame.to_plane(p.cast<double>()).cast<float>());
   return out;
@@ -80,7 +79,7 @@ std::vector<ts::Point3f> rising_water_cloud(const RisingWater& w, const std::vec
                                             const tt::RayCamera& cam, unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> gauss(0, 1);
-  const Eigen::Vector3d centre(0, 0, kCameraHeight);
+  const Eigen::Vector3d centre = kLevelCamera.camera_centre();
   std::vector<ts::Point3f> pts;
   for (int v = 0; v < cam.height; ++v) {
     for (int u = 0; u < cam.width; ++u) {
