@@ -341,7 +341,8 @@ BENCHMARK(BM_SupportBinning_OneCounter)->Arg(0)->Arg(1)->Unit(benchmark::kMicros
 }  // namespace
 
 // The local water level's fit alone (water_level.hpp) on 60 000 plane-frame points in pixel order (rows of
-// one forward distance, as the support sample of a stereo cloud), 90 % water within 0.3 m of the plane.
+// one forward distance, as the support sample of a stereo cloud), 90 % water within 0.3 m of the plane;
+// reading all of them (level.max_points = 0, /0) and about 30 000 (the default, /1).
 void BM_WaterLevelFit(benchmark::State& state) {
   std::mt19937 rng(3);
   std::normal_distribution<float> noise(0.0f, 0.04f);
@@ -355,12 +356,15 @@ void BM_WaterLevelFit(benchmark::State& state) {
     }
   }
   ts::WaterLevelOptions options;
+  if (state.range(0) == 0) options.max_points = 0;
   for (auto _ : state) {
     const auto r = ts::fit_water_level(pts, 20.0, options);
     benchmark::DoNotOptimize(r.c0);
   }
   state.counters["points"] = static_cast<double>(pts.size());
+  const std::size_t step = options.max_points > 0 ? pts.size() / static_cast<std::size_t>(options.max_points) : 1;
+  state.counters["read"] = static_cast<double>((pts.size() + step - 1) / step);
 }
-BENCHMARK(BM_WaterLevelFit)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_WaterLevelFit)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

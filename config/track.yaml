@@ -39,6 +39,7 @@ surface:
     window_m: 0.3  # points this close to the plane count as water [m]; a number in [0.001, 10]
     peak_window_m: 0.06  # a band's level: the mean height in the window this tall that holds the most of its water points [m]; a number in [0.001, 20]
     min_band_points: 12  # a band with fewer is not used [points]; an integer in [3, 1000000]
+    max_points: 30000  # the level reads every k-th point of the plane-frame sample, k chosen to read about this many (0: all) [points]; an integer in [0, 100000000]
     max_band_weight: 200  # cap on a band's weight (its point count) in the quadratic fit [points]; a number in [1, 1000000000]
     max_level_m: 0.25  # the level is clamped to [0, this] (it raises the cut, never lowers it) [m]; a number in [0, 10]
   density:

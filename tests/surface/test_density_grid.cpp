@@ -11,6 +11,7 @@
 
 #include "tidewatch/surface/density_grid.hpp"
 #include "tidewatch/surface/plane_frame.hpp"
+#include "tidewatch/surface/water_level.hpp"
 
 namespace ts = tidewatch::surface;
 
@@ -384,4 +385,52 @@ TEST(PlaneFrame, OrthonormalAndHeight) {
   EXPECT_LT((f.to_camera(f.to_plane(x)) - x).norm(), 1e-12);
   EXPECT_NEAR(f.to_plane(Eigen::Vector3d::Zero()).z(), 0.8, 1e-12);  // the camera sits at height d
   EXPECT_GT(f.to_plane(Eigen::Vector3d(0, 0.7, 10)).y(), 9.0);        // forward is along the optical axis
+}
+
+// voxelise_above (the level's cut folded into the voxelisation) against the plain way: the points whose
+// height, in double, clears epsilon + level_at(forward), kept in order, then voxelise. The same points,
+// plane points, cells and counts, and on a grid reused from a larger frame (cells cleared by the
+// compacted point_cell). Points within 1e-4 m of the cut are not generated (float against double).
+TEST(VoxeliseAbove, EqualsVoxeliseOfWhatAPlainLoopKeeps) {
+  const Eigen::Vector3d up = Eigen::Vector3d(0.02, -1.0, 0.01).normalized();
+  const auto frame = ts::make_plane_frame(Eigen::Vector4d(up.x(), up.y(), up.z(), 0.7));
+  ts::WaterLevelResult level;
+  level.applied = true;
+  level.c0 = -0.1;  // below 0 near the camera (clamped to 0), past max_level_m far out (clamped)
+  level.c1 = 0.004;
+  level.c2 = 0.0009;
+  level.forward_lo = 2.0;
+  level.forward_hi = 18.0;
+  level.max_level_m = 0.25;
+  const double eps = 0.2;
+  const ts::WaterLevelCut cut = ts::WaterLevelCut::of(level, eps);
+  ts::DensityOptions o;
+  ts::VoxelGrid reused;
+  std::mt19937 rng(17);
+  for (int frame_no = 0; frame_no < 3; ++frame_no) {
+    const double extent = frame_no == 0 ? 8.0 : 3.0;
+    std::uniform_real_distribution<double> lat(-extent, extent), fwd(0.5, 24.0), high(0.1, 0.5);
+    std::vector<ts::Point3f> pts, plain;
+    for (int i = 0; i < 30000; ++i) {
+      const Eigen::Vector3d q(lat(rng), fwd(rng), high(rng));
+      const double at = eps + level.level_at(q.y());
+      if (std::abs(q.z() - at) < 1e-4) continue;
+      const ts::Point3f p = frame.to_camera(q).cast<float>();
+      for (int run = 0; run < 1 + i % 3; ++run) {
+        pts.push_back(p);
+        if (q.z() > at) plain.push_back(p);
+      }
+    }
+    ASSERT_GT(plain.size(), pts.size() / 4);
+    ASSERT_LT(plain.size(), pts.size() * 9 / 10);
+    ts::VoxelGrid ref;
+    ts::voxelise(plain, frame, o, ref);
+    ts::voxelise_above(pts, cut, frame, o, reused);
+    ASSERT_EQ(pts, plain) << "frame " << frame_no;
+    ASSERT_EQ(reused.dims, ref.dims);
+    EXPECT_EQ(reused.origin, ref.origin);
+    EXPECT_EQ(reused.plane_points, ref.plane_points);
+    EXPECT_EQ(reused.point_cell, ref.point_cell);
+    EXPECT_EQ(reused.counts, ref.counts) << "frame " << frame_no;
+  }
 }

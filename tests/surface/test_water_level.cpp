@@ -207,6 +207,70 @@ TEST(WaterLevel, LevelIsClamped) {
   EXPECT_EQ(low.level_at(15.0), 0.0);
 }
 
+// max_points: the fit reads every k-th point, k = n / max_points, as if given those points only.
+TEST(WaterLevel, MaxPointsReadsEveryKthPoint) {
+  const RisingWater w;
+  const std::vector<Eigen::Vector3f> all = in_plane_frame(water_sample(w, 8, 12000));
+  ts::WaterLevelOptions o;
+  o.max_points = 4000;  // k = 3
+  const ts::WaterLevelResult sub = ts::fit_water_level(all, 20.0, o);
+  std::vector<Eigen::Vector3f> every_third;
+  for (std::size_t i = 0; i < all.size(); i += 3) every_third.push_back(all[i]);
+  o.max_points = 0;
+  const ts::WaterLevelResult ref = ts::fit_water_level(every_third, 20.0, o);
+  const ts::WaterLevelResult full = ts::fit_water_level(all, 20.0, o);
+  ASSERT_TRUE(sub.applied);
+  ASSERT_EQ(sub.bands.size(), ref.bands.size());
+  for (std::size_t b = 0; b < ref.bands.size(); ++b) {
+    EXPECT_EQ(sub.bands[b].points, ref.bands[b].points) << "band " << b;
+    EXPECT_DOUBLE_EQ(sub.bands[b].level_m, ref.bands[b].level_m) << "band " << b;
+  }
+  EXPECT_DOUBLE_EQ(sub.level_at(12.0), ref.level_at(12.0));
+  // And the full sample has three times the points (within one per band).
+  ASSERT_EQ(full.bands.size(), ref.bands.size());
+  for (std::size_t b = 0; b < ref.bands.size(); ++b) EXPECT_NEAR(full.bands[b].points, 3 * ref.bands[b].points, 0.1 * full.bands[b].points);
+}
+
+// The float cut of the per-point loops against level_at in double, over forward distances past both
+// ends of the bands and heights around the cut; and with no level, plain epsilon.
+TEST(WaterLevel, FloatCutKeepsWhatLevelAtKeeps) {
+  RisingWater steep;
+  steep.c = 0.0008;  // past the 0.25 m clamp before 20 m
+  ts::WaterLevelOptions o;
+  o.window_m = 1.0;
+  const ts::WaterLevelResult r = ts::fit_water_level(in_plane_frame(water_sample(steep, 9, 40000)), 20.0, o);
+  ASSERT_TRUE(r.applied);
+  // One by hand that is below 0 near the camera and past the clamp far out.
+  ts::WaterLevelResult by_hand;
+  by_hand.applied = true;
+  by_hand.c0 = -0.1;
+  by_hand.c1 = 0.004;
+  by_hand.c2 = 0.0009;
+  by_hand.forward_lo = 2.0;
+  by_hand.forward_hi = 19.0;
+  by_hand.max_level_m = 0.25;
+  ASSERT_LT(by_hand.c0 + 2.0 * (by_hand.c1 + 2.0 * by_hand.c2), -0.05);
+  ASSERT_GT(by_hand.c0 + 19.0 * (by_hand.c1 + 19.0 * by_hand.c2), 0.3);
+  const double eps = 0.2;
+  const ts::WaterLevelResult none;
+  for (const ts::WaterLevelResult* level : std::vector<const ts::WaterLevelResult*>{&r, &by_hand, &none}) {
+    const ts::WaterLevelResult& l = *level;
+    const ts::WaterLevelCut cut = ts::WaterLevelCut::of(l, eps);
+    int above = 0, below = 0;
+    for (double f = -3.0; f <= 26.0; f += 0.013) {
+      for (double h = 0.0; h <= 0.6; h += 0.0007) {
+        const double at = eps + l.level_at(f);
+        if (std::abs(h - at) < 1e-5) continue;
+        const bool expected = h > at;
+        ASSERT_EQ(cut.keeps(static_cast<float>(f), static_cast<float>(h)), expected) << "f " << f << " h " << h;
+        (expected ? above : below) += 1;
+      }
+    }
+    EXPECT_GT(above, 1000);
+    EXPECT_GT(below, 1000);
+  }
+}
+
 TEST(WaterLevel, BadOptionsNameTheField) {
   const auto expect_field = [](ts::WaterLevelOptions o, const std::string& field) {
     try {
@@ -228,8 +292,9 @@ TEST(WaterLevel, BadOptionsNameTheField) {
   o = {};
   o.max_level_m = std::nan("");
   expect_field(o, "max_level_m");
-
-
+  o = {};
+  o.max_points = -1;
+  expect_field(o, "max_points");
   o = {};
   o.peak_window_m = 0.0;
   expect_field(o, "peak_window_m");

@@ -68,6 +68,9 @@ void SurfaceConfig::describe(ParamList& list) {
     list.add("peak_window_m", &level.peak_window_m, 0.001, 20.0, "m",
              "a band's level: the mean height in the window this tall that holds the most of its water points");
     list.add("min_band_points", &level.min_band_points, 3, 1000000, "points", "a band with fewer is not used");
+    list.add("max_points", &level.max_points, 0, 100000000, "points",
+             "the level reads every k-th point of the plane-frame sample, k chosen to read about this many "
+             "(0: all)");
     list.add("max_band_weight", &level.max_band_weight, 1.0, 1e9, "points",
              "cap on a band's weight (its point count) in the quadratic fit");
     list.add("max_level_m", &level.max_level_m, 0.0, 10.0, "m",

@@ -99,8 +99,12 @@ double required_density(const DensityOptions& o, double range_m, double point_fr
                   o.required_fraction * pixels * depth_share * point_fraction);
 }
 
-void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const DensityOptions& options,
-              VoxelGrid& grid) {
+namespace {
+
+// `points` are counted; with a cut, those it keeps are compacted into *kept (which may be `points`
+// itself: each is read before its slot or an earlier one is written) and only they are counted.
+void voxelise_points(const std::vector<Point3f>& points, std::vector<Point3f>* kept, const WaterLevelCut* cut,
+                     const PlaneFrame& frame, const DensityOptions& options, VoxelGrid& grid) {
   validate(options);
   const double v = options.voxel_size_m;
   grid.voxel_size_m = v;
@@ -108,7 +112,6 @@ void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const
   for (const std::int32_t c : grid.point_cell) {
     if (c >= 0 && static_cast<std::size_t>(c) < grid.counts.size()) grid.counts[static_cast<std::size_t>(c)] = 0;
   }
-  grid.point_cell.assign(points.size(), -1);
   const Eigen::Matrix3f rot = frame.rotation.cast<float>();
   const Eigen::Vector3f org = frame.origin.cast<float>();
   const float rmax = static_cast<float>(options.max_range_m);
@@ -117,15 +120,27 @@ void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
   Eigen::Vector3f hi = Eigen::Vector3f::Constant(std::numeric_limits<float>::lowest());
   std::size_t inside = 0;
-  grid.plane_points.resize(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector3f q = rot * (points[i] - org);
-    grid.plane_points[i] = q;
+  const std::size_t n_in = points.size();
+  grid.plane_points.resize(n_in);
+  std::size_t n = 0;  // points counted (all, or those the cut keeps)
+  for (std::size_t i = 0; i < n_in; ++i) {
+    const Point3f p = points[i];
+    const Eigen::Vector3f q = rot * (p - org);
+    grid.plane_points[n] = q;
+    if (cut != nullptr) {
+      // Written to the next free slot and kept there when the cut keeps it (no branch for the copy).
+      (*kept)[n] = p;
+      if (!cut->keeps(q.y(), q.z())) continue;
+    }
+    ++n;
     if (std::abs(q.x()) > rmax || std::abs(q.y()) > rmax || q.z() > hmax || q.z() < -hmax) continue;
     lo = lo.cwiseMin(q);
     hi = hi.cwiseMax(q);
     ++inside;
   }
+  if (cut != nullptr) kept->resize(n);
+  grid.plane_points.resize(n);
+  grid.point_cell.assign(n, -1);
   if (inside == 0) {
     grid.dims = {0, 0, 0};
     grid.counts.clear();
@@ -171,7 +186,7 @@ void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const
       span.end = std::max(span.end, run_x_hi + 1);
     }
   };
-  for (std::size_t i = 0; i < points.size(); ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3f& q = grid.plane_points[i];
     if (std::abs(q.x()) > rmax || std::abs(q.y()) > rmax || q.z() > hmax || q.z() < -hmax) continue;
     const int ix = std::min(dims[0] - 1, static_cast<int>((q.x() - lo.x()) * inv));
@@ -197,6 +212,18 @@ void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const
   }
   fold_cell();
   fold_row();
+}
+
+}  // namespace
+
+void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const DensityOptions& options,
+              VoxelGrid& grid) {
+  voxelise_points(points, nullptr, nullptr, frame, options, grid);
+}
+
+void voxelise_above(std::vector<Point3f>& points, const WaterLevelCut& cut, const PlaneFrame& frame,
+                    const DensityOptions& options, VoxelGrid& grid) {
+  voxelise_points(points, &points, &cut, frame, options, grid);
 }
 
 void box_filter(const std::vector<std::uint16_t>& counts, const std::array<int, 3>& dims, int k,

@@ -23,6 +23,7 @@
 
 #include "tidewatch/surface/plane_frame.hpp"
 #include "tidewatch/surface/point_cloud.hpp"
+#include "tidewatch/surface/water_level.hpp"
 
 namespace tidewatch::surface {
 
@@ -77,6 +78,12 @@ struct VoxelGrid {
 /// stream and do not edit `counts` between calls.
 void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const DensityOptions& options,
               VoxelGrid& grid);
+
+/// voxelise with the local water level's second cut (water_level.hpp) folded into its pass to the plane
+/// frame: the points `cut` does not keep are first dropped from `points` (in place, order kept), then the
+/// rest are counted as voxelise counts them. One pass over the points instead of two.
+void voxelise_above(std::vector<Point3f>& points, const WaterLevelCut& cut, const PlaneFrame& frame,
+                    const DensityOptions& options, VoxelGrid& grid);
 
 /// Box sums of side k (odd) by separable running sums; out[i] = sum of counts in the k^3 box centred on
 /// cell i, clipped at the grid border and saturated at 65535. `tmp` and `out` are reused buffers.

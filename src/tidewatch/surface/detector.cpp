@@ -150,14 +150,19 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     const Eigen::Vector3f n = result.plane.normal().cast<float>();
     const float d = static_cast<float>(result.plane.offset());
     const float eps = static_cast<float>(config_.above.epsilon_m);
-    above_buffer_.clear();
-    support_sample_.clear();
-    support_tangent_.clear();
+    // The points above go straight into the result, with room for as many as last frame's (no growth
+    // copies when the scene changes little); the level's cut compacts them in place (voxelise_above).
+    std::vector<Point3f>& above = result.above_water.points;
+    above.clear();
+    above.reserve(above_capacity_hint_);
     // Every stride-th point (about kSupportSamples in all) for the support test and the local water level,
-    // in the plane frame.
+    // in the plane frame: those in range and ahead. Room for all of them up front, written by index without
+    // a branch, cut to size after the pass.
     const bool support = config_.objects.max_see_through < 1.0 || config_.level.enabled;
     constexpr std::size_t kSupportSamples = 60000;
     const std::size_t stride = std::max<std::size_t>(1, cloud.size() / kSupportSamples);
+    support_sample_.resize(support ? (cloud.size() + stride - 1) / stride + 1 : 0);
+    std::size_t n_support = 0;
     const Eigen::Matrix3f rot = result.frame.rotation.cast<float>();
     const Eigen::Vector3f origin = result.frame.origin.cast<float>();
     // Blocks of points: a branch-free pass the compiler vectorises marks the in-range points (bit 0) and
@@ -185,46 +190,39 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
             continue;
           }
         }
-        if (marked[j] & 2) above_buffer_.push_back(cloud[b0 + j]);
+        if (marked[j] & 2) above.push_back(cloud[b0 + j]);
         ++j;
       }
       // The support sample from the block just read (still in cache).
       for (; support && next_support < b0 + nb; next_support += stride) {
-        if (!(marked[next_support - b0] & 1)) continue;
         const Eigen::Vector3f q = rot * (cloud[next_support] - origin);
-        if (q.y() > 0.05f) {
-          support_sample_.push_back(q);
-          support_tangent_.push_back(q.x() / q.y());
-        }
+        support_sample_[n_support] = q;
+        n_support += static_cast<std::size_t>(marked[next_support - b0] & 1) & static_cast<std::size_t>(q.y() > 0.05f);
       }
     }
+    support_sample_.resize(n_support);
+    support_tangent_.resize(n_support);
+    for (std::size_t i = 0; i < n_support; ++i) support_tangent_[i] = support_sample_[i].x() / support_sample_[i].y();
     result.cloud_points = kept;
+    above_capacity_hint_ = above.capacity();
   }
   result.times.above_ms = ms_since(t0);
 
-  // Not in the paper: the local water level ahead (water_level.hpp), measured on the sample just drawn;
-  // the points above epsilon are cut again at epsilon plus the level where they are.
+  // Not in the paper: the local water level ahead (water_level.hpp), measured on the sample just drawn.
   t0 = Clock::now();
-  if (config_.level.enabled) {
-    result.water_level = fit_water_level(support_sample_, config_.range.max_range_m, config_.level);
-    if (result.water_level.applied) {
-      const Eigen::Vector3f up = result.frame.rotation.row(2).transpose().cast<float>();
-      const Eigen::Vector3f ahead = result.frame.rotation.row(1).transpose().cast<float>();
-      const Eigen::Vector3f origin = result.frame.origin.cast<float>();
-      const double eps = config_.above.epsilon_m;
-      const auto low = std::remove_if(above_buffer_.begin(), above_buffer_.end(), [&](const Point3f& p) {
-        const Eigen::Vector3f q = p - origin;
-        return static_cast<double>(up.dot(q)) <= eps + result.water_level.level_at(static_cast<double>(ahead.dot(q)));
-      });
-      above_buffer_.erase(low, above_buffer_.end());
-    }
-  }
-  result.above_water.points.assign(above_buffer_.begin(), above_buffer_.end());
+  if (config_.level.enabled) result.water_level = fit_water_level(support_sample_, config_.range.max_range_m, config_.level);
   result.times.level_ms = ms_since(t0);
 
   // 8-9: PointDensity <- PDEstimation(AboveSurface) (voxels + 3D box filter); 3Dblobs <- Threshold.
+  // With a local water level, the points above epsilon are cut again at epsilon plus the level where they
+  // are, in the voxelisation's pass to the plane frame.
   t0 = Clock::now();
-  voxelise(result.above_water.points, result.frame, density_options_, grid_);
+  if (result.water_level.applied) {
+    voxelise_above(result.above_water.points, WaterLevelCut::of(result.water_level, config_.above.epsilon_m),
+                   result.frame, density_options_, grid_);
+  } else {
+    voxelise(result.above_water.points, result.frame, density_options_, grid_);
+  }
   threshold_density(grid_, result.frame, density_options_, 1.0, density_, tmp_);
   result.grid_dims = grid_.dims;
   result.marked_voxels = density_.marked_cells;

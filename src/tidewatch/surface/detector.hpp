@@ -26,9 +26,9 @@ struct StageTimes {
   double rectify_ms = 0, stereo_ms = 0, reproject_ms = 0;  ///< step 2 (stereo input only)
   double range_ms = 0;      ///< drawing the in-range subset the plane fit scores
   double plane_ms = 0;      ///< steps 3-6
-  double level_ms = 0;      ///< the local water level (level.*; not in the paper)
+  double level_ms = 0;      ///< the local water level's fit (level.*; not in the paper)
   double above_ms = 0;      ///< step 7
-  double density_ms = 0;    ///< steps 8-9 (voxelise, box filter, threshold)
+  double density_ms = 0;    ///< steps 8-9 (voxelise, box filter, threshold); with the level, its cut (voxelise_above)
   double objects_ms = 0;    ///< steps 10-11 (flood fill, MeanMinMax), the support test and the unseen-base rule
   double boxes_ms = 0;      ///< section 4 box projection and filtering
   double post_stereo_ms() const { return range_ms + plane_ms + level_ms + above_ms + density_ms + objects_ms + boxes_ms; }
@@ -96,7 +96,9 @@ class SurfaceDetector {
   DensityResult density_;
   std::vector<std::uint16_t> tmp_;
   std::vector<Point3f> plane_sample_;
-  std::vector<Point3f> above_buffer_;
+  /// Last frame's above-water capacity, reserved up front (a result's above_water may so hold spare room,
+  /// up to the largest frame's).
+  std::size_t above_capacity_hint_ = 0;
   std::vector<Eigen::Vector3f> support_sample_;  ///< plane-frame subsample of the whole cloud (support test)
   std::vector<float> support_tangent_;            ///< lateral / forward of each support_sample_ point
   std::vector<std::uint8_t> support_bin_;         ///< its bearing bin (256 bins)

@@ -20,6 +20,7 @@ void validate(const WaterLevelOptions& o) {
   if (!(o.peak_window_m >= 0.001 && o.peak_window_m <= 2.0 * o.window_m))
     bad("peak_window_m", o.peak_window_m, "[0.001, 2 window_m]");
   if (o.min_band_points < 3) bad("min_band_points", o.min_band_points, ">= 3");
+  if (o.max_points < 0) bad("max_points", o.max_points, ">= 0 (0: all)");
   if (!(o.max_band_weight >= 1.0)) bad("max_band_weight", o.max_band_weight, ">= 1");
   if (!(o.max_level_m >= 0.0 && o.max_level_m <= 10.0)) bad("max_level_m", o.max_level_m, "[0, 10]");
 }
@@ -28,6 +29,20 @@ double WaterLevelResult::level_at(double forward_m) const {
   if (!applied) return 0.0;
   const double f = std::clamp(forward_m, forward_lo, forward_hi);
   return std::clamp(c0 + f * (c1 + f * c2), 0.0, max_level_m);
+}
+
+WaterLevelCut WaterLevelCut::of(const WaterLevelResult& level, double epsilon_m) {
+  WaterLevelCut cut;
+  cut.epsilon_m = static_cast<float>(epsilon_m);
+  cut.max_cut_m = cut.epsilon_m;
+  if (!level.applied) return cut;
+  cut.c0 = static_cast<float>(level.c0);
+  cut.c1 = static_cast<float>(level.c1);
+  cut.c2 = static_cast<float>(level.c2);
+  cut.forward_lo = static_cast<float>(level.forward_lo);
+  cut.forward_hi = static_cast<float>(level.forward_hi);
+  cut.max_cut_m = static_cast<float>(epsilon_m + level.max_level_m);
+  return cut;
 }
 
 WaterLevelResult fit_water_level(const std::vector<Eigen::Vector3f>& plane_points, double max_forward_m,
@@ -53,7 +68,10 @@ WaterLevelResult fit_water_level(const std::vector<Eigen::Vector3f>& plane_point
   const int bands_i = static_cast<int>(n_bands), bins_i = static_cast<int>(n_bins);
   int current = -1;
   std::int64_t run_mm = 0;
-  for (const Eigen::Vector3f& q : plane_points) {
+  const std::size_t step =
+      options.max_points > 0 ? std::max<std::size_t>(1, plane_points.size() / static_cast<std::size_t>(options.max_points)) : 1;
+  for (std::size_t i = 0; i < plane_points.size(); i += step) {
+    const Eigen::Vector3f& q = plane_points[i];
     const float h = q.z(), f = q.y();
     if (!(std::abs(h) < window) || !(f >= 0.0f)) continue;
     const int b = static_cast<int>(f * inv_band);

@@ -32,6 +32,7 @@ struct WaterLevelOptions {
   double window_m = 0.3;         ///< points within this of the plane are water for the level, m
   double peak_window_m = 0.06;   ///< a band's level: the mean in the window this tall that holds most points, m
   int min_band_points = 12;      ///< a band with fewer water points is not used
+  int max_points = 30000;        ///< read every k-th sample point, k = max(1, n / max_points) (0: all)
   double max_band_weight = 200;  ///< cap on a band's weight (its point count) in the fit
   double max_level_m = 0.25;     ///< the level is clamped to [0, max_level_m], m
 };
@@ -51,6 +52,25 @@ struct WaterLevelResult {
 
   /// The level at forward distance f (m), in [0, max_level_m]; 0 when not applied.
   double level_at(double forward_m) const;
+};
+
+/// The second cut in float, for the per-point loops: keeps(forward, height) is
+/// height > epsilon + level_at(forward), up to float rounding. With no level applied it is height > epsilon.
+struct WaterLevelCut {
+  float epsilon_m = 0;      ///< the cut where the level is 0
+  float max_cut_m = 0;      ///< epsilon + the level's clamp
+  float c0 = 0, c1 = 0, c2 = 0, forward_lo = 0, forward_hi = 0;
+
+  static WaterLevelCut of(const WaterLevelResult& level, double epsilon_m);
+  /// Branch-free: the clamps are selects between members (a literal 0 bound compiles to a branch).
+  bool keeps(float forward_m, float height_m) const {
+    float f = forward_m < forward_lo ? forward_lo : forward_m;
+    f = f > forward_hi ? forward_hi : f;
+    float cut = epsilon_m + (c0 + f * (c1 + f * c2));
+    cut = cut < epsilon_m ? epsilon_m : cut;
+    cut = cut > max_cut_m ? max_cut_m : cut;
+    return height_m > cut;
+  }
 };
 
 /// Fits the level on `plane_points` (plane frame: lateral, forward, height; see plane_frame.hpp), in
