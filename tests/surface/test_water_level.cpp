@@ -1,6 +1,7 @@
 // The local water level (water_level.hpp): recovered on water that rises with the distance, against
-// per-band peaks found here by counting every window (the stage takes them from 1 mm histograms); off, too little data, the clamp, bad options. And in the
-// detector: the above-surface pass with the level against a plain loop, and a far swell crest that the
+// per-band peaks found here by counting every window (the stage takes them from 1 mm histograms); off,
+// too little data, the clamp, bad options, max_points against an explicit subset, the float cut
+// (WaterLevelCut) against level_at. And in the detector: the above-surface pass with the level against a plain loop, and a far swell crest that the
 // level drops while a real obstacle on the same water is kept.
 #include <gtest/gtest.h>
 
