@@ -101,8 +101,8 @@ double required_density(const DensityOptions& o, double range_m, double point_fr
 
 namespace {
 
-// `points` are counted; with a cut, those it keeps are compacted into *kept (which may be `points`
-// itself: each is read before its slot or an earlier one is written) and only they are counted.
+// `points` are counted; with a cut, only those it keeps, compacted into *kept in order. *kept may be
+// `points` itself: point i is copied out before it is written anywhere, and written to slot i or earlier.
 void voxelise_points(const std::vector<Point3f>& points, std::vector<Point3f>* kept, const WaterLevelCut* cut,
                      const PlaneFrame& frame, const DensityOptions& options, VoxelGrid& grid) {
   validate(options);
