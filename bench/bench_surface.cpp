@@ -224,7 +224,8 @@ void BM_FullPipelineOverlapped(benchmark::State& state) {
 }
 BENCHMARK(BM_FullPipelineOverlapped)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The support-test sample's grouping by bearing (60000 points in cloud order, where neighbours mostly
+// The support-test sample's grouping by bearing (60000 points, the sample's size until the tenth session;
+// 30000 now; in cloud order, where neighbours mostly
 // share a bin), on the same input:
 //   - ts::bin_support_sample: four interleaved counting sorts, each destination's next cache line
 //     prefetched;

@@ -165,6 +165,14 @@ TEST(DetectorCloud, InvalidConfigThrows) {
   c = {};
   c.objects.connectivity = 8;
   EXPECT_THROW(ts::SurfaceDetector{c}, tidewatch::ConfigError);
+  c = {};
+  c.objects.support_sample_points = 0;  // the sample's stride divides by it
+  try {
+    ts::SurfaceDetector d{c};
+    ADD_FAILURE() << "support_sample_points = 0 accepted";
+  } catch (const tidewatch::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("objects.support_sample_points"), std::string::npos) << e.what();
+  }
 }
 
 // The support test (ObstacleOptions::max_see_through): a slab hovering 15 cm above the water -- too low

@@ -107,6 +107,8 @@ void SurfaceConfig::describe(ParamList& list) {
              "support test: fewer points on those rays = no decision (kept)");
     list.add("see_through_tolerance_m", &objects.see_through_tolerance_m, 0.0, 10.0, "m",
              "support test: beyond = farther than the far side + this + 3 dz(Z)");
+    list.add("support_sample_points", &objects.support_sample_points, 1000, 10000000, "points",
+             "support test (and local water level): every k-th cloud point, k chosen to draw about this many");
     list.add("max_seen_below", &objects.max_seen_below, 0.0, 1.0, "1",
              "stereo: an object above max_base_height_m is kept (base set on the water) when less than this "
              "share of the image window below it was matched (a plain hull under a matched cabin); 0 = off");
@@ -192,6 +194,10 @@ void SurfaceConfig::validate() const {
   if (objects.max_base_height_m > 0.0 && objects.max_base_height_m <= above.epsilon_m) {
     throw ConfigError("objects.max_base_height_m = " + std::to_string(objects.max_base_height_m) +
                       ": expected 0 (off) or more than above.epsilon_m = " + std::to_string(above.epsilon_m));
+  }
+  if (objects.support_sample_points < 1000) {
+    throw ConfigError("objects.support_sample_points = " + std::to_string(objects.support_sample_points) +
+                      ": expected at least 1000");
   }
   if (objects.connectivity != 6 && objects.connectivity != 26) {
     throw ConfigError("objects.connectivity = " + std::to_string(objects.connectivity) + ": expected 6 or 26");

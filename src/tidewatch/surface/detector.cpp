@@ -155,12 +155,12 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     std::vector<Point3f>& above = result.above_water.points;
     above.clear();
     above.reserve(above_capacity_hint_);
-    // Every stride-th point (about kSupportSamples in all) for the support test and the local water level,
+    // Every stride-th point (about objects.support_sample_points in all) for the support test and the local water level,
     // in the plane frame: those in range and ahead. Room for all of them up front, written by index without
     // a branch, cut to size after the pass.
     const bool support = config_.objects.max_see_through < 1.0 || config_.level.enabled;
-    constexpr std::size_t kSupportSamples = 60000;
-    const std::size_t stride = std::max<std::size_t>(1, cloud.size() / kSupportSamples);
+    const auto support_samples = static_cast<std::size_t>(config_.objects.support_sample_points);
+    const std::size_t stride = std::max<std::size_t>(1, cloud.size() / support_samples);
     support_sample_.resize(support ? (cloud.size() + stride - 1) / stride + 1 : 0);
     std::size_t n_support = 0;
     const Eigen::Matrix3f rot = result.frame.rotation.cast<float>();

@@ -62,9 +62,12 @@ struct ObstacleOptions {
   /// disparity). 1 = off, [0, 1].
   double max_see_through = 0.15;
   /// Decision needs at least this many points on the window rays (else the object is kept), [1, 10^6].
-  int min_see_through_rays = 20;
+  int min_see_through_rays = 10;
   /// "Beyond" margin: tolerance_m + 3 dz(Z), dz the stereo depth spread at the far side's range, metres.
   double see_through_tolerance_m = 0.1;
+  /// The support test's sample of the cloud (also the local water level's): every k-th point, k chosen
+  /// to draw about this many, [1000, 10^7].
+  int support_sample_points = 30000;
   /// Unseen base (not in the paper; stereo input only, see unseen_base.hpp): an object above
   /// max_base_height_m is kept, with its base set on the water, when the matcher found a disparity on
   /// less than this share of the image window between its lowest point and the water at its near side
