@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "surface/ray_scene.hpp"
+#include "support/expect_error.hpp"
 #include "tidewatch/surface/detector.hpp"
 
 namespace ts = tidewatch::surface;
@@ -167,12 +168,8 @@ TEST(DetectorCloud, InvalidConfigThrows) {
   EXPECT_THROW(ts::SurfaceDetector{c}, tidewatch::ConfigError);
   c = {};
   c.objects.support_sample_points = 0;  // the sample's stride divides by it
-  try {
-    ts::SurfaceDetector d{c};
-    ADD_FAILURE() << "support_sample_points = 0 accepted";
-  } catch (const tidewatch::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("objects.support_sample_points"), std::string::npos) << e.what();
-  }
+  tidewatch::testing::expect_error_naming<tidewatch::ConfigError>([&] { ts::SurfaceDetector d{c}; },
+                                                                   "objects.support_sample_points");
 }
 
 // The support test (ObstacleOptions::max_see_through): a slab hovering 15 cm above the water -- too low

@@ -10,6 +10,7 @@
 #include <iostream>
 #include <string>
 
+#include "support/expect_error.hpp"
 #include "tidewatch/io/stereo_calibration.hpp"
 #include "tidewatch/sim/maritime_config.hpp"
 #include "tidewatch/sim/maritime_renderer.hpp"
@@ -167,12 +168,9 @@ TEST(DetectorStereo, PlainHullUnderAMatchedCabin) {
     small.disparity = cv::Mat(10, 10, CV_16S, cv::Scalar(0));
     EXPECT_THROW(detector.detect_stereo_result(small, imu), std::invalid_argument);
     // A left image (for the mirror test) of another size than the calibration: a clear error.
-    try {
-      detector.detect_stereo_result(computed, imu, cv::Mat(10, 12, CV_8UC3, cv::Scalar::all(0)));
-      ADD_FAILURE() << "no throw for a 12x10 left image";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("left image is 12x10"), std::string::npos) << e.what();
-    }
+    tidewatch::testing::expect_error_naming<std::invalid_argument>(
+        [&] { detector.detect_stereo_result(computed, imu, cv::Mat(10, 12, CV_8UC3, cv::Scalar::all(0))); },
+        "left image is 12x10");
     const auto r0 = plain.detect_stereo(f.left, f.right, imu);
     const auto s0 = sim::score_frame(f.truth, r0.boxes.kept_rects());
     EXPECT_FALSE(s0.obstacles[static_cast<std::size_t>(near_boat)].matched) << "frame " << i;

@@ -11,6 +11,7 @@
 #include <numeric>
 #include <random>
 
+#include "support/expect_error.hpp"
 #include "tidewatch/surface/reflection_test.hpp"
 
 namespace ts = tidewatch::surface;
@@ -348,12 +349,8 @@ TEST(DropReflections, RejectsBadOptionsAndMismatchedInputs) {
   Scene s = mirror_scene(kObjectBox, kCandidateBox);
   const cv::Mat img = paint(kWater, kObjectBox, kWhite, kCandidateBox, kWhite);
   const auto expect_throw = [&](ts::ReflectionOptions o, const char* field) {
-    try {
-      ts::drop_reflections(s.obstacles, p1(), 0.7, plain(img), o, s.boxes);
-      ADD_FAILURE() << field << ": no throw";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
-    }
+    tidewatch::testing::expect_error_naming<std::invalid_argument>(
+        [&] { ts::drop_reflections(s.obstacles, p1(), 0.7, plain(img), o, s.boxes); }, field);
   };
   ts::ReflectionOptions o;
   o.min_column_overlap = 0;

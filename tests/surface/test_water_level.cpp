@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "surface/ray_scene.hpp"
+#include "support/expect_error.hpp"
 #include "tidewatch/surface/detector.hpp"
 #include "tidewatch/surface/water_level.hpp"
 
@@ -274,12 +275,7 @@ TEST(WaterLevel, FloatCutKeepsWhatLevelAtKeeps) {
 
 TEST(WaterLevel, BadOptionsNameTheField) {
   const auto expect_field = [](ts::WaterLevelOptions o, const std::string& field) {
-    try {
-      ts::fit_water_level({}, 20.0, o);
-      ADD_FAILURE() << field << " accepted";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
-    }
+    tidewatch::testing::expect_error_naming<std::invalid_argument>([&] { ts::fit_water_level({}, 20.0, o); }, field);
   };
   ts::WaterLevelOptions o;
   o.band_m = 0.0;
