@@ -63,6 +63,7 @@ surface:
     support_sample_points: 30000  # support test (and local water level): every k-th cloud point, k chosen to draw about this many [points]; an integer in [1000, 10000000]
     max_seen_below: 0.3  # stereo: an object above max_base_height_m is kept (base set on the water) when less than this share of the image window below it was matched (a plain hull under a matched cabin); 0 = off; a number in [0, 1]
     min_window_px: 200  # stereo: smaller windows below a floating object give no such decision (dropped as floating) [px]; an integer in [1, 100000000]
+    min_hidden_below: 0.5  # stereo: an object above max_base_height_m is also kept (base set on the water) when at least this share of that window was matched nearer than it (a nearer obstacle hides its base); 0 = off; a number in [0, 1]
     max_unseen_growth_m: 6  # stereo: such an object's lateral extent grows over the unmatched body beside the window by at most this on each side; 0 = off [m]; a number in [0, 50]
     min_rise_angle_deg: 18  # slope test: components rising away from the camera at less than this angle (least-squares fit of forward on height) are dropped as false matches on the water; 0 = off [deg]; a number in [0, 89]
     max_rise_angle_deg: 120  # slope test: components below the camera that come nearer it as they rise, at a rise angle above this (90 = upright), are dropped as false matches (an overhang with nothing on top); 180 = off [deg]; a number in [91, 180]

@@ -100,6 +100,7 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
                    {"slope_slices", r.slope_slices},
                    {"reflection", r.reflections.dropped}};
   j["unseen_base"] = {{"kept", r.kept_unseen_base}, {"widened", r.widened_unseen}};
+  j["hidden_base"] = {{"kept", r.kept_hidden_base}};
   json obs = json::array();
   for (std::size_t i = 0; i < r.obstacles.size(); ++i) {
     const auto& o = r.obstacles[i];
@@ -112,7 +113,8 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
                {"centre_range_m", o.centre_range_m},
                {"points", o.point_count},
                {"support", {{"rays", o.support.rays}, {"beyond", o.support.beyond}}},
-               {"base_unseen", o.base_unseen}};
+               {"base_unseen", o.base_unseen},
+               {"base_hidden", o.base_hidden}};
     if (o.rise.fitted) jo["rise"] = {{"angle_deg", o.rise.angle_deg}, {"correlation", o.rise.correlation}};
     if (i < r.boxes.boxes.size()) {
       const auto& b = r.boxes.boxes[i];

@@ -1,4 +1,4 @@
-// The unseen-base rule and the widening over unmatched bodies (surface/unseen_base.hpp,
+// The unseen-base and hidden-base rules and the widening over unmatched bodies (surface/unseen_base.hpp,
 // surface/unseen_growth.hpp) against direct per-pixel references.
 #include <gtest/gtest.h>
 
@@ -321,6 +321,94 @@ TEST(ExtractObstacles, FloatingObjectKeptOnlyOverAnUnmatchedWindow) {
   EXPECT_EQ(ts::extract_obstacles(s.points, s.grid, s.density, s.frame, o, nullptr, &support).obstacles.size(), 2u);
   o.min_window_px = 200;
   o.max_seen_below = 1.5;
+  EXPECT_THROW(ts::extract_obstacles(s.points, s.grid, s.density, s.frame, o, nullptr, &support),
+               std::invalid_argument);
+}
+
+TEST(NearerPixels, CountsMatchedPixelsNearerThanADepth) {
+  // Random disparities (some invalid) against a per-pixel depth test, Z = f b / d.
+  constexpr double kFb = 100.0;  // f b, px m
+  cv::Mat disparity(60, 80, CV_16S);
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> d(-16, 60 * 16);
+  for (int y = 0; y < disparity.rows; ++y)
+    for (int x = 0; x < disparity.cols; ++x) disparity.at<short>(y, x) = static_cast<short>(d(rng));
+  ts::MatchedMask m = ts::matched_mask(disparity, 0, 64, 5, projection(), kFb);
+  ts::BaseWindow w;
+  w.rect = cv::Rect(10, 5, 50, 40);
+  w.pixels = w.rect.area();
+  for (const double depth : {2.0, 5.0, 12.0, 40.0}) {
+    long expected = 0;
+    for (int y = w.rect.y; y < w.rect.y + w.rect.height; ++y)
+      for (int x = w.rect.x; x < w.rect.x + w.rect.width; ++x) {
+        const short v = disparity.at<short>(y, x);
+        if (v > 0 && kFb / (v / 16.0) < depth) ++expected;
+      }
+    EXPECT_EQ(ts::nearer_pixels(w, m, depth), expected) << depth;
+    EXPECT_GT(expected, 0) << depth;
+  }
+  // No f b, no depth or an empty window: no pixel.
+  EXPECT_EQ(ts::nearer_pixels(w, m, 0.0), 0);
+  EXPECT_EQ(ts::nearer_pixels(ts::BaseWindow{}, m, 5.0), 0);
+  m.focal_baseline_px_m = 0.0;
+  EXPECT_EQ(ts::nearer_pixels(w, m, 5.0), 0);
+}
+
+TEST(ExtractObstacles, FloatingObjectKeptOverANearerObjectThatHidesItsBase) {
+  Scene s = floating_scene();
+  ts::ObstacleOptions o;
+  o.min_points = 50;
+  o.max_seen_below = 0.0;  // the unseen-base rule off: the window is matched throughout
+  constexpr double kFb = 100.0;
+  const auto disparity_at = [&](double depth_m) { return cv::Scalar(16.0 * kFb / depth_m); };
+  // Water 20 m away below the floating object (the far water a false match floats in front of): dropped.
+  cv::Mat disparity(kHeight, kWidth, CV_16S, disparity_at(20.0));
+  ts::MatchedMask water = ts::matched_mask(disparity, 0, 16, 5, projection(), kFb);
+  ts::SupportInput support;
+  support.matched = &water;
+  const auto over_water = ts::extract_obstacles(s.points, s.grid, s.density, s.frame, o, nullptr, &support);
+  EXPECT_EQ(over_water.obstacles.size(), 2u);
+  EXPECT_EQ(over_water.rejected_floating, 1);
+  EXPECT_EQ(over_water.kept_hidden_base, 0);
+  // A nearer body (3 m) over the whole window below it: kept, its base on the water.
+  const ts::BaseWindow window = ts::base_window(-0.3, 0.3, 6.7, 0.75, s.frame, water);
+  ASSERT_GT(window.pixels, o.min_window_px);
+  cv::Mat occluded = disparity.clone();
+  occluded(window.rect).setTo(disparity_at(3.0));
+  ts::MatchedMask hidden = ts::matched_mask(occluded, 0, 16, 5, projection(), kFb);
+  support.matched = &hidden;
+  const auto kept = ts::extract_obstacles(s.points, s.grid, s.density, s.frame, o, nullptr, &support);
+  ASSERT_EQ(kept.obstacles.size(), 3u);
+  EXPECT_EQ(kept.rejected_floating, 0);
+  EXPECT_EQ(kept.kept_hidden_base, 1);
+  EXPECT_EQ(kept.kept_unseen_base, 0);
+  int flagged = 0;
+  for (const auto& ob : kept.obstacles) {
+    if (!ob.base_hidden) continue;
+    ++flagged;
+    EXPECT_FALSE(ob.base_unseen);
+    EXPECT_EQ(ob.min_plane.z(), 0.0);
+    EXPECT_EQ(ob.min_view.z(), 0.0);
+    EXPECT_NEAR(ob.centre.norm(), (s.frame.to_camera({0.0, 7.0, 1.05})).norm(), 0.1);
+  }
+  EXPECT_EQ(flagged, 1);
+  // The nearer body over only the window's upper third (less than min_hidden_below = 0.5): dropped.
+  cv::Mat partly = disparity.clone();
+  partly(cv::Rect(window.rect.x, window.rect.y, window.rect.width, window.rect.height / 3)).setTo(disparity_at(3.0));
+  ts::MatchedMask third = ts::matched_mask(partly, 0, 16, 5, projection(), kFb);
+  support.matched = &third;
+  EXPECT_EQ(ts::extract_obstacles(s.points, s.grid, s.density, s.frame, o, nullptr, &support).rejected_floating, 1);
+  // Nearer than the object by less than the margin (tolerance 0.1 m + 3 dz, dz = 0.01 Z^2 here): dropped.
+  support.matched = &hidden;
+  support.depth_spread_per_m2 = 0.01;  // 3 dz = 1.3-1.4 m at 6.7 m: the body at 3 m is still nearer
+  EXPECT_EQ(ts::extract_obstacles(s.points, s.grid, s.density, s.frame, o, nullptr, &support).kept_hidden_base, 1);
+  support.depth_spread_per_m2 = 0.1;  // 3 dz > 13 m: nothing counts as nearer
+  EXPECT_EQ(ts::extract_obstacles(s.points, s.grid, s.density, s.frame, o, nullptr, &support).rejected_floating, 1);
+  support.depth_spread_per_m2 = 0.0;
+  // Off: dropped as floating.
+  o.min_hidden_below = 0.0;
+  EXPECT_EQ(ts::extract_obstacles(s.points, s.grid, s.density, s.frame, o, nullptr, &support).rejected_floating, 1);
+  o.min_hidden_below = 1.5;
   EXPECT_THROW(ts::extract_obstacles(s.points, s.grid, s.density, s.frame, o, nullptr, &support),
                std::invalid_argument);
 }

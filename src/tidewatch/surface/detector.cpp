@@ -235,7 +235,8 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     std::optional<MatchedMask> matched;
     if (disparity16 != nullptr && stereo_ && config_.objects.max_seen_below > 0.0) {
       const StereoOptions& so = stereo_->options();
-      matched = matched_mask(*disparity16, so.min_disparity, so.num_disparities, so.block_size_px, geometry_->p1);
+      matched = matched_mask(*disparity16, so.min_disparity, so.num_disparities, so.block_size_px, geometry_->p1,
+                             geometry_->focal_px() * geometry_->baseline_m());
     }
     // The support-test sample grouped by bearing, so that each component reads only its wedge.
     SupportInput& support = support_;
@@ -253,6 +254,7 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     result.rejected_slope = objects.rejected_slope;
     result.slope_slices = objects.slope_slices;
     result.kept_unseen_base = objects.kept_unseen_base;
+    result.kept_hidden_base = objects.kept_hidden_base;
     result.obstacles = std::move(objects.obstacles);
     // Stereo: objects kept over an unmatched window are widened over their unmatched bodies.
     if (matched) {

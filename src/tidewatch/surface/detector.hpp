@@ -51,6 +51,7 @@ struct DetectionResult {
   int rejected_slope = 0;          ///< objects dropped by the slope test (objects.min/max_rise_angle_deg)
   int slope_slices = 0;            ///< slices removed from objects by the slope test (objects.rise_slice_m)
   int kept_unseen_base = 0;        ///< floating objects kept over an unmatched window (objects.max_seen_below)
+  int kept_hidden_base = 0;        ///< floating objects kept over a nearer object (objects.min_hidden_below)
   int widened_unseen = 0;          ///< of which widened over their unmatched bodies (objects.max_unseen_growth_m)
   std::array<int, 3> grid_dims{0, 0, 0};
   bool imu_available = false;      ///< an IMU sample was given (and imu.use_imu)

@@ -397,6 +397,8 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
   if (!(options.max_base_height_m >= 0.0)) throw std::invalid_argument("obstacle options: max_base_height_m must be >= 0");
   if (!(options.max_seen_below >= 0.0 && options.max_seen_below <= 1.0))
     throw std::invalid_argument("obstacle options: max_seen_below must be in [0, 1]");
+  if (!(options.min_hidden_below >= 0.0 && options.min_hidden_below <= 1.0))
+    throw std::invalid_argument("obstacle options: min_hidden_below must be in [0, 1]");
   if (!(options.min_rise_angle_deg >= 0.0 && options.min_rise_angle_deg < 90.0))
     throw std::invalid_argument("obstacle options: min_rise_angle_deg must be in [0, 90)");
   if (!(options.max_rise_angle_deg > 90.0 && options.max_rise_angle_deg <= 180.0))
@@ -548,21 +550,31 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     const double base_level =
         support != nullptr && support->water_level != nullptr ? support->water_level->level_at(o.min_plane.y()) : 0.0;
     if (options.max_base_height_m > 0.0 && o.min_plane.z() - base_level > options.max_base_height_m) {
-      // Floating: a false match, unless the matcher saw nothing of what lies below it (unseen_base.hpp).
-      bool unseen = false;
-      if (options.max_seen_below > 0.0 && support != nullptr && support->matched != nullptr) {
+      // Floating: a false match, unless the matcher saw nothing of what lies below it, or saw a nearer
+      // object there that hides its base (unseen_base.hpp).
+      bool unseen = false, hidden = false;
+      if ((options.max_seen_below > 0.0 || options.min_hidden_below > 0.0) && support != nullptr &&
+          support->matched != nullptr) {
         window = base_window(o.min_plane.x(), o.max_plane.x(), o.min_plane.y(), o.min_plane.z(), frame,
                              *support->matched);
-        unseen = window.pixels >= options.min_window_px && window.seen_fraction() < options.max_seen_below;
+        const bool decides = window.pixels >= options.min_window_px;
+        unseen = decides && options.max_seen_below > 0.0 && window.seen_fraction() < options.max_seen_below;
+        if (decides && !unseen && options.min_hidden_below > 0.0) {
+          const double near_z = static_cast<double>(o.min_camera.z());
+          const double margin = options.see_through_tolerance_m + 3.0 * support->depth_spread_per_m2 * near_z * near_z;
+          window.nearer = nearer_pixels(window, *support->matched, near_z - margin);
+          hidden = window.nearer_fraction() >= options.min_hidden_below;
+        }
       }
-      if (!unseen) {
+      if (!unseen && !hidden) {
         ++result.rejected_floating;
         continue;
       }
-      o.base_unseen = true;
-      o.unseen_window_px = window.rect;
+      o.base_unseen = unseen;
+      o.base_hidden = hidden;
+      if (unseen) o.unseen_window_px = window.rect;
       o.min_plane.z() = 0.0;
-      ++result.kept_unseen_base;
+      ++(unseen ? result.kept_unseen_base : result.kept_hidden_base);
     }
     o.centre = sum / o.point_count;
     const Eigen::Vector3d c_plane = frame.to_plane(o.centre);

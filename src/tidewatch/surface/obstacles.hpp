@@ -75,6 +75,11 @@ struct ObstacleOptions {
   double max_seen_below = 0.3;
   /// The window must cover at least this many matchable pixels (else the object is dropped as floating).
   int min_window_px = 200;
+  /// Hidden base (not in the paper; stereo input only, see unseen_base.hpp): an object above
+  /// max_base_height_m is also kept, with its base set on the water, when at least this share of that
+  /// window was matched nearer than the object's near side (by see_through_tolerance_m + 3 dz(Z)): a
+  /// nearer obstacle hides its base. 0 = off, [0, 1].
+  double min_hidden_below = 0.5;
   /// Such an object's unmatched body is often wider than its matched part (a hull under a cabin): its
   /// lateral extent grows over the unmatched region beside the window, by at most this much on each
   /// side (grow_unseen_bodies, unseen_growth.hpp). Metres; 0 = off, [0, 50].
@@ -198,6 +203,9 @@ struct Obstacle {
   /// extents are as measured. grow_unseen_bodies (unseen_growth.hpp) may widen the plane and view extents.
   bool base_unseen = false;
   cv::Rect unseen_window_px;    ///< that window in the left image (base_unseen only)
+  /// The object floated above max_base_height_m over a window matched nearer than it
+  /// (ObstacleOptions::min_hidden_below): min_plane.z and min_view.z were set to 0; not widened.
+  bool base_hidden = false;
 
   /// The 8 corners of the view-frame cuboid [lo, hi] (see min_view), in the camera frame.
   std::array<Eigen::Vector3d, 8> view_cuboid_corners(const PlaneFrame& frame, const Eigen::Vector3d& lo,
@@ -216,6 +224,7 @@ struct ObstacleResult {
   int rejected_slope = 0;           ///< components failing the slope test (min/max_rise_angle_deg)
   int slope_slices = 0;             ///< slices removed from components by the slope test (rise_slice_m)
   int kept_unseen_base = 0;         ///< components above max_base_height_m kept by max_seen_below
+  int kept_hidden_base = 0;         ///< components above max_base_height_m kept by min_hidden_below
   int merged = 0;                   ///< components merged into another (merge_gap_m)
 };
 

@@ -12,14 +12,27 @@
 namespace tidewatch::surface {
 
 MatchedMask matched_mask(const cv::Mat& disparity16, int min_disparity, int num_disparities, int block_size_px,
-                         const Eigen::Matrix<double, 3, 4>& p1) {
+                         const Eigen::Matrix<double, 3, 4>& p1, double focal_baseline_px_m) {
   if (disparity16.type() != CV_16SC1) throw std::invalid_argument("matched_mask: expected a CV_16S disparity image");
   MatchedMask mask;
   // Invalid disparities are (min_disparity - 1) * 16 (or smaller, e.g. after speckle filtering).
   cv::compare(disparity16, cv::Scalar(min_disparity * 16), mask.matched, cv::CMP_GE);
   mask.p1 = p1;
   mask.first_column = std::clamp(min_disparity + num_disparities - 1 + block_size_px / 2, 0, disparity16.cols);
+  mask.disparity16 = disparity16;
+  mask.focal_baseline_px_m = focal_baseline_px_m;
   return mask;
+}
+
+long nearer_pixels(const BaseWindow& window, const MatchedMask& mask, double depth_m) {
+  if (!(mask.focal_baseline_px_m > 0.0) || !(depth_m > 0.0) || window.pixels <= 0 || mask.disparity16.empty()) return 0;
+  // Z < depth  <=>  d > f b / depth, in the matcher's 1/16 px steps (invalid disparities are negative
+  // or below the search range, and fail the test for any positive threshold).
+  const double threshold16 = 16.0 * mask.focal_baseline_px_m / depth_m;
+  if (threshold16 >= 32767.0) return 0;
+  cv::Mat nearer;
+  cv::compare(mask.disparity16(window.rect), cv::Scalar(threshold16), nearer, cv::CMP_GT);
+  return cv::countNonZero(nearer);
 }
 
 BaseWindow base_window(double lateral_lo_m, double lateral_hi_m, double near_m, double base_m, const PlaneFrame& frame,
