@@ -33,6 +33,8 @@ surface:
     refine_iterations: 2  # least-squares refinement rounds; an integer in [0, 10]
   above:
     epsilon_m: 0.2  # epsilon: points higher than this are above the surface [m]; a number in [0, 10]
+    near_epsilon_m: 0.12  # not in the paper: the least epsilon, near the camera; epsilon(f) = clamp(epsilon_m f / epsilon_range_m, near_epsilon_m, epsilon_m) at forward distance f; = epsilon_m: one epsilon everywhere [m]; a number in [0, 10]
+    epsilon_range_m: 15  # epsilon(f) reaches epsilon_m at this forward distance [m]; a number in [0.1, 1000]
   level:
     enabled: true  # local water level (not in the paper): cut at epsilon above the water's measured level ahead, not above the plane; true or false
     band_m: 2  # forward-distance band the level is measured in [m]; a number in [0.1, 100]

@@ -399,6 +399,7 @@ TEST(DetectorCloud, AboveSurfaceMatchesPlainFilter) {
   const auto cam = tt::vga_camera();
   ts::SurfaceConfig config;
   config.level.enabled = false;  // the cut with the local water level: test_water_level.cpp
+  config.above.near_epsilon_m = config.above.epsilon_m;  // one epsilon; the falling one: test_water_level.cpp
   auto detector = make_detector(cam, config);
   const tt::RayScene scene = random_scene(21, cam);
   ts::PointCloud cloud;

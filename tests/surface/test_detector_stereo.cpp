@@ -219,7 +219,7 @@ TEST(DetectorStereo, MirrorTestDropsReflectionsOnly) {
   }
   std::cout << "[ mirror test, open seed 9 ] dropped " << dropped << "; with the test TP " << with.tp << " FP " << with.fp
             << ", without TP " << without.tp << " FP " << without.fp << "\n";
-  EXPECT_GE(dropped, 2);
+  EXPECT_GE(dropped, 1);  // 2 with one epsilon of 0.2 m; with the lower near epsilon one patch is no longer dropped
   EXPECT_EQ(with.tp, without.tp);
   EXPECT_EQ(with.fp, without.fp - dropped);
 }

@@ -10,6 +10,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "surface/ray_scene.hpp"
@@ -253,24 +254,55 @@ TEST(WaterLevel, FloatCutKeepsWhatLevelAtKeeps) {
   by_hand.max_level_m = 0.25;
   ASSERT_LT(by_hand.c0 + 2.0 * (by_hand.c1 + 2.0 * by_hand.c2), -0.05);
   ASSERT_GT(by_hand.c0 + 19.0 * (by_hand.c1 + 19.0 * by_hand.c2), 0.3);
-  const double eps = 0.2;
   const ts::WaterLevelResult none;
-  for (const ts::WaterLevelResult* level : std::vector<const ts::WaterLevelResult*>{&r, &by_hand, &none}) {
-    const ts::WaterLevelResult& l = *level;
-    const ts::WaterLevelCut cut = ts::WaterLevelCut::of(l, eps);
-    int above = 0, below = 0;
-    for (double f = -3.0; f <= 26.0; f += 0.013) {
-      for (double h = 0.0; h <= 0.6; h += 0.0007) {
-        const double at = eps + l.level_at(f);
-        if (std::abs(h - at) < 1e-5) continue;
-        const bool expected = h > at;
-        ASSERT_EQ(cut.keeps(static_cast<float>(f), static_cast<float>(h)), expected) << "f " << f << " h " << h;
-        (expected ? above : below) += 1;
+  // One epsilon (0.2 m), and an epsilon falling towards the camera (above.near_epsilon_m), against
+  // AboveSurfaceOptions::epsilon_at plus level_at.
+  ts::AboveSurfaceOptions one, falling, steep_fall;
+  one.near_epsilon_m = one.epsilon_m;
+  falling.near_epsilon_m = 0.1;
+  falling.epsilon_range_m = 20.0;
+  steep_fall.near_epsilon_m = 0.12;
+  steep_fall.epsilon_range_m = 9.0;
+  for (const ts::AboveSurfaceOptions& above_options : {one, falling, steep_fall}) {
+    for (const ts::WaterLevelResult* level : std::vector<const ts::WaterLevelResult*>{&r, &by_hand, &none}) {
+      const ts::WaterLevelResult& l = *level;
+      const ts::WaterLevelCut cut =
+          above_options.near_epsilon_m < above_options.epsilon_m
+              ? ts::WaterLevelCut::of(l, above_options.epsilon_m, above_options.near_epsilon_m, above_options.epsilon_range_m)
+              : ts::WaterLevelCut::of(l, above_options.epsilon_m);
+      int above = 0, below = 0;
+      for (double f = -3.0; f <= 26.0; f += 0.013) {
+        for (double h = 0.0; h <= 0.6; h += 0.0007) {
+          const double at = above_options.epsilon_at(f) + l.level_at(f);
+          if (std::abs(h - at) < 1e-5) continue;
+          const bool expected = h > at;
+          ASSERT_EQ(cut.keeps(static_cast<float>(f), static_cast<float>(h)), expected)
+              << "f " << f << " h " << h << " near epsilon " << above_options.near_epsilon_m;
+          (expected ? above : below) += 1;
+        }
       }
+      EXPECT_GT(above, 1000);
+      EXPECT_GT(below, 1000);
     }
-    EXPECT_GT(above, 1000);
-    EXPECT_GT(below, 1000);
   }
+}
+
+TEST(AboveSurface, EpsilonFallsTowardsTheCamera) {
+  ts::AboveSurfaceOptions o;
+  o.near_epsilon_m = o.epsilon_m;
+  for (const double f : {-1.0, 0.0, 5.0, 19.0, 40.0}) EXPECT_DOUBLE_EQ(o.epsilon_at(f), 0.2) << f;  // one epsilon
+  o.near_epsilon_m = 0.12;
+  o.epsilon_range_m = 20.0;
+  EXPECT_DOUBLE_EQ(o.epsilon_at(-1.0), 0.12);
+  EXPECT_DOUBLE_EQ(o.epsilon_at(0.0), 0.12);
+  EXPECT_DOUBLE_EQ(o.epsilon_at(12.0), 0.12);  // 0.2 x 12 / 20 = 0.12: the ramp starts here
+  EXPECT_NEAR(o.epsilon_at(15.0), 0.15, 1e-12);
+  EXPECT_DOUBLE_EQ(o.epsilon_at(20.0), 0.2);
+  EXPECT_DOUBLE_EQ(o.epsilon_at(30.0), 0.2);
+  // More than epsilon_m near the camera is a configuration error naming the field.
+  ts::SurfaceConfig config;
+  config.above.near_epsilon_m = 0.3;
+  tidewatch::testing::expect_error_naming<tidewatch::ConfigError>([&] { config.validate(); }, "above.near_epsilon_m");
 }
 
 TEST(WaterLevel, BadOptionsNameTheField) {
@@ -303,7 +335,11 @@ TEST(WaterLevel, BadOptionsNameTheField) {
 // Step 7 with the level (the vectorised pass) against a plain loop: in range and higher than epsilon
 // plus level_at(forward) above the fitted plane, in cloud order. Points within 1e-4 m of the cut are not
 // compared (float against double).
-TEST(WaterLevel, AboveSurfaceWithTheLevelMatchesPlainFilter) {
+// With above.near_epsilon_m, epsilon_at(forward) replaces epsilon, with the level and without it.
+class AboveSurfaceCut : public ::testing::TestWithParam<std::tuple<bool, double>> {};
+
+TEST_P(AboveSurfaceCut, MatchesPlainFilter) {
+  const auto [with_level, near_epsilon_m] = GetParam();
   const auto cam = tt::vga_camera();
   RisingWater w;
   w.b = 0.0;
@@ -313,20 +349,27 @@ TEST(WaterLevel, AboveSurfaceWithTheLevelMatchesPlainFilter) {
   ts::PointCloud cloud;
   cloud.points = rising_water_cloud(w, boxes, cam, 7);
   ts::SurfaceConfig config;
-  config.level.enabled = true;
+  config.level.enabled = with_level;
+  config.above.near_epsilon_m = near_epsilon_m;
   ts::SurfaceDetector detector(config, ts::ideal_stereo_geometry({cam.width, cam.height}, cam.f, cam.cx, cam.cy, 0.2));
   const auto r = detector.detect_cloud(cloud, ts::ImuAttitude{0, 0, 0});
-  ASSERT_TRUE(r.water_level.applied);
-  EXPECT_GT(r.water_level.level_at(18.0), 0.05);
+  ASSERT_EQ(r.water_level.applied, with_level);
+  if (with_level) {
+    EXPECT_GT(r.water_level.level_at(18.0), 0.05);
+  }
   const Eigen::Vector3d n = r.plane.normal();
-  const double d = r.plane.offset(), eps = config.above.epsilon_m;
+  const double d = r.plane.offset();
   const Eigen::Vector3d forward = r.frame.rotation.row(1).transpose();
   std::vector<ts::Point3f> expected, ambiguous;
+  int between_cuts = 0;
   for (const auto& p : cloud.points) {
     const Eigen::Vector3d q = p.cast<double>();
     if (q.norm() < config.range.min_range_m || q.norm() > config.range.max_range_m) continue;
-    const double cut = eps + r.water_level.level_at(forward.dot(q - r.frame.origin));
+    const double f = forward.dot(q - r.frame.origin);
+    const double cut = config.above.epsilon_at(f) + r.water_level.level_at(f);
     const double h = n.dot(q) + d;
+    // Points the first cut (at the least epsilon) keeps and the second must take out.
+    if (h > std::min(config.above.near_epsilon_m, config.above.epsilon_m) + 1e-4 && h < cut - 1e-4) ++between_cuts;
     if (std::abs(h - cut) < 1e-4) {
       ambiguous.push_back(p);
     } else if (h > cut) {
@@ -334,6 +377,9 @@ TEST(WaterLevel, AboveSurfaceWithTheLevelMatchesPlainFilter) {
     }
   }
   ASSERT_GT(expected.size(), 500u);
+  if (with_level || near_epsilon_m < config.above.epsilon_m) {
+    EXPECT_GT(between_cuts, 40);
+  }
   std::vector<ts::Point3f> got;
   for (const auto& p : r.above_water.points) {
     if (std::find(ambiguous.begin(), ambiguous.end(), p) == ambiguous.end()) got.push_back(p);
@@ -341,6 +387,9 @@ TEST(WaterLevel, AboveSurfaceWithTheLevelMatchesPlainFilter) {
   ASSERT_EQ(got.size(), expected.size());
   for (std::size_t i = 0; i < got.size(); ++i) ASSERT_EQ(got[i], expected[i]) << "point " << i;
 }
+
+INSTANTIATE_TEST_SUITE_P(LevelAndNearEpsilon, AboveSurfaceCut,
+                         ::testing::Combine(::testing::Bool(), ::testing::Values(0.2, 0.12, 0.08)));
 
 // Water flat to 8 m and rising to 0.17 m at 18 m: a swell crest there (a low hump 0.17 m above the water
 // around it) comes through a plain epsilon cut and not through the level; a buoy standing on the same

@@ -1,9 +1,15 @@
 #include "tidewatch/surface/config.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
 namespace tidewatch::surface {
+
+double AboveSurfaceOptions::epsilon_at(double forward_m) const {
+  return std::clamp(epsilon_m * forward_m / epsilon_range_m, near_epsilon_m, epsilon_m);
+}
+
 void SurfaceConfig::describe(ParamList& list) {
   {
     ScopedPrefix s(list, "stereo");
@@ -57,6 +63,10 @@ void SurfaceConfig::describe(ParamList& list) {
   {
     ScopedPrefix s(list, "above");
     list.add("epsilon_m", &above.epsilon_m, 0.0, 10.0, "m", "epsilon: points higher than this are above the surface");
+    list.add("near_epsilon_m", &above.near_epsilon_m, 0.0, 10.0, "m",
+             "not in the paper: the least epsilon, near the camera; epsilon(f) = clamp(epsilon_m f / epsilon_range_m, "
+             "near_epsilon_m, epsilon_m) at forward distance f; = epsilon_m: one epsilon everywhere");
+    list.add("epsilon_range_m", &above.epsilon_range_m, 0.1, 1000.0, "m", "epsilon(f) reaches epsilon_m at this forward distance");
   }
   {
     ScopedPrefix s(list, "level");
@@ -197,6 +207,10 @@ void SurfaceConfig::validate() const {
   if (objects.max_base_height_m > 0.0 && objects.max_base_height_m <= above.epsilon_m) {
     throw ConfigError("objects.max_base_height_m = " + std::to_string(objects.max_base_height_m) +
                       ": expected 0 (off) or more than above.epsilon_m = " + std::to_string(above.epsilon_m));
+  }
+  if (above.near_epsilon_m > above.epsilon_m) {
+    throw ConfigError("above.near_epsilon_m = " + std::to_string(above.near_epsilon_m) +
+                      ": expected at most above.epsilon_m = " + std::to_string(above.epsilon_m));
   }
   if (objects.support_sample_points < 1000) {
     throw ConfigError("objects.support_sample_points = " + std::to_string(objects.support_sample_points) +

@@ -24,9 +24,16 @@ struct ImuOptions {
   CameraMount mount;     ///< camera-to-IMU rotation (roll/pitch/yaw offsets, deg)
 };
 
-/// Algorithm 1 step 7: points with height > epsilon_m above the plane are kept.
+/// Algorithm 1 step 7: points with height > epsilon above the plane are kept. Not in the paper: epsilon may
+/// fall towards the camera, epsilon(f) = clamp(epsilon_m f / epsilon_range_m, near_epsilon_m, epsilon_m)
+/// at forward distance f, for low obstacles near the boat (docs/surface.md, "A lower epsilon near the boat").
 struct AboveSurfaceOptions {
-  double epsilon_m = 0.2;  ///< epsilon (paper: 20 cm, bounded by the waves tolerated and the smallest obstacle)
+  double epsilon_m = 0.2;       ///< epsilon (paper: 20 cm, bounded by the waves tolerated and the smallest obstacle)
+  double near_epsilon_m = 0.12;  ///< the least epsilon, near the camera; = epsilon_m: one epsilon everywhere
+  double epsilon_range_m = 15;   ///< epsilon(f) reaches epsilon_m at this forward distance
+
+  /// epsilon at forward distance f, m.
+  double epsilon_at(double forward_m) const;
 };
 
 struct SurfaceConfig {

@@ -144,12 +144,16 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
   result.frame = make_plane_frame(result.plane.plane);
   result.times.plane_ms = ms_since(t0);
 
-  // 7: AboveSurface <- Cloud(height > epsilon), within the range limits.
+  // 7: AboveSurface <- Cloud(height > epsilon), within the range limits. Where epsilon falls towards the
+  // camera (above.near_epsilon_m), this cut is at the least epsilon and the voxelisation cuts again at
+  // epsilon(forward).
   t0 = Clock::now();
+  const AboveSurfaceOptions& above_options = config_.above;
+  const bool one_epsilon = !(above_options.near_epsilon_m < above_options.epsilon_m);
   {
     const Eigen::Vector3f n = result.plane.normal().cast<float>();
     const float d = static_cast<float>(result.plane.offset());
-    const float eps = static_cast<float>(config_.above.epsilon_m);
+    const float eps = static_cast<float>(std::min(above_options.near_epsilon_m, above_options.epsilon_m));
     // The points above go straight into the result, with room for as many as last frame's (no growth
     // copies when the scene changes little); the level's cut compacts them in place (voxelise_above).
     std::vector<Point3f>& above = result.above_water.points;
@@ -214,11 +218,13 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
   result.times.level_ms = ms_since(t0);
 
   // 8-9: PointDensity <- PDEstimation(AboveSurface) (voxels + 3D box filter); 3Dblobs <- Threshold.
-  // With a local water level, the points above epsilon are cut again at epsilon plus the level where they
-  // are, in the voxelisation's pass to the plane frame.
+  // With a local water level, or an epsilon that falls towards the camera, the points above are cut again
+  // at epsilon(forward) plus the level where they are, in the voxelisation's pass to the plane frame.
   t0 = Clock::now();
-  if (result.water_level.applied) {
-    voxelise_above(result.above_water.points, WaterLevelCut::of(result.water_level, config_.above.epsilon_m),
+  if (result.water_level.applied || !one_epsilon) {
+    voxelise_above(result.above_water.points,
+                   WaterLevelCut::of(result.water_level, above_options.epsilon_m, above_options.near_epsilon_m,
+                                     above_options.epsilon_range_m),
                    result.frame, density_options_, grid_);
   } else {
     voxelise(result.above_water.points, result.frame, density_options_, grid_);

@@ -32,16 +32,22 @@ double WaterLevelResult::level_at(double forward_m) const {
 }
 
 WaterLevelCut WaterLevelCut::of(const WaterLevelResult& level, double epsilon_m) {
+  return of(level, epsilon_m, epsilon_m, 1.0);
+}
+
+WaterLevelCut WaterLevelCut::of(const WaterLevelResult& level, double epsilon_m, double near_epsilon_m,
+                                double epsilon_range_m) {
   WaterLevelCut cut;
   cut.epsilon_m = static_cast<float>(epsilon_m);
-  cut.max_cut_m = cut.epsilon_m;
+  cut.near_epsilon_m = static_cast<float>(std::min(near_epsilon_m, epsilon_m));
+  cut.epsilon_slope = static_cast<float>(epsilon_m / epsilon_range_m);
   if (!level.applied) return cut;
   cut.c0 = static_cast<float>(level.c0);
   cut.c1 = static_cast<float>(level.c1);
   cut.c2 = static_cast<float>(level.c2);
   cut.forward_lo = static_cast<float>(level.forward_lo);
   cut.forward_hi = static_cast<float>(level.forward_hi);
-  cut.max_cut_m = static_cast<float>(epsilon_m + level.max_level_m);
+  cut.max_level_m = static_cast<float>(level.max_level_m);
   return cut;
 }
 

@@ -55,22 +55,36 @@ struct WaterLevelResult {
 };
 
 /// The second cut in float, for the per-point loops: keeps(forward, height) is
-/// height > epsilon + level_at(forward), up to float rounding. With no level applied it is height > epsilon.
+/// height > epsilon(forward) + level_at(forward), up to float rounding, where epsilon(f) =
+/// clamp(slope f, near_epsilon_m, epsilon_m) (AboveSurfaceOptions::epsilon_at, slope = epsilon_m /
+/// epsilon_range_m). With one epsilon and no level applied it is height > epsilon.
 struct WaterLevelCut {
-  float epsilon_m = 0;      ///< the cut where the level is 0
-  float max_cut_m = 0;      ///< epsilon + the level's clamp
+  float epsilon_m = 0;       ///< epsilon far ahead (the largest)
+  float near_epsilon_m = 0;  ///< the least epsilon, near the camera
+  float epsilon_slope = 0;   ///< epsilon per metre ahead between the two
+  float max_level_m = 0;     ///< the level's clamp
   float c0 = 0, c1 = 0, c2 = 0, forward_lo = 0, forward_hi = 0;
 
+  /// One epsilon everywhere.
   static WaterLevelCut of(const WaterLevelResult& level, double epsilon_m);
+  /// epsilon(f) from near_epsilon_m up to epsilon_m, reached at epsilon_range_m ahead.
+  static WaterLevelCut of(const WaterLevelResult& level, double epsilon_m, double near_epsilon_m,
+                          double epsilon_range_m);
   /// Branch-free: the clamps are selects between members (a literal 0 bound compiles to a branch).
   bool keeps(float forward_m, float height_m) const {
+    float e = epsilon_slope * forward_m;
+    e = e < near_epsilon_m ? near_epsilon_m : e;
+    e = e > epsilon_m ? epsilon_m : e;
     float f = forward_m < forward_lo ? forward_lo : forward_m;
     f = f > forward_hi ? forward_hi : f;
-    float cut = epsilon_m + (c0 + f * (c1 + f * c2));
-    cut = cut < epsilon_m ? epsilon_m : cut;
-    cut = cut > max_cut_m ? max_cut_m : cut;
-    return height_m > cut;
+    float level = c0 + f * (c1 + f * c2);
+    level = level < zero_ ? zero_ : level;
+    level = level > max_level_m ? max_level_m : level;
+    return height_m > e + level;
   }
+
+ private:
+  float zero_ = 0;  // a member, not a literal: see keeps()
 };
 
 /// Fits the level on `plane_points` (plane frame: lateral, forward, height; see plane_frame.hpp), in
