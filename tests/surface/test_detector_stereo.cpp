@@ -223,3 +223,47 @@ TEST(DetectorStereo, MirrorTestDropsReflectionsOnly) {
   EXPECT_EQ(with.tp, without.tp);
   EXPECT_EQ(with.fp, without.fp - dropped);
 }
+
+// The hidden-base rule (objects.min_hidden_below, unseen_base.hpp) on seed 21 of the open scenario,
+// whose buoy 13.7 m away stands behind a boat 4.9 m away that hides its lower 40 % (docs/surface.md):
+// without the rule the buoy's visible part floats over the boat and is dropped as a false match; with
+// it the buoy is found, and every object the rule keeps is a box on an obstacle of the ground truth.
+TEST(DetectorStereo, HiddenBaseKeepsABuoyBehindABoat) {
+  sim::MaritimeSimConfig config = sim::MaritimeSimConfig::scenario("open");
+  config.seed = 21;
+  const sim::MaritimeRenderer renderer(config, 2);
+  ts::SurfaceConfig off;
+  off.objects.min_hidden_below = 0.0;
+  ts::SurfaceDetector with_rule(ts::SurfaceConfig{}, geometry_of(renderer));
+  ts::SurfaceDetector without_rule(off, geometry_of(renderer));
+  int kept_hidden = 0;
+  for (int i = 0; i < 2; ++i) {
+    const auto f = renderer.render(i);
+    const ts::ImuAttitude imu{f.imu.roll_rad, f.imu.pitch_rad, 0.0};
+    const auto a = with_rule.detect_stereo(f.left, f.right, imu);
+    const auto b = without_rule.detect_stereo(f.left, f.right, imu);
+    const auto buoy = std::find_if(f.truth.obstacles.begin(), f.truth.obstacles.end(), [](const auto& o) {
+      return o.kind == "buoy" && std::abs(o.distance_m - 13.7) < 0.5;
+    });
+    ASSERT_NE(buoy, f.truth.obstacles.end()) << "frame " << i << ": the scene changed";
+    EXPECT_LT(buoy->visible_fraction, 0.8);
+    const auto best_iou = [&](const ts::DetectionResult& r) {
+      double best = 0.0;
+      for (const auto& rect : r.boxes.kept_rects()) best = std::max(best, sim::box_iou(rect, buoy->box_px));
+      return best;
+    };
+    EXPECT_GE(best_iou(a), 0.5) << "frame " << i;
+    EXPECT_LT(best_iou(b), 0.5) << "frame " << i;
+    EXPECT_EQ(b.kept_hidden_base, 0);
+    for (std::size_t k = 0; k < a.obstacles.size(); ++k) {
+      if (!a.obstacles[k].base_hidden || !a.boxes.kept[k]) continue;
+      ++kept_hidden;
+      const auto& box = a.boxes.boxes[k];
+      const cv::Rect2d r(box.x, box.y, box.width, box.height);
+      double on_truth = 0.0;
+      for (const auto& o : f.truth.obstacles) on_truth = std::max(on_truth, sim::box_iou(r, o.box_px));
+      EXPECT_GE(on_truth, 0.5) << "frame " << i << ": box " << r << " kept by the rule is on no obstacle";
+    }
+  }
+  EXPECT_GE(kept_hidden, 2);
+}

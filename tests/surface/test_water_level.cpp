@@ -303,6 +303,11 @@ TEST(AboveSurface, EpsilonFallsTowardsTheCamera) {
   ts::SurfaceConfig config;
   config.above.near_epsilon_m = 0.3;
   tidewatch::testing::expect_error_naming<tidewatch::ConfigError>([&] { config.validate(); }, "above.near_epsilon_m");
+  config.above.near_epsilon_m = std::nan("");
+  tidewatch::testing::expect_error_naming<tidewatch::ConfigError>([&] { config.validate(); }, "above.near_epsilon_m");
+  config = {};
+  config.above.epsilon_range_m = 0.0;
+  tidewatch::testing::expect_error_naming<tidewatch::ConfigError>([&] { config.validate(); }, "above.epsilon_range_m");
 }
 
 TEST(WaterLevel, BadOptionsNameTheField) {

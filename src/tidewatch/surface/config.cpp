@@ -208,6 +208,12 @@ void SurfaceConfig::validate() const {
     throw ConfigError("objects.max_base_height_m = " + std::to_string(objects.max_base_height_m) +
                       ": expected 0 (off) or more than above.epsilon_m = " + std::to_string(above.epsilon_m));
   }
+  if (!(above.epsilon_range_m > 0.0 && above.epsilon_range_m <= 1000.0)) {
+    throw ConfigError("above.epsilon_range_m = " + std::to_string(above.epsilon_range_m) + ": expected (0, 1000] m");
+  }
+  if (!(above.near_epsilon_m >= 0.0)) {
+    throw ConfigError("above.near_epsilon_m = " + std::to_string(above.near_epsilon_m) + ": expected at least 0");
+  }
   if (above.near_epsilon_m > above.epsilon_m) {
     throw ConfigError("above.near_epsilon_m = " + std::to_string(above.near_epsilon_m) +
                       ": expected at most above.epsilon_m = " + std::to_string(above.epsilon_m));

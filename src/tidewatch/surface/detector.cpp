@@ -239,7 +239,8 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
   {
     // Stereo: where the matcher found a disparity, for the unseen-base rule (objects.max_seen_below).
     std::optional<MatchedMask> matched;
-    if (disparity16 != nullptr && stereo_ && config_.objects.max_seen_below > 0.0) {
+    if (disparity16 != nullptr && stereo_ &&
+        (config_.objects.max_seen_below > 0.0 || config_.objects.min_hidden_below > 0.0)) {
       const StereoOptions& so = stereo_->options();
       matched = matched_mask(*disparity16, so.min_disparity, so.num_disparities, so.block_size_px, geometry_->p1,
                              geometry_->focal_px() * geometry_->baseline_m());
