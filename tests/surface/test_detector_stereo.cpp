@@ -247,13 +247,9 @@ TEST(DetectorStereo, HiddenBaseKeepsABuoyBehindABoat) {
     });
     ASSERT_NE(buoy, f.truth.obstacles.end()) << "frame " << i << ": the scene changed";
     EXPECT_LT(buoy->visible_fraction, 0.8);
-    const auto best_iou = [&](const ts::DetectionResult& r) {
-      double best = 0.0;
-      for (const auto& rect : r.boxes.kept_rects()) best = std::max(best, sim::box_iou(rect, buoy->box_px));
-      return best;
-    };
-    EXPECT_GE(best_iou(a), 0.5) << "frame " << i;
-    EXPECT_LT(best_iou(b), 0.5) << "frame " << i;
+    const auto at = static_cast<std::size_t>(buoy - f.truth.obstacles.begin());
+    EXPECT_GE(sim::score_frame(f.truth, a.boxes.kept_rects()).obstacles[at].best_iou, 0.5) << "frame " << i;
+    EXPECT_LT(sim::score_frame(f.truth, b.boxes.kept_rects()).obstacles[at].best_iou, 0.5) << "frame " << i;
     EXPECT_EQ(b.kept_hidden_base, 0);
     for (std::size_t k = 0; k < a.obstacles.size(); ++k) {
       if (!a.obstacles[k].base_hidden || !a.boxes.kept[k]) continue;

@@ -271,6 +271,19 @@ Scene floating_scene() {
   ts::threshold_density(s.grid, s.frame, d, 1.0, s.density, tmp);
   return s;
 }
+
+// extract_obstacles on the scene, with the support input (the matcher's mask, the depth spread).
+ts::ObstacleResult extract(const Scene& s, const ts::ObstacleOptions& o, const ts::SupportInput& support) {
+  return ts::extract_obstacles(s.points, s.grid, s.density, s.frame, o, nullptr, &support);
+}
+
+// The floating object dropped as a false match and the two on the water kept; no base rule kept anything.
+void expect_dropped_as_floating(const ts::ObstacleResult& r) {
+  EXPECT_EQ(r.obstacles.size(), 2u);
+  EXPECT_EQ(r.rejected_floating, 1);
+  EXPECT_EQ(r.kept_unseen_base, 0);
+  EXPECT_EQ(r.kept_hidden_base, 0);
+}
 }  // namespace
 
 TEST(ExtractObstacles, FloatingObjectKeptOnlyOverAnUnmatchedWindow) {
@@ -285,17 +298,14 @@ TEST(ExtractObstacles, FloatingObjectKeptOnlyOverAnUnmatchedWindow) {
   ts::MatchedMask seen = mask_of(cv::Mat(kHeight, kWidth, CV_8U, cv::Scalar(1)));
   ts::SupportInput support;
   support.matched = &seen;
-  const auto over_water = ts::extract_obstacles(s.points, s.grid, s.density, s.frame, o, nullptr, &support);
-  EXPECT_EQ(over_water.obstacles.size(), 2u);
-  EXPECT_EQ(over_water.rejected_floating, 1);
-  EXPECT_EQ(over_water.kept_unseen_base, 0);
+  expect_dropped_as_floating(extract(s, o, support));
   // Unmatched below it only: kept, its base on the water, the window recorded.
   cv::Mat hull(kHeight, kWidth, CV_8U, cv::Scalar(1));
   const ts::BaseWindow expected = ts::base_window(-0.3, 0.3, 6.7, 0.75, s.frame, seen);
   hull(cv::Rect(0, expected.rect.y, kWidth, expected.rect.height)).setTo(0);
   ts::MatchedMask unseen = mask_of(hull);
   support.matched = &unseen;
-  const auto kept = ts::extract_obstacles(s.points, s.grid, s.density, s.frame, o, nullptr, &support);
+  const auto kept = extract(s, o, support);
   ASSERT_EQ(kept.obstacles.size(), 3u);
   EXPECT_EQ(kept.rejected_floating, 0);
   EXPECT_EQ(kept.kept_unseen_base, 1);
@@ -315,14 +325,13 @@ TEST(ExtractObstacles, FloatingObjectKeptOnlyOverAnUnmatchedWindow) {
   EXPECT_EQ(flagged, 1);
   // Off, or a window below min_window_px: dropped as before.
   o.max_seen_below = 0.0;
-  EXPECT_EQ(ts::extract_obstacles(s.points, s.grid, s.density, s.frame, o, nullptr, &support).obstacles.size(), 2u);
+  EXPECT_EQ(extract(s, o, support).obstacles.size(), 2u);
   o.max_seen_below = 0.3;
   o.min_window_px = 1000000;
-  EXPECT_EQ(ts::extract_obstacles(s.points, s.grid, s.density, s.frame, o, nullptr, &support).obstacles.size(), 2u);
+  EXPECT_EQ(extract(s, o, support).obstacles.size(), 2u);
   o.min_window_px = 200;
   o.max_seen_below = 1.5;
-  EXPECT_THROW(ts::extract_obstacles(s.points, s.grid, s.density, s.frame, o, nullptr, &support),
-               std::invalid_argument);
+  EXPECT_THROW(extract(s, o, support), std::invalid_argument);
 }
 
 TEST(NearerPixels, CountsMatchedPixelsNearerThanADepth) {
@@ -366,10 +375,7 @@ TEST(ExtractObstacles, FloatingObjectKeptOverANearerObjectThatHidesItsBase) {
   ts::MatchedMask water = ts::matched_mask(disparity, 0, 16, 5, projection(), kFb);
   ts::SupportInput support;
   support.matched = &water;
-  const auto over_water = ts::extract_obstacles(s.points, s.grid, s.density, s.frame, o, nullptr, &support);
-  EXPECT_EQ(over_water.obstacles.size(), 2u);
-  EXPECT_EQ(over_water.rejected_floating, 1);
-  EXPECT_EQ(over_water.kept_hidden_base, 0);
+  expect_dropped_as_floating(extract(s, o, support));
   // A nearer body (3 m) over the whole window below it: kept, its base on the water.
   const ts::BaseWindow window = ts::base_window(-0.3, 0.3, 6.7, 0.75, s.frame, water);
   ASSERT_GT(window.pixels, o.min_window_px);
@@ -377,7 +383,7 @@ TEST(ExtractObstacles, FloatingObjectKeptOverANearerObjectThatHidesItsBase) {
   occluded(window.rect).setTo(disparity_at(3.0));
   ts::MatchedMask hidden = ts::matched_mask(occluded, 0, 16, 5, projection(), kFb);
   support.matched = &hidden;
-  const auto kept = ts::extract_obstacles(s.points, s.grid, s.density, s.frame, o, nullptr, &support);
+  const auto kept = extract(s, o, support);
   ASSERT_EQ(kept.obstacles.size(), 3u);
   EXPECT_EQ(kept.rejected_floating, 0);
   EXPECT_EQ(kept.kept_hidden_base, 1);
@@ -397,20 +403,19 @@ TEST(ExtractObstacles, FloatingObjectKeptOverANearerObjectThatHidesItsBase) {
   partly(cv::Rect(window.rect.x, window.rect.y, window.rect.width, window.rect.height / 3)).setTo(disparity_at(3.0));
   ts::MatchedMask third = ts::matched_mask(partly, 0, 16, 5, projection(), kFb);
   support.matched = &third;
-  EXPECT_EQ(ts::extract_obstacles(s.points, s.grid, s.density, s.frame, o, nullptr, &support).rejected_floating, 1);
+  EXPECT_EQ(extract(s, o, support).rejected_floating, 1);
   // Nearer than the object by less than the margin (tolerance 0.1 m + 3 dz, dz = 0.01 Z^2 here): dropped.
   support.matched = &hidden;
   support.depth_spread_per_m2 = 0.01;  // 3 dz = 1.3-1.4 m at 6.7 m: the body at 3 m is still nearer
-  EXPECT_EQ(ts::extract_obstacles(s.points, s.grid, s.density, s.frame, o, nullptr, &support).kept_hidden_base, 1);
+  EXPECT_EQ(extract(s, o, support).kept_hidden_base, 1);
   support.depth_spread_per_m2 = 0.1;  // 3 dz > 13 m: nothing counts as nearer
-  EXPECT_EQ(ts::extract_obstacles(s.points, s.grid, s.density, s.frame, o, nullptr, &support).rejected_floating, 1);
+  EXPECT_EQ(extract(s, o, support).rejected_floating, 1);
   support.depth_spread_per_m2 = 0.0;
   // Off: dropped as floating.
   o.min_hidden_below = 0.0;
-  EXPECT_EQ(ts::extract_obstacles(s.points, s.grid, s.density, s.frame, o, nullptr, &support).rejected_floating, 1);
+  EXPECT_EQ(extract(s, o, support).rejected_floating, 1);
   o.min_hidden_below = 1.5;
-  EXPECT_THROW(ts::extract_obstacles(s.points, s.grid, s.density, s.frame, o, nullptr, &support),
-               std::invalid_argument);
+  EXPECT_THROW(extract(s, o, support), std::invalid_argument);
 }
 
 namespace {
