@@ -153,7 +153,7 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
   {
     const Eigen::Vector3f n = result.plane.normal().cast<float>();
     const float d = static_cast<float>(result.plane.offset());
-    const float eps = static_cast<float>(std::min(above_options.near_epsilon_m, above_options.epsilon_m));
+    const float eps = static_cast<float>(above_options.near_epsilon_m);  // at most epsilon_m (validate())
     // The points above go straight into the result, with room for as many as last frame's (no growth
     // copies when the scene changes little); the level's cut compacts them in place (voxelise_above).
     std::vector<Point3f>& above = result.above_water.points;
