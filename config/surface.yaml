@@ -92,3 +92,9 @@ reflections:
   max_colour_residual: 0.25  # residual off that line relative to the obstacle-water distance: at most this; a number in [0, 10]
   use_image_above: true  # no detected obstacle in mirror geometry: take the obstacle colour from the image strip above the box; true or false
   above_rows_fraction: 0.3  # that strip's height as a share of the box height (at least 3 rows); a number in [0.01, 10]
+enclosed:
+  enabled: true  # enclosure test (stereo only): drop a box inside a nearer obstacle's box whose surrounding pixels are that nearer surface (a patch of wrong disparities on it); true or false
+  min_cover: 0.9  # share of the box inside the nearer obstacle's box; a number in [0.01, 1]
+  ring_px: 4  # width of the ring of pixels read around the box [px]; an integer in [1, 1000]
+  min_ring_matched: 0.1  # share of the ring matched, else inconclusive (kept); a number in [0, 1]
+  min_nearer_share: 0.85  # share of the ring's matched pixels nearer than the box's obstacle (by the support test's margin) to drop it; a number in [0.01, 1]

@@ -98,7 +98,8 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
                    {"see_through", r.rejected_see_through},
                    {"slope", r.rejected_slope},
                    {"slope_slices", r.slope_slices},
-                   {"reflection", r.reflections.dropped}};
+                   {"reflection", r.reflections.dropped},
+                   {"enclosed", r.enclosed.dropped}};
   j["unseen_base"] = {{"kept", r.kept_unseen_base}, {"widened", r.widened_unseen}};
   j["hidden_base"] = {{"kept", r.kept_hidden_base}};
   json obs = json::array();
@@ -131,6 +132,14 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
       if (std::isfinite(c.strip_depth_m)) jr["strip_depth_m"] = c.strip_depth_m;
       if (std::isfinite(c.strip_contrast)) jr["strip_contrast"] = c.strip_contrast;
       jo["reflection"] = jr;
+    }
+    if (i < r.enclosed.checks.size() && r.enclosed.checks[i].checked) {
+      const auto& c = r.enclosed.checks[i];
+      jo["enclosed"] = {{"by", c.enclosing},
+                        {"ring_px", c.ring_pixels},
+                        {"ring_matched", c.ring_matched},
+                        {"ring_nearer", c.ring_nearer},
+                        {"dropped", c.dropped}};
     }
     obs.push_back(jo);
   }

@@ -263,3 +263,36 @@ TEST(DetectorStereo, HiddenBaseKeepsABuoyBehindABoat) {
   }
   EXPECT_GE(kept_hidden, 2);
 }
+
+// Open seed 20, frames 15 and 19: a patch of wrong disparities on the boat 2.3 m ahead is reconstructed
+// 7.1 m away, inside the boat's box, and scored a false positive; the enclosure test drops it and only
+// boxes that match no obstacle.
+TEST(DetectorStereo, EnclosureTestDropsAPatchOnABoat) {
+  sim::MaritimeSimConfig config = sim::MaritimeSimConfig::scenario("open");
+  config.seed = 20;
+  const sim::MaritimeRenderer renderer(config, 20);
+  ts::SurfaceConfig off;
+  off.enclosed.enabled = false;
+  ts::SurfaceDetector with_test(ts::SurfaceConfig{}, geometry_of(renderer));
+  ts::SurfaceDetector without_test(off, geometry_of(renderer));
+  for (const int i : {15, 19}) {
+    const auto f = renderer.render(i);
+    const ts::ImuAttitude imu{f.imu.roll_rad, f.imu.pitch_rad, 0.0};
+    const auto a = with_test.detect_stereo(f.left, f.right, imu);
+    const auto b = without_test.detect_stereo(f.left, f.right, imu);
+    EXPECT_GE(a.enclosed.dropped, 1) << "frame " << i;
+    EXPECT_EQ(b.enclosed.dropped, 0);
+    const auto sa = sim::score_frame(f.truth, a.boxes.kept_rects());
+    const auto sb = sim::score_frame(f.truth, b.boxes.kept_rects());
+    EXPECT_EQ(sa.tp, sb.tp) << "frame " << i;
+    EXPECT_EQ(sa.fp, sb.fp - a.enclosed.dropped) << "frame " << i << ": a dropped box was not a false positive";
+    ASSERT_EQ(a.obstacles.size(), b.obstacles.size());
+    for (std::size_t k = 0; k < a.obstacles.size(); ++k) {
+      if (!a.enclosed.checks[k].dropped) continue;
+      const auto& box = a.boxes.boxes[k];
+      const cv::Rect2d r(box.x, box.y, box.width, box.height);
+      for (const auto& o : f.truth.obstacles) EXPECT_LT(sim::box_iou(r, o.box_px), 0.5) << "frame " << i;
+      EXPECT_GT(a.obstacles[k].range_m, a.obstacles[static_cast<std::size_t>(a.enclosed.checks[k].enclosing)].range_m + 3.0);
+    }
+  }
+}

@@ -186,6 +186,18 @@ void SurfaceConfig::describe(ParamList& list) {
     list.add("above_rows_fraction", &reflections.above_rows_fraction, 0.01, 10.0, "1",
              "that strip's height as a share of the box height (at least 3 rows)");
   }
+  {
+    ScopedPrefix s(list, "enclosed");
+    list.add("enabled", &enclosed.enabled,
+             "enclosure test (stereo only): drop a box inside a nearer obstacle's box whose surrounding pixels are "
+             "that nearer surface (a patch of wrong disparities on it)");
+    list.add("min_cover", &enclosed.min_cover, 0.01, 1.0, "1", "share of the box inside the nearer obstacle's box");
+    list.add("ring_px", &enclosed.ring_px, 1, 1000, "px", "width of the ring of pixels read around the box");
+    list.add("min_ring_matched", &enclosed.min_ring_matched, 0.0, 1.0, "1",
+             "share of the ring matched, else inconclusive (kept)");
+    list.add("min_nearer_share", &enclosed.min_nearer_share, 0.01, 1.0, "1",
+             "share of the ring's matched pixels nearer than the box's obstacle (by the support test's margin) to drop it");
+  }
 }
 
 void SurfaceConfig::validate() const {
@@ -229,6 +241,7 @@ void SurfaceConfig::validate() const {
   wrap([&] { surface::validate(plane); });
   wrap([&] { surface::validate(density_options()); });
   wrap([&] { surface::validate(reflections); });
+  wrap([&] { surface::validate(enclosed); });
   wrap([&] { surface::validate(level); });
 }
 

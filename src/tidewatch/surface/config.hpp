@@ -5,6 +5,7 @@
 #include "tidewatch/core/params.hpp"
 #include "tidewatch/surface/box_projection.hpp"
 #include "tidewatch/surface/density_grid.hpp"
+#include "tidewatch/surface/enclosed_test.hpp"
 #include "tidewatch/surface/obstacles.hpp"
 #include "tidewatch/surface/reflection_test.hpp"
 #include "tidewatch/surface/stereo_cloud.hpp"
@@ -49,6 +50,7 @@ struct SurfaceConfig {
   ObstacleOptions objects;
   BoxOptions boxes;
   ReflectionOptions reflections;  // stereo input with a colour left image only
+  EnclosedOptions enclosed;       // stereo input only
 
   void describe(ParamList& list);
   /// Cross-field checks; throws ConfigError naming the keys.

@@ -236,11 +236,11 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
 
   // 10-11: Objects <- FloodFill(3Dblobs); Obstacles <- MeanMinMax(Objects).
   t0 = Clock::now();
+  // Stereo: where the matcher found a disparity, for the unseen- and hidden-base rules and the enclosure test.
+  std::optional<MatchedMask> matched;
   {
-    // Stereo: where the matcher found a disparity, for the unseen-base rule (objects.max_seen_below).
-    std::optional<MatchedMask> matched;
     if (disparity16 != nullptr && stereo_ &&
-        (config_.objects.max_seen_below > 0.0 || config_.objects.min_hidden_below > 0.0)) {
+        (config_.objects.max_seen_below > 0.0 || config_.objects.min_hidden_below > 0.0 || config_.enclosed.enabled)) {
       const StereoOptions& so = stereo_->options();
       matched = matched_mask(*disparity16, so.min_disparity, so.num_disparities, so.block_size_px, geometry_->p1,
                              geometry_->focal_px() * geometry_->baseline_m());
@@ -282,6 +282,11 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
                             disparity16 != nullptr ? *disparity16 : cv::Mat(), geometry_->q};
       result.reflections = drop_reflections(result.obstacles, geometry_->p1, result.plane.offset(), image,
                                             config_.reflections, result.boxes);
+    }
+    // Not in the paper: boxes that are a patch of wrong disparities on a nearer obstacle (enclosed_test.hpp).
+    if (matched && config_.enclosed.enabled) {
+      result.enclosed = drop_enclosed_fragments(result.obstacles, *matched, support_.depth_spread_per_m2,
+                                                config_.objects.see_through_tolerance_m, config_.enclosed, result.boxes);
     }
   }
   result.times.boxes_ms = ms_since(t0);
