@@ -3,7 +3,8 @@
 // and the way a PCL user would reach for first: VoxelGrid, SACSegmentation with
 // SACMODEL_PERPENDICULAR_PLANE (axis from the IMU, same eps angle and inlier distance), points above
 // epsilon, EuclideanClusterExtraction, one box per cluster (its 3D bounding box projected with P1).
-// Speed per frame (Google Benchmark) and detection quality on the same frames (box IoU >= 0.5 against the
+// The detector runs twice: with its defaults and with Algorithm 1's steps only (the steps the PCL
+// pipeline does). Speed per frame (Google Benchmark) and detection quality on the same frames (box IoU >= 0.5 against the
 // renderer's ground truth with the scoring of `detect --score`, printed after the benchmarks).
 //
 // Built only with -DTIDEWATCH_WITH_PCL=ON (`make pcl-bench`, which installs libpcl-dev).
@@ -166,12 +167,30 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// The detector with only Algorithm 1's steps, the steps the PCL pipeline does too: one epsilon (the
+// paper's 20 cm), no local water level, none of the false-match tests (floating, support, slope), no
+// merging of fragments. The mirror, enclosure and unseen/hidden-base rules need the images and do not
+// run on clouds in either configuration.
+ts::SurfaceConfig algorithm1_steps_only() {
+  ts::SurfaceConfig c;
+  c.above.near_epsilon_m = c.above.epsilon_m;
+  c.level.enabled = false;
+  c.objects.max_base_height_m = 0.0;
+  c.objects.max_see_through = 1.0;
+  c.objects.min_rise_angle_deg = 0.0;
+  c.objects.max_rise_angle_deg = 180.0;
+  c.objects.rise_slice_m = 0.0;
+  c.objects.merge_gap_m = 0.0;
+  return c;
+}
+
 // Our stages are reported as counters: the median of each stage's time over the iterations, and the mean
 // of their sum over each scenario's frames (the benchmark's time is the mean over all 8 frames; the
 // reflections frames, with a boat filling the view, take about twice as long as the open ones).
+// Arg: 0 the defaults, 1 Algorithm 1's steps only (algorithm1_steps_only).
 void BM_PostStereo_Ours(benchmark::State& state) {
   const Data& d = data();
-  ts::SurfaceDetector detector(ts::SurfaceConfig{}, d.geometry);
+  ts::SurfaceDetector detector(state.range(0) == 0 ? ts::SurfaceConfig{} : algorithm1_steps_only(), d.geometry);
   std::size_t i = 0;
   std::vector<std::vector<double>> stage(8);
   double scenario_ms[2] = {0, 0};
@@ -193,7 +212,7 @@ void BM_PostStereo_Ours(benchmark::State& state) {
   state.counters["open_mean_ms"] = scenario_ms[0] / static_cast<double>(std::max(1L, scenario_frames[0]));
   state.counters["reflections_mean_ms"] = scenario_ms[1] / static_cast<double>(std::max(1L, scenario_frames[1]));
 }
-BENCHMARK(BM_PostStereo_Ours)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PostStereo_Ours)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_PostStereo_Pcl(benchmark::State& state) {
   const Data& d = data();
@@ -211,29 +230,39 @@ BENCHMARK(BM_PostStereo_Pcl)->Unit(benchmark::kMillisecond)->UseRealTime();
 void print_quality() {
   const Data& d = data();
   ts::SurfaceDetector detector(ts::SurfaceConfig{}, d.geometry);
-  Tally ours, pcl;
+  ts::SurfaceDetector steps_only(algorithm1_steps_only(), d.geometry);
+  Tally ours, ours_steps, pcl;
+  const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
   for (const auto& f : d.frames) {
     const auto t0 = std::chrono::steady_clock::now();
     const auto r = detector.detect_cloud(f.cloud, f.imu);
     const auto t1 = std::chrono::steady_clock::now();
     const auto pb = pcl_detect(f.cloud, f.imu, detector, PclOptions{});
     const auto t2 = std::chrono::steady_clock::now();
+    const auto rs = steps_only.detect_cloud(f.cloud, f.imu);
+    const auto t3 = std::chrono::steady_clock::now();
     // The scoring of `detect --score` (IoU >= 0.5, within 20 m, larger than 20 cm, visible >= 50 %).
     ours.score.add(sim::score_frame(f.truth, r.boxes.kept_rects()));
     pcl.score.add(sim::score_frame(f.truth, pb));
-    ours.ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
-    pcl.ms += std::chrono::duration<double, std::milli>(t2 - t1).count();
+    ours_steps.score.add(sim::score_frame(f.truth, rs.boxes.kept_rects()));
+    ours.ms += ms(t0, t1);
+    pcl.ms += ms(t1, t2);
+    ours_steps.ms += ms(t2, t3);
   }
   const long frames = ours.score.frames;
   std::printf("\n| after stereo, %ld frames (open 11 + reflections 31, 1278x958) | ms/frame (mean) | TP | FP | FN | F-score | aFP |\n",
               frames);
   std::printf("|---|---|---|---|---|---|---|\n");
-  for (const auto& [name, t] : std::vector<std::pair<std::string, Tally>>{{"tidewatch (Algorithm 1)", ours},
-                                                                          {"PCL VoxelGrid + SAC perpendicular plane + Euclidean clusters", pcl}}) {
+  for (const auto& [name, t] : std::vector<std::pair<std::string, Tally>>{
+           {"tidewatch (defaults)", ours},
+           {"tidewatch, Algorithm 1's steps only", ours_steps},
+           {"PCL VoxelGrid + SAC perpendicular plane + Euclidean clusters", pcl}}) {
     std::printf("| %s | %.2f | %ld | %ld | %ld | %.3f | %.2f |\n", name.c_str(), t.ms / frames, t.score.tp, t.score.fp,
                 t.score.fn, t.score.f_score(), t.score.afp());
   }
-  std::printf("| speed ratio (PCL / ours) | %.1fx | | | | | |\n", pcl.ms / std::max(1e-9, ours.ms));
+  std::printf("| speed ratio (PCL / ours, defaults) | %.1fx | | | | | |\n", pcl.ms / std::max(1e-9, ours.ms));
+  std::printf("| speed ratio (PCL / ours, Algorithm 1's steps only) | %.1fx | | | | | |\n",
+              pcl.ms / std::max(1e-9, ours_steps.ms));
 
 }
 
