@@ -89,6 +89,22 @@ Score run_scenario(const std::string& scenario, int seed, int frames, Score* pla
   return s;
 }
 
+// A rendered open-sea stream and two detectors on it: the defaults and `without` (the defaults with one
+// rule off), for the tests that compare a rule's detections with the same detector's without it.
+struct WithAndWithout {
+  WithAndWithout(int seed, int frames, const ts::SurfaceConfig& without)
+      : renderer(open_sea(seed), frames),
+        with_rule(ts::SurfaceConfig{}, geometry_of(renderer)),
+        without_rule(without, geometry_of(renderer)) {}
+  static sim::MaritimeSimConfig open_sea(int seed) {
+    sim::MaritimeSimConfig config = sim::MaritimeSimConfig::scenario("open");
+    config.seed = seed;
+    return config;
+  }
+  const sim::MaritimeRenderer renderer;  // first: the detectors take its geometry
+  ts::SurfaceDetector with_rule, without_rule;
+};
+
 }  // namespace
 
 // The goal is F >= 0.9; it is not reached on the rendered stream (docs/surface.md, measured with
@@ -183,13 +199,12 @@ TEST(DetectorStereo, PlainHullUnderAMatchedCabin) {
 // without the test, every box it drops lies on a reflection or glint of the renderer's ground truth and
 // on no obstacle that counts, and no true positive is lost.
 TEST(DetectorStereo, MirrorTestDropsReflectionsOnly) {
-  sim::MaritimeSimConfig config = sim::MaritimeSimConfig::scenario("open");
-  config.seed = 9;
-  const sim::MaritimeRenderer renderer(config, 3);
   ts::SurfaceConfig off;
   off.reflections.enabled = false;
-  ts::SurfaceDetector with_test(ts::SurfaceConfig{}, geometry_of(renderer));
-  ts::SurfaceDetector without_test(off, geometry_of(renderer));
+  WithAndWithout ab(9, 3, off);
+  const sim::MaritimeRenderer& renderer = ab.renderer;
+  ts::SurfaceDetector& with_test = ab.with_rule;
+  ts::SurfaceDetector& without_test = ab.without_rule;
   int dropped = 0;
   Score with, without;
   for (int i = 0; i < 3; ++i) {
@@ -229,13 +244,12 @@ TEST(DetectorStereo, MirrorTestDropsReflectionsOnly) {
 // without the rule the buoy's visible part floats over the boat and is dropped as a false match; with
 // it the buoy is found, and every object the rule keeps is a box on an obstacle of the ground truth.
 TEST(DetectorStereo, HiddenBaseKeepsABuoyBehindABoat) {
-  sim::MaritimeSimConfig config = sim::MaritimeSimConfig::scenario("open");
-  config.seed = 21;
-  const sim::MaritimeRenderer renderer(config, 2);
   ts::SurfaceConfig off;
   off.objects.min_hidden_below = 0.0;
-  ts::SurfaceDetector with_rule(ts::SurfaceConfig{}, geometry_of(renderer));
-  ts::SurfaceDetector without_rule(off, geometry_of(renderer));
+  WithAndWithout ab(21, 2, off);
+  const sim::MaritimeRenderer& renderer = ab.renderer;
+  ts::SurfaceDetector& with_rule = ab.with_rule;
+  ts::SurfaceDetector& without_rule = ab.without_rule;
   int kept_hidden = 0;
   for (int i = 0; i < 2; ++i) {
     const auto f = renderer.render(i);
@@ -268,13 +282,12 @@ TEST(DetectorStereo, HiddenBaseKeepsABuoyBehindABoat) {
 // 7.1 m away, inside the boat's box, and scored a false positive; the enclosure test drops it and only
 // boxes that match no obstacle.
 TEST(DetectorStereo, EnclosureTestDropsAPatchOnABoat) {
-  sim::MaritimeSimConfig config = sim::MaritimeSimConfig::scenario("open");
-  config.seed = 20;
-  const sim::MaritimeRenderer renderer(config, 20);
   ts::SurfaceConfig off;
   off.enclosed.enabled = false;
-  ts::SurfaceDetector with_test(ts::SurfaceConfig{}, geometry_of(renderer));
-  ts::SurfaceDetector without_test(off, geometry_of(renderer));
+  WithAndWithout ab(20, 20, off);
+  const sim::MaritimeRenderer& renderer = ab.renderer;
+  ts::SurfaceDetector& with_test = ab.with_rule;
+  ts::SurfaceDetector& without_test = ab.without_rule;
   for (const int i : {15, 19}) {
     const auto f = renderer.render(i);
     const ts::ImuAttitude imu{f.imu.roll_rad, f.imu.pitch_rad, 0.0};

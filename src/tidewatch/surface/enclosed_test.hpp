@@ -39,9 +39,9 @@ void validate(const EnclosedOptions& options);  ///< throws std::invalid_argumen
 struct EnclosedCheck {
   bool checked = false;
   int enclosing = -1;          ///< index of the enclosing obstacle A
-  long ring_pixels = 0;
-  long ring_matched = 0;
-  long ring_nearer = 0;
+  long ring_pixels = 0;        ///< pixels of the ring (clipped to the image)
+  long ring_matched = 0;       ///< of which matched (any disparity, before the range limits)
+  long ring_nearer = 0;        ///< of which matched nearer than B by the margin
   bool dropped = false;
 };
 
