@@ -168,6 +168,15 @@ TEST_F(CmdDetect, StereoSequenceWithMissingImuAndSizeMismatch) {
                                                 static_cast<std::size_t>(std::count_if(
                                                     j["score"]["truth"].begin(), j["score"]["truth"].end(),
                                                     [](const auto& t) { return t["status"] != "counts"; })));
+      // The enclosure test's count is that of the obstacles whose reading says dropped, none of them kept.
+      ASSERT_TRUE(j["rejected"].contains("enclosed")) << j["rejected"].dump();
+      int enclosed = 0;
+      for (const auto& o : j["obstacles"]) {
+        if (!o.contains("enclosed") || !o["enclosed"]["dropped"].get<bool>()) continue;
+        ++enclosed;
+        EXPECT_FALSE(o["box_kept"].get<bool>()) << o.dump();
+      }
+      EXPECT_EQ(j["rejected"]["enclosed"].get<int>(), enclosed);
       ++lines;
     }
     EXPECT_EQ(lines, 3);
