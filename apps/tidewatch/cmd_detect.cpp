@@ -99,7 +99,8 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
                    {"slope", r.rejected_slope},
                    {"slope_slices", r.slope_slices},
                    {"reflection", r.reflections.dropped},
-                   {"enclosed", r.enclosed.dropped}};
+                   {"enclosed", r.enclosed.dropped},
+                   {"bridged", r.bridge.joined}};
   j["unseen_base"] = {{"kept", r.kept_unseen_base}, {"widened", r.widened_unseen}};
   j["hidden_base"] = {{"kept", r.kept_hidden_base}};
   json obs = json::array();
@@ -140,6 +141,11 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
                         {"ring_matched", c.ring_matched},
                         {"ring_nearer", c.ring_nearer},
                         {"dropped", c.dropped}};
+    }
+    if (i < r.bridge.joined_into.size() && r.bridge.joined_into[i] >= 0) {
+      jo["bridge"] = {{"into", r.bridge.joined_into[i]},
+                      {"gap_unmatched", round3(r.bridge.gap_unmatched[i])},
+                      {"gap_farther", round3(r.bridge.gap_farther[i])}};
     }
     obs.push_back(jo);
   }

@@ -177,6 +177,15 @@ TEST_F(CmdDetect, StereoSequenceWithMissingImuAndSizeMismatch) {
         EXPECT_FALSE(o["box_kept"].get<bool>()) << o.dump();
       }
       EXPECT_EQ(j["rejected"]["enclosed"].get<int>(), enclosed);
+      // Likewise the boxes joined across a gap: each names the obstacle that took its box.
+      int bridged = 0;
+      for (const auto& o : j["obstacles"]) {
+        if (!o.contains("bridge")) continue;
+        ++bridged;
+        EXPECT_FALSE(o["box_kept"].get<bool>()) << o.dump();
+        EXPECT_LT(o["bridge"]["into"].get<std::size_t>(), j["obstacles"].size());
+      }
+      EXPECT_EQ(j["rejected"]["bridged"].get<int>(), bridged);
       ++lines;
     }
     EXPECT_EQ(lines, 3);

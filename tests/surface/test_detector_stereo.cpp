@@ -309,3 +309,30 @@ TEST(DetectorStereo, EnclosureTestDropsAPatchOnABoat) {
     }
   }
 }
+
+// Open seed 24, frames 0 and 16: a boat 18.8 m away is found as its body and a sliver of its far end,
+// with its plain hull unmatched between them; the sliver was a false positive. Bridging the gap gives
+// one box: fewer false positives, the same true positives.
+TEST(DetectorStereo, BridgeJoinsASplitHull) {
+  ts::SurfaceConfig off;
+  off.bridge.enabled = false;
+  WithAndWithout ab(24, 20, off);
+  for (const int i : {0, 16}) {
+    const auto f = ab.renderer.render(i);
+    const ts::ImuAttitude imu{f.imu.roll_rad, f.imu.pitch_rad, 0.0};
+    const auto a = ab.with_rule.detect_stereo(f.left, f.right, imu);
+    const auto b = ab.without_rule.detect_stereo(f.left, f.right, imu);
+    EXPECT_GE(a.bridge.joined, 1) << "frame " << i;
+    EXPECT_EQ(b.bridge.joined, 0);
+    const auto sa = sim::score_frame(f.truth, a.boxes.kept_rects());
+    const auto sb = sim::score_frame(f.truth, b.boxes.kept_rects());
+    EXPECT_GE(sa.tp, sb.tp) << "frame " << i;
+    EXPECT_LT(sa.fp, sb.fp) << "frame " << i;
+    const auto boat = std::find_if(f.truth.obstacles.begin(), f.truth.obstacles.end(), [](const auto& o) {
+      return o.kind == "boat" && std::abs(o.distance_m - 18.8) < 0.5;
+    });
+    ASSERT_NE(boat, f.truth.obstacles.end()) << "frame " << i << ": the scene changed";
+    const auto at = static_cast<std::size_t>(boat - f.truth.obstacles.begin());
+    EXPECT_GT(sa.obstacles[at].best_iou, sb.obstacles[at].best_iou) << "frame " << i;
+  }
+}

@@ -198,6 +198,20 @@ void SurfaceConfig::describe(ParamList& list) {
     list.add("min_nearer_share", &enclosed.min_nearer_share, 0.01, 1.0, "1",
              "share of the ring's matched pixels nearer than the box's obstacle (by the support test's margin) to drop it");
   }
+  {
+    ScopedPrefix s(list, "bridge");
+    list.add("enabled", &bridge.enabled,
+             "stereo only: a box takes another's at the same depth when the pixels between them do not show the "
+             "water behind (a plain hull found as two parts)");
+    list.add("max_gap_m", &bridge.max_gap_m, 0.01, 100.0, "m", "widest gap bridged, at the larger obstacle's depth");
+    list.add("forward_margin_m", &bridge.forward_margin_m, 0.0, 100.0, "m",
+             "the two forward extents overlap when each is grown by this");
+    list.add("min_row_overlap", &bridge.min_row_overlap, 0.01, 1.0, "1", "shared rows, share of the shorter box's height");
+    list.add("max_farther_share", &bridge.max_farther_share, 0.0, 0.99, "1",
+             "at most this share of the gap's pixels matched farther than both obstacles (by the support test's margin)");
+    list.add("min_unmatched_share", &bridge.min_unmatched_share, 0.0, 1.0, "1",
+             "... and at least this share unmatched (the plain body)");
+  }
 }
 
 void SurfaceConfig::validate() const {
@@ -242,6 +256,7 @@ void SurfaceConfig::validate() const {
   wrap([&] { surface::validate(density_options()); });
   wrap([&] { surface::validate(reflections); });
   wrap([&] { surface::validate(enclosed); });
+  wrap([&] { surface::validate(bridge); });
   wrap([&] { surface::validate(level); });
 }
 

@@ -3,6 +3,7 @@
 // Every stage's options live in the stage's header; this struct aggregates them and lists each field once
 // for YAML / --set / `tidewatch config --dump surface` (config/surface.yaml holds the defaults).
 #include "tidewatch/core/params.hpp"
+#include "tidewatch/surface/box_bridge.hpp"
 #include "tidewatch/surface/box_projection.hpp"
 #include "tidewatch/surface/density_grid.hpp"
 #include "tidewatch/surface/enclosed_test.hpp"
@@ -51,6 +52,7 @@ struct SurfaceConfig {
   BoxOptions boxes;
   ReflectionOptions reflections;  // stereo input with a colour left image only
   EnclosedOptions enclosed;       // stereo input only
+  BridgeOptions bridge;           // stereo input only
 
   void describe(ParamList& list);
   /// Cross-field checks; throws ConfigError naming the keys.

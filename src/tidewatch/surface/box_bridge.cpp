@@ -1,0 +1,92 @@
+#include "tidewatch/surface/box_bridge.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+namespace tidewatch::surface {
+
+void validate(const BridgeOptions& o) {
+  const auto bad = [](const char* field, double v, const char* range) {
+    throw std::invalid_argument(std::string("bridge.") + field + ": expected a number in " + range + ", got " +
+                                std::to_string(v));
+  };
+  if (!(o.max_gap_m > 0.0 && o.max_gap_m <= 100.0)) bad("max_gap_m", o.max_gap_m, "(0, 100]");
+  if (!(o.forward_margin_m >= 0.0 && o.forward_margin_m <= 100.0)) bad("forward_margin_m", o.forward_margin_m, "[0, 100]");
+  if (!(o.min_row_overlap > 0.0 && o.min_row_overlap <= 1.0)) bad("min_row_overlap", o.min_row_overlap, "(0, 1]");
+  if (!(o.max_farther_share >= 0.0 && o.max_farther_share < 1.0)) bad("max_farther_share", o.max_farther_share, "[0, 1)");
+  if (!(o.min_unmatched_share >= 0.0 && o.min_unmatched_share <= 1.0))
+    bad("min_unmatched_share", o.min_unmatched_share, "[0, 1]");
+}
+
+BridgeResult bridge_unmatched_gaps(const std::vector<Obstacle>& obstacles, const MatchedMask& mask,
+                                   double depth_spread_per_m2, double tolerance_m, const BridgeOptions& options,
+                                   BoxResult& boxes) {
+  validate(options);
+  if (boxes.boxes.size() != obstacles.size() || boxes.kept.size() != obstacles.size()) {
+    throw std::invalid_argument("bridge_unmatched_gaps: one box per obstacle expected");
+  }
+  BridgeResult result;
+  result.joined_into.assign(obstacles.size(), -1);
+  result.gap_unmatched.assign(obstacles.size(), 0.0);
+  result.gap_farther.assign(obstacles.size(), 0.0);
+  if (!options.enabled || mask.matched.empty() || mask.disparity16.empty() || !(mask.focal_baseline_px_m > 0.0)) {
+    return result;
+  }
+  const double focal_px = mask.p1(0, 0);
+  std::vector<std::size_t> by_points(obstacles.size());
+  std::iota(by_points.begin(), by_points.end(), 0);
+  std::stable_sort(by_points.begin(), by_points.end(), [&](std::size_t a, std::size_t b) {
+    return obstacles[a].point_count > obstacles[b].point_count;
+  });
+  // From the fewest points up; each B looks for an A with more points, most points first.
+  for (auto it = by_points.rbegin(); it != by_points.rend(); ++it) {
+    const std::size_t bi = *it;
+    if (!boxes.kept[bi]) continue;
+    const Obstacle& b = obstacles[bi];
+    for (const std::size_t ai : by_points) {
+      if (ai == bi || !boxes.kept[ai] || obstacles[ai].point_count <= b.point_count) continue;
+      const Obstacle& a = obstacles[ai];
+      const double m = options.forward_margin_m;
+      if (b.min_plane.y() > a.max_plane.y() + 2 * m || a.min_plane.y() > b.max_plane.y() + 2 * m) continue;
+      const ImageBox& ba = boxes.boxes[ai];
+      const ImageBox& bb = boxes.boxes[bi];
+      const double top = std::max(ba.y, bb.y), bottom = std::min(ba.y + ba.height, bb.y + bb.height);
+      if (!(bottom - top >= options.min_row_overlap * std::min(ba.height, bb.height)) || !(bottom - top >= 1.0)) continue;
+      // The gap of columns between the two boxes (none when they overlap in the image).
+      const double gap_lo = std::min(ba.x + ba.width, bb.x + bb.width), gap_hi = std::max(ba.x, bb.x);
+      if (!(gap_hi > gap_lo)) continue;
+      const double depth = std::max(0.1, a.min_camera.z());
+      if (gap_hi - gap_lo > focal_px * options.max_gap_m / depth) continue;
+      const int x0 = static_cast<int>(std::ceil(gap_lo)), x1 = static_cast<int>(std::floor(gap_hi));
+      const int y0 = static_cast<int>(std::ceil(top)), y1 = static_cast<int>(std::floor(bottom));
+      const cv::Rect gap = cv::Rect(x0, y0, x1 - x0, y1 - y0) & cv::Rect(0, 0, mask.matched.cols, mask.matched.rows);
+      if (gap.area() <= 0 || gap.x < mask.first_column) continue;
+      // Matched farther than both far sides: matched, and not nearer than that depth.
+      const double far_m = std::max(a.max_camera.z(), b.max_camera.z());
+      const double beyond_m = far_m + tolerance_m + 3.0 * far_m * far_m * depth_spread_per_m2;
+      BaseWindow window;
+      window.rect = gap;
+      window.pixels = gap.area();
+      const long matched = cv::countNonZero(mask.matched(gap));
+      const long farther = matched - nearer_pixels(window, mask, beyond_m);
+      if (static_cast<double>(farther) > options.max_farther_share * static_cast<double>(gap.area())) continue;
+      if (static_cast<double>(gap.area() - matched) < options.min_unmatched_share * static_cast<double>(gap.area())) continue;
+      ImageBox& grown = boxes.boxes[ai];
+      const double gx0 = std::min(ba.x, bb.x), gy0 = std::min(ba.y, bb.y);
+      const double gx1 = std::max(ba.x + ba.width, bb.x + bb.width), gy1 = std::max(ba.y + ba.height, bb.y + bb.height);
+      grown = {gx0, gy0, gx1 - gx0, gy1 - gy0};
+      boxes.kept[bi] = false;
+      result.joined_into[bi] = static_cast<int>(ai);
+      result.gap_unmatched[bi] = 1.0 - static_cast<double>(matched) / static_cast<double>(gap.area());
+      result.gap_farther[bi] = static_cast<double>(farther) / static_cast<double>(gap.area());
+      ++result.joined;
+      break;
+    }
+  }
+  return result;
+}
+
+}  // namespace tidewatch::surface

@@ -1,0 +1,212 @@
+// Bridging a gap (surface/box_bridge.hpp): two boxes of one plain body, split where the matcher could
+// not follow it, become one; two obstacles with the water, or a matched body, between them do not.
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+
+#include <cmath>
+#include <vector>
+
+#include "support/expect_error.hpp"
+#include "tidewatch/surface/box_bridge.hpp"
+#include "tidewatch/surface/config.hpp"
+
+namespace ts = tidewatch::surface;
+
+namespace {
+
+constexpr int kWidth = 640, kHeight = 480;
+constexpr double kFocal = 933.0, kFocalBaseline = kFocal * 0.2;
+constexpr double kSpread = 0.5 / kFocalBaseline;
+constexpr double kTolerance = 0.1;
+constexpr int kFirstColumn = 134;
+
+short disparity16_at(double depth_m) { return static_cast<short>(std::lround(16.0 * kFocalBaseline / depth_m)); }
+
+// Far water (40 m) everywhere; callers paint bodies, gaps and unmatched pixels (-16).
+struct Scene {
+  cv::Mat disparity16 = cv::Mat(kHeight, kWidth, CV_16S, cv::Scalar(disparity16_at(40.0)));
+  ts::MatchedMask mask() const {
+    Eigen::Matrix<double, 3, 4> p1 = Eigen::Matrix<double, 3, 4>::Zero();
+    p1(0, 0) = kFocal;
+    ts::MatchedMask m = ts::matched_mask(disparity16, 0, 128, 15, p1, kFocalBaseline);
+    EXPECT_EQ(m.first_column, kFirstColumn);
+    return m;
+  }
+};
+
+// An obstacle at forward distances [near_m, far_m] (plane frame and camera z alike, for these tests).
+ts::Obstacle obstacle(double near_m, double far_m, int points) {
+  ts::Obstacle o;
+  o.range_m = near_m;
+  o.point_count = points;
+  o.min_plane = Eigen::Vector3d(0.0, near_m, 0.2);
+  o.max_plane = Eigen::Vector3d(1.0, far_m, 1.5);
+  o.min_camera = Eigen::Vector3d(0.0, 0.0, near_m);
+  o.max_camera = Eigen::Vector3d(1.0, 0.5, far_m);
+  return o;
+}
+
+ts::ImageBox box_of(const cv::Rect& r) { return {double(r.x), double(r.y), double(r.width), double(r.height)}; }
+
+struct Case {
+  std::vector<ts::Obstacle> obstacles;
+  ts::BoxResult boxes;
+};
+
+// Obstacle 0: a boat's body at 16.4-19 m, box `body`; obstacle 1: a sliver at 17.3-18.6 m, box `sliver`.
+Case body_and_sliver(const cv::Rect& body, const cv::Rect& sliver) {
+  Case c;
+  c.obstacles = {obstacle(16.4, 19.0, 6500), obstacle(17.3, 18.6, 130)};
+  c.boxes.boxes = {box_of(body), box_of(sliver)};
+  c.boxes.kept = {true, true};
+  return c;
+}
+
+const cv::Rect kBody(355, 300, 150, 95), kSliver(270, 350, 14, 44), kGap(284, 350, 71, 44);
+
+ts::BridgeResult run(Case& c, const Scene& s, const ts::BridgeOptions& options = {}) {
+  return ts::bridge_unmatched_gaps(c.obstacles, s.mask(), kSpread, kTolerance, options, c.boxes);
+}
+
+// A gap with `unmatched` of its pixels unmatched (the first columns), `farther` matched on the far
+// water, and the rest matched on the boat (17 m).
+Scene split_hull(double unmatched, double farther) {
+  Scene s;
+  s.disparity16(kBody).setTo(disparity16_at(17.0));
+  s.disparity16(kSliver).setTo(disparity16_at(18.0));
+  const int nu = static_cast<int>(std::lround(unmatched * kGap.width));
+  const int nf = static_cast<int>(std::lround(farther * kGap.width));
+  s.disparity16(kGap).setTo(disparity16_at(17.0));
+  s.disparity16(cv::Rect(kGap.x, kGap.y, nu, kGap.height)).setTo(-16);
+  s.disparity16(cv::Rect(kGap.x + nu, kGap.y, nf, kGap.height)).setTo(disparity16_at(40.0));
+  return s;
+}
+
+}  // namespace
+
+TEST(BoxBridge, SplitPlainHullBecomesOneBox) {
+  const Scene s = split_hull(0.5, 0.0);
+  Case c = body_and_sliver(kBody, kSliver);
+  const auto r = run(c, s);
+  EXPECT_EQ(r.joined, 1);
+  EXPECT_EQ(r.joined_into[1], 0);
+  EXPECT_EQ(r.joined_into[0], -1);
+  EXPECT_TRUE(c.boxes.kept[0]);
+  EXPECT_FALSE(c.boxes.kept[1]);
+  // The body's box is the union of the two.
+  const ts::ImageBox& b = c.boxes.boxes[0];
+  EXPECT_DOUBLE_EQ(b.x, 270.0);
+  EXPECT_DOUBLE_EQ(b.y, 300.0);
+  EXPECT_DOUBLE_EQ(b.x + b.width, 505.0);
+  EXPECT_DOUBLE_EQ(b.y + b.height, 395.0);
+  // The gap's shares, against the painted columns (36 of 71 unmatched, none farther).
+  EXPECT_NEAR(r.gap_unmatched[1], 36.0 / 71.0, 1e-9);
+  EXPECT_DOUBLE_EQ(r.gap_farther[1], 0.0);
+}
+
+TEST(BoxBridge, WaterSeenBetweenThemKeepsTwoBoxes) {
+  // Half the gap unmatched, 30 % on the far water: seen through, two obstacles.
+  const Scene s = split_hull(0.5, 0.3);
+  Case c = body_and_sliver(kBody, kSliver);
+  EXPECT_EQ(run(c, s).joined, 0);
+  EXPECT_TRUE(c.boxes.kept[1]);
+  // The same share of water is bridged when more of it is allowed.
+  ts::BridgeOptions loose;
+  loose.max_farther_share = 0.35;
+  Case d = body_and_sliver(kBody, kSliver);
+  EXPECT_EQ(run(d, s, loose).joined, 1);
+}
+
+TEST(BoxBridge, MatchedBodyBetweenThemKeepsTwoBoxes) {
+  // A swimmer beside the boat's textured hull: the gap matched (on the hull), 20 % unmatched.
+  const Scene s = split_hull(0.2, 0.0);
+  Case c = body_and_sliver(kBody, kSliver);
+  EXPECT_EQ(run(c, s).joined, 0);
+  ts::BridgeOptions loose;
+  loose.min_unmatched_share = 0.1;
+  Case d = body_and_sliver(kBody, kSliver);
+  EXPECT_EQ(run(d, s, loose).joined, 1);
+}
+
+TEST(BoxBridge, NeedsOneDepthSharedRowsAndANarrowGapRightOfTheBlindBand) {
+  const Scene s = split_hull(0.6, 0.0);
+  {
+    Case c = body_and_sliver(kBody, kSliver);
+    c.obstacles[1] = obstacle(12.0, 13.0, 130);  // 3.4 m in front of the body's near side
+    EXPECT_EQ(run(c, s).joined, 0);
+  }
+  {
+    Case c = body_and_sliver(kBody, cv::Rect(270, 395, 14, 44));  // below the body's box: no shared rows
+    EXPECT_EQ(run(c, s).joined, 0);
+  }
+  {
+    ts::BridgeOptions narrow;
+    narrow.max_gap_m = 1.0;  // 71 px at 16.4 m is 1.25 m
+    Case c = body_and_sliver(kBody, kSliver);
+    EXPECT_EQ(run(c, s, narrow).joined, 0);
+    narrow.max_gap_m = 1.3;
+    Case d = body_and_sliver(kBody, kSliver);
+    EXPECT_EQ(run(d, s, narrow).joined, 1);
+  }
+  {
+    // The same pair further left, the gap in the columns the matcher never matches.
+    Scene t;
+    const cv::Rect body(200, 300, 150, 95), sliver(100, 350, 14, 44);
+    t.disparity16(body).setTo(disparity16_at(17.0));
+    t.disparity16(sliver).setTo(disparity16_at(18.0));
+    t.disparity16(cv::Rect(114, 350, 86, 44)).setTo(-16);
+    Case c = body_and_sliver(body, sliver);
+    EXPECT_EQ(run(c, t).joined, 0);
+  }
+  {
+    Case c = body_and_sliver(kBody, kSliver);
+    c.obstacles[0].point_count = 100;  // the body with fewer points than the sliver takes nothing ...
+    const auto r = run(c, s);
+    EXPECT_EQ(r.joined, 1);  // ... the sliver takes the body's box instead
+    EXPECT_EQ(r.joined_into[0], 1);
+  }
+}
+
+TEST(BoxBridge, OverlappingOrDroppedBoxesAreLeftAlone) {
+  const Scene s = split_hull(0.6, 0.0);
+  {
+    Case c = body_and_sliver(kBody, cv::Rect(350, 350, 14, 44));  // overlapping the body: no gap
+    EXPECT_EQ(run(c, s).joined, 0);
+  }
+  {
+    Case c = body_and_sliver(kBody, kSliver);
+    c.boxes.kept[1] = false;
+    EXPECT_EQ(run(c, s).joined, 0);
+    EXPECT_DOUBLE_EQ(c.boxes.boxes[0].x, 355.0);
+  }
+  {
+    ts::BridgeOptions off;
+    off.enabled = false;
+    Case c = body_and_sliver(kBody, kSliver);
+    EXPECT_EQ(run(c, s, off).joined, 0);
+  }
+}
+
+TEST(BoxBridge, BadOptionsAndSizesAreErrors) {
+  using tidewatch::testing::expect_error_naming;
+  ts::BridgeOptions o;
+  o.max_gap_m = 0.0;
+  expect_error_naming<std::invalid_argument>([&] { ts::validate(o); }, "bridge.max_gap_m");
+  o = {};
+  o.max_farther_share = 1.0;
+  expect_error_naming<std::invalid_argument>([&] { ts::validate(o); }, "bridge.max_farther_share");
+  o = {};
+  o.min_unmatched_share = std::nan("");
+  expect_error_naming<std::invalid_argument>([&] { ts::validate(o); }, "bridge.min_unmatched_share");
+  o = {};
+  o.min_row_overlap = 0.0;
+  expect_error_naming<std::invalid_argument>([&] { ts::validate(o); }, "bridge.min_row_overlap");
+  ts::SurfaceConfig config;
+  config.bridge.forward_margin_m = -1.0;
+  expect_error_naming<tidewatch::ConfigError>([&] { config.validate(); }, "bridge.forward_margin_m");
+  const Scene s = split_hull(0.5, 0.0);
+  Case c = body_and_sliver(kBody, kSliver);
+  c.boxes.boxes.pop_back();
+  expect_error_naming<std::invalid_argument>([&] { run(c, s); }, "one box per obstacle");
+}
