@@ -99,7 +99,7 @@ enclosed:
   min_ring_matched: 0.1  # share of the ring matched, else inconclusive (kept); a number in [0, 1]
   min_nearer_share: 0.85  # share of the ring's matched pixels nearer than the box's obstacle (by the support test's margin) to drop it; a number in [0.01, 1]
 bridge:
-  enabled: true  # stereo only: a box takes another's at the same depth when the pixels between them do not show the water behind (a plain hull found as two parts); true or false
+  enabled: false  # stereo only: a box takes another's at the same depth when the pixels between them do not show the water behind (a plain hull found as two parts); off by default (it joins boats into piers); true or false
   max_gap_m: 3  # widest gap bridged, at the larger obstacle's depth [m]; a number in [0.01, 100]
   forward_margin_m: 0.5  # the two forward extents overlap when each is grown by this [m]; a number in [0, 100]
   min_row_overlap: 0.5  # shared rows, share of the shorter box's height; a number in [0.01, 1]

@@ -65,7 +65,14 @@ Case body_and_sliver(const cv::Rect& body, const cv::Rect& sliver) {
 
 const cv::Rect kBody(355, 300, 150, 95), kSliver(270, 350, 14, 44), kGap(284, 350, 71, 44);
 
-ts::BridgeResult run(Case& c, const Scene& s, const ts::BridgeOptions& options = {}) {
+// The options with the bridge on (it is off by default).
+ts::BridgeOptions on() {
+  ts::BridgeOptions o;
+  o.enabled = true;
+  return o;
+}
+
+ts::BridgeResult run(Case& c, const Scene& s, const ts::BridgeOptions& options = on()) {
   return ts::bridge_unmatched_gaps(c.obstacles, s.mask(), kSpread, kTolerance, options, c.boxes);
 }
 
@@ -112,7 +119,7 @@ TEST(BoxBridge, WaterSeenBetweenThemKeepsTwoBoxes) {
   EXPECT_EQ(run(c, s).joined, 0);
   EXPECT_TRUE(c.boxes.kept[1]);
   // The same share of water is bridged when more of it is allowed.
-  ts::BridgeOptions loose;
+  ts::BridgeOptions loose = on();
   loose.max_farther_share = 0.35;
   Case d = body_and_sliver(kBody, kSliver);
   EXPECT_EQ(run(d, s, loose).joined, 1);
@@ -123,7 +130,7 @@ TEST(BoxBridge, MatchedBodyBetweenThemKeepsTwoBoxes) {
   const Scene s = split_hull(0.2, 0.0);
   Case c = body_and_sliver(kBody, kSliver);
   EXPECT_EQ(run(c, s).joined, 0);
-  ts::BridgeOptions loose;
+  ts::BridgeOptions loose = on();
   loose.min_unmatched_share = 0.1;
   Case d = body_and_sliver(kBody, kSliver);
   EXPECT_EQ(run(d, s, loose).joined, 1);
@@ -141,7 +148,7 @@ TEST(BoxBridge, NeedsOneDepthSharedRowsAndANarrowGapRightOfTheBlindBand) {
     EXPECT_EQ(run(c, s).joined, 0);
   }
   {
-    ts::BridgeOptions narrow;
+    ts::BridgeOptions narrow = on();
     narrow.max_gap_m = 1.0;  // 71 px at 16.4 m is 1.25 m
     Case c = body_and_sliver(kBody, kSliver);
     EXPECT_EQ(run(c, s, narrow).joined, 0);
@@ -186,6 +193,14 @@ TEST(BoxBridge, OverlappingOrDroppedBoxesAreLeftAlone) {
     Case c = body_and_sliver(kBody, kSliver);
     EXPECT_EQ(run(c, s, off).joined, 0);
   }
+}
+
+TEST(BoxBridge, OffByDefault) {
+  EXPECT_FALSE(ts::BridgeOptions{}.enabled);
+  const Scene s = split_hull(0.5, 0.0);
+  Case c = body_and_sliver(kBody, kSliver);
+  EXPECT_EQ(run(c, s, ts::BridgeOptions{}).joined, 0);
+  EXPECT_TRUE(c.boxes.kept[1]);
 }
 
 TEST(BoxBridge, BadOptionsAndSizesAreErrors) {

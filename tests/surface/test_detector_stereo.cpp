@@ -89,12 +89,12 @@ Score run_scenario(const std::string& scenario, int seed, int frames, Score* pla
   return s;
 }
 
-// A rendered open-sea stream and two detectors on it: the defaults and `without` (the defaults with one
-// rule off), for the tests that compare a rule's detections with the same detector's without it.
+// A rendered open-sea stream and two detectors on it: `with` (the defaults unless given) and `without`
+// (with one rule off), for the tests that compare a rule's detections with the same detector's without it.
 struct WithAndWithout {
-  WithAndWithout(int seed, int frames, const ts::SurfaceConfig& without)
+  WithAndWithout(int seed, int frames, const ts::SurfaceConfig& without, const ts::SurfaceConfig& with = {})
       : renderer(open_sea(seed), frames),
-        with_rule(ts::SurfaceConfig{}, geometry_of(renderer)),
+        with_rule(with, geometry_of(renderer)),
         without_rule(without, geometry_of(renderer)) {}
   static sim::MaritimeSimConfig open_sea(int seed) {
     sim::MaritimeSimConfig config = sim::MaritimeSimConfig::scenario("open");
@@ -314,9 +314,9 @@ TEST(DetectorStereo, EnclosureTestDropsAPatchOnABoat) {
 // with its plain hull unmatched between them; the sliver was a false positive. Bridging the gap gives
 // one box: fewer false positives, the same true positives.
 TEST(DetectorStereo, BridgeJoinsASplitHull) {
-  ts::SurfaceConfig off;
-  off.bridge.enabled = false;
-  WithAndWithout ab(24, 20, off);
+  ts::SurfaceConfig on;
+  on.bridge.enabled = true;  // off by default
+  WithAndWithout ab(24, 20, ts::SurfaceConfig{}, on);
   for (const int i : {0, 16}) {
     const auto f = ab.renderer.render(i);
     const ts::ImuAttitude imu{f.imu.roll_rad, f.imu.pitch_rad, 0.0};

@@ -51,6 +51,9 @@ BridgeResult bridge_unmatched_gaps(const std::vector<Obstacle>& obstacles, const
       const Obstacle& a = obstacles[ai];
       const double m = options.forward_margin_m;
       if (b.min_plane.y() > a.max_plane.y() + 2 * m || a.min_plane.y() > b.max_plane.y() + 2 * m) continue;
+      // ... and their nearest points at one depth (a long pier's extent covers a boat beside it).
+      const double z = std::max(a.range_m, b.range_m);
+      if (std::abs(a.range_m - b.range_m) > m + tolerance_m + 3.0 * z * z * depth_spread_per_m2) continue;
       const ImageBox& ba = boxes.boxes[ai];
       const ImageBox& bb = boxes.boxes[bi];
       const double top = std::max(ba.y, bb.y), bottom = std::min(ba.y + ba.height, bb.y + bb.height);

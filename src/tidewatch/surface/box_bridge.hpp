@@ -8,7 +8,9 @@
 // between them, and within the rows of their boxes (above their water lines) that water is farther
 // than both, textured and matched. So for two kept boxes A (more member points) and B:
 //  - their forward extents (plane frame, min_plane.y to max_plane.y) overlap when each is grown by
-//    forward_margin_m,
+//    forward_margin_m, and their nearest points (range_m) differ by at most forward_margin_m plus the
+//    support test's margin (see_through_tolerance_m + 3 dz(Z) at the farther one): a long pier's
+//    forward extent also covers a boat moored beside it,
 //  - they share rows: the rows of both boxes cover at least min_row_overlap of the shorter box's height,
 //  - they are apart in the image: a gap of columns between them, at most max_gap_m wide at A's nearest
 //    depth (f max_gap_m / Z px) and wholly right of MatchedMask::first_column (left of it nothing is
@@ -31,7 +33,9 @@
 namespace tidewatch::surface {
 
 struct BridgeOptions {
-  bool enabled = true;                ///< run it (stereo input only)
+  /// Run it (stereo input only). Off by default: on the pier scenes it joins a boat moored at the pier
+  /// into the pier's box (pier seeds 1-3: F 0.893 -> 0.725), while on the open sea it gains 0.007.
+  bool enabled = false;
   double max_gap_m = 3.0;             ///< widest gap bridged, metres at A's nearest depth, (0, 100]
   double forward_margin_m = 0.5;      ///< forward extents overlap when grown by this, metres, [0, 100]
   double min_row_overlap = 0.5;       ///< shared rows, share of the shorter box's height, (0, 1]

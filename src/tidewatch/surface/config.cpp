@@ -202,7 +202,7 @@ void SurfaceConfig::describe(ParamList& list) {
     ScopedPrefix s(list, "bridge");
     list.add("enabled", &bridge.enabled,
              "stereo only: a box takes another's at the same depth when the pixels between them do not show the "
-             "water behind (a plain hull found as two parts)");
+             "water behind (a plain hull found as two parts); off by default (it joins boats into piers)");
     list.add("max_gap_m", &bridge.max_gap_m, 0.01, 100.0, "m", "widest gap bridged, at the larger obstacle's depth");
     list.add("forward_margin_m", &bridge.forward_margin_m, 0.0, 100.0, "m",
              "the two forward extents overlap when each is grown by this");
