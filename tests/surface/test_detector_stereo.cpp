@@ -101,6 +101,18 @@ struct WithAndWithout {
     config.seed = seed;
     return config;
   }
+  // Frame i and both detectors' results on it (with the frame's IMU attitude).
+  struct Run {
+    sim::MaritimeStereoFrame frame;
+    ts::DetectionResult with, without;
+  };
+  Run run(int i) {
+    Run r{renderer.render(i), {}, {}};
+    const ts::ImuAttitude imu{r.frame.imu.roll_rad, r.frame.imu.pitch_rad, 0.0};
+    r.with = with_rule.detect_stereo(r.frame.left, r.frame.right, imu);
+    r.without = without_rule.detect_stereo(r.frame.left, r.frame.right, imu);
+    return r;
+  }
   const sim::MaritimeRenderer renderer;  // first: the detectors take its geometry
   ts::SurfaceDetector with_rule, without_rule;
 };
@@ -202,16 +214,10 @@ TEST(DetectorStereo, MirrorTestDropsReflectionsOnly) {
   ts::SurfaceConfig off;
   off.reflections.enabled = false;
   WithAndWithout ab(9, 3, off);
-  const sim::MaritimeRenderer& renderer = ab.renderer;
-  ts::SurfaceDetector& with_test = ab.with_rule;
-  ts::SurfaceDetector& without_test = ab.without_rule;
   int dropped = 0;
   Score with, without;
   for (int i = 0; i < 3; ++i) {
-    const auto f = renderer.render(i);
-    const ts::ImuAttitude imu{f.imu.roll_rad, f.imu.pitch_rad, 0.0};
-    const auto a = with_test.detect_stereo(f.left, f.right, imu);
-    const auto b = without_test.detect_stereo(f.left, f.right, imu);
+    const auto [f, a, b] = ab.run(i);
     ASSERT_EQ(a.obstacles.size(), b.obstacles.size()) << "frame " << i << ": the test must act on the boxes only";
     EXPECT_TRUE(std::none_of(b.reflections.checks.begin(), b.reflections.checks.end(),
                              [](const ts::ReflectionCheck& c) { return c.checked; }));
@@ -247,15 +253,9 @@ TEST(DetectorStereo, HiddenBaseKeepsABuoyBehindABoat) {
   ts::SurfaceConfig off;
   off.objects.min_hidden_below = 0.0;
   WithAndWithout ab(21, 2, off);
-  const sim::MaritimeRenderer& renderer = ab.renderer;
-  ts::SurfaceDetector& with_rule = ab.with_rule;
-  ts::SurfaceDetector& without_rule = ab.without_rule;
   int kept_hidden = 0;
   for (int i = 0; i < 2; ++i) {
-    const auto f = renderer.render(i);
-    const ts::ImuAttitude imu{f.imu.roll_rad, f.imu.pitch_rad, 0.0};
-    const auto a = with_rule.detect_stereo(f.left, f.right, imu);
-    const auto b = without_rule.detect_stereo(f.left, f.right, imu);
+    const auto [f, a, b] = ab.run(i);
     const auto buoy = std::find_if(f.truth.obstacles.begin(), f.truth.obstacles.end(), [](const auto& o) {
       return o.kind == "buoy" && std::abs(o.distance_m - 13.7) < 0.5;
     });
@@ -285,14 +285,8 @@ TEST(DetectorStereo, EnclosureTestDropsAPatchOnABoat) {
   ts::SurfaceConfig off;
   off.enclosed.enabled = false;
   WithAndWithout ab(20, 20, off);
-  const sim::MaritimeRenderer& renderer = ab.renderer;
-  ts::SurfaceDetector& with_test = ab.with_rule;
-  ts::SurfaceDetector& without_test = ab.without_rule;
   for (const int i : {15, 19}) {
-    const auto f = renderer.render(i);
-    const ts::ImuAttitude imu{f.imu.roll_rad, f.imu.pitch_rad, 0.0};
-    const auto a = with_test.detect_stereo(f.left, f.right, imu);
-    const auto b = without_test.detect_stereo(f.left, f.right, imu);
+    const auto [f, a, b] = ab.run(i);
     EXPECT_GE(a.enclosed.dropped, 1) << "frame " << i;
     EXPECT_EQ(b.enclosed.dropped, 0);
     const auto sa = sim::score_frame(f.truth, a.boxes.kept_rects());
@@ -318,10 +312,7 @@ TEST(DetectorStereo, BridgeJoinsASplitHull) {
   on.bridge.enabled = true;  // off by default
   WithAndWithout ab(24, 20, ts::SurfaceConfig{}, on);
   for (const int i : {0, 16}) {
-    const auto f = ab.renderer.render(i);
-    const ts::ImuAttitude imu{f.imu.roll_rad, f.imu.pitch_rad, 0.0};
-    const auto a = ab.with_rule.detect_stereo(f.left, f.right, imu);
-    const auto b = ab.without_rule.detect_stereo(f.left, f.right, imu);
+    const auto [f, a, b] = ab.run(i);
     EXPECT_GE(a.bridge.joined, 1) << "frame " << i;
     EXPECT_EQ(b.bridge.joined, 0);
     const auto sa = sim::score_frame(f.truth, a.boxes.kept_rects());
