@@ -123,9 +123,8 @@ BoxResult project_obstacles(const std::vector<Obstacle>& obstacles, const PlaneF
     bool covered = false;
     for (std::size_t j : kept_so_far) {
       const ImageBox& k = result.boxes[j];
-      const double iw = std::min(b.x + b.width, k.x + k.width) - std::max(b.x, k.x);
-      const double ih = std::min(b.y + b.height, k.y + k.height) - std::max(b.y, k.y);
-      if (iw > 0 && ih > 0 && iw * ih >= options.max_overlap_fraction * b.area() &&
+      const double inter = b.intersection_area(k);
+      if (inter > 0 && inter >= options.max_overlap_fraction * b.area() &&
           footprints_meet(footprints[i], footprints[j], options.overlap_3d_margin_m)) {
         covered = true;
         break;

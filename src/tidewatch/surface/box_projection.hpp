@@ -21,7 +21,9 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <vector>
 
 #include "tidewatch/surface/obstacles.hpp"
@@ -32,6 +34,18 @@ namespace tidewatch::surface {
 struct ImageBox {
   double x = 0, y = 0, width = 0, height = 0;  ///< pixels, left rectified image
   double area() const { return width * height; }
+  /// Area of the intersection with `o` (0 when they do not meet), px^2.
+  double intersection_area(const ImageBox& o) const {
+    const double iw = std::min(x + width, o.x + o.width) - std::max(x, o.x);
+    const double ih = std::min(y + height, o.y + o.height) - std::max(y, o.y);
+    return iw > 0 && ih > 0 ? iw * ih : 0.0;
+  }
+  /// The pixels it touches: the rectangle rounded outwards to whole pixels (not clipped).
+  cv::Rect pixel_rect() const {
+    const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+    const int x1 = static_cast<int>(std::ceil(x + width)), y1 = static_cast<int>(std::ceil(y + height));
+    return {x0, y0, x1 - x0, y1 - y0};
+  }
 };
 
 struct BoxOptions {

@@ -20,18 +20,8 @@ void validate(const EnclosedOptions& o) {
 
 namespace {
 
-/// The pixel rectangle of a box (rounded outwards), clipped to the image.
-cv::Rect pixel_rect(const ImageBox& b, const cv::Size& image) {
-  const int x0 = static_cast<int>(std::floor(b.x)), y0 = static_cast<int>(std::floor(b.y));
-  const int x1 = static_cast<int>(std::ceil(b.x + b.width)), y1 = static_cast<int>(std::ceil(b.y + b.height));
-  return cv::Rect(x0, y0, x1 - x0, y1 - y0) & cv::Rect(0, 0, image.width, image.height);
-}
-
-double covered_share(const ImageBox& b, const ImageBox& a) {
-  const double iw = std::min(b.x + b.width, a.x + a.width) - std::max(b.x, a.x);
-  const double ih = std::min(b.y + b.height, a.y + a.height) - std::max(b.y, a.y);
-  return iw > 0 && ih > 0 && b.area() > 0 ? iw * ih / b.area() : 0.0;
-}
+/// The share of b's area inside a.
+double covered_share(const ImageBox& b, const ImageBox& a) { return b.area() > 0 ? b.intersection_area(a) / b.area() : 0.0; }
 
 }  // namespace
 
@@ -67,7 +57,7 @@ EnclosedResult drop_enclosed_fragments(const std::vector<Obstacle>& obstacles, c
     EnclosedCheck& c = result.checks[i];
     c.checked = true;
     c.enclosing = enclosing;
-    const cv::Rect inner = pixel_rect(boxes.boxes[i], image);
+    const cv::Rect inner = boxes.boxes[i].pixel_rect() & cv::Rect(0, 0, image.width, image.height);
     const int r = options.ring_px;
     const cv::Rect outer = cv::Rect(inner.x - r, inner.y - r, inner.width + 2 * r, inner.height + 2 * r) &
                            cv::Rect(0, 0, image.width, image.height);

@@ -10,9 +10,7 @@ namespace {
 cv::Rect image_rect(const Obstacle& o, const PlaneFrame& frame, const MatchedMask& mask, const BoxOptions& boxes) {
   const ImageBox b = obstacle_box(o, frame, mask.p1, mask.matched.cols, mask.matched.rows, boxes);
   if (!(b.area() > 0.0)) return {};
-  const int x0 = static_cast<int>(std::floor(b.x)), y0 = static_cast<int>(std::floor(b.y));
-  const int x1 = static_cast<int>(std::ceil(b.x + b.width)), y1 = static_cast<int>(std::ceil(b.y + b.height));
-  return {x0, y0, x1 - x0, y1 - y0};
+  return b.pixel_rect();
 }
 }  // namespace
 
