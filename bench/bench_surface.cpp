@@ -111,8 +111,8 @@ BENCHMARK(BM_StereoBM)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTi
 
 // Stages after stereo on the real stereo clouds of rendered frames (one core), side by side. Arg: 0 the
 // local water level (level.enabled) off, 1 the defaults, 2 the defaults before the eleventh session (one
-// epsilon everywhere, no hidden-base rule), 3 the defaults without the enclosure test (the eleventh
-// session's defaults).
+// epsilon everywhere, no hidden-base rule), 3 the eleventh session's defaults (no enclosure test), 4 the
+// twelfth session's (no thinning of near points). 2-4 do not thin.
 void BM_PostStereo_RenderedCloud(benchmark::State& state) {
   const Frames& f = rendered_frames();
   const auto& stereo = stereo_results();
@@ -122,7 +122,8 @@ void BM_PostStereo_RenderedCloud(benchmark::State& state) {
     config.above.near_epsilon_m = config.above.epsilon_m;
     config.objects.min_hidden_below = 0.0;
   }
-  if (state.range(0) >= 2) config.enclosed.enabled = false;
+  if (state.range(0) == 2 || state.range(0) == 3) config.enclosed.enabled = false;
+  if (state.range(0) >= 2) config.above.thin_face_points = 0.0;
   ts::SurfaceDetector detector(config, f.geometry);
   std::map<std::string, std::vector<double>> t;
   std::size_t i = 0;
@@ -137,7 +138,7 @@ void BM_PostStereo_RenderedCloud(benchmark::State& state) {
   report_stages(state, t);
   state.counters["points"] = static_cast<double>(points);
 }
-BENCHMARK(BM_PostStereo_RenderedCloud)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PostStereo_RenderedCloud)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Stages after stereo on a ray-cast cloud with one point per pixel of 1278x958 and obstacles, plus a
 // pier wall that puts a large share of the points above the water (worst case for the density grid).

@@ -168,12 +168,13 @@ double median(std::vector<double> v) {
 }
 
 // The detector with only Algorithm 1's steps, the steps the PCL pipeline does too: one epsilon (the
-// paper's 20 cm), no local water level, none of the false-match tests (floating, support, slope), no
-// merging of fragments. The mirror, enclosure and unseen/hidden-base rules need the images and do not
+// paper's 20 cm), no thinning of near points, no local water level, none of the false-match tests
+// (floating, support, slope), no merging of fragments. The mirror, enclosure and unseen/hidden-base rules need the images and do not
 // run on clouds in either configuration.
 ts::SurfaceConfig algorithm1_steps_only() {
   ts::SurfaceConfig c;
   c.above.near_epsilon_m = c.above.epsilon_m;
+  c.above.thin_face_points = 0.0;
   c.level.enabled = false;
   c.objects.max_base_height_m = 0.0;
   c.objects.max_see_through = 1.0;
@@ -187,10 +188,18 @@ ts::SurfaceConfig algorithm1_steps_only() {
 // Our stages are reported as counters: the median of each stage's time over the iterations, and the mean
 // of their sum over each scenario's frames (the benchmark's time is the mean over all 8 frames; the
 // reflections frames, with a boat filling the view, take about twice as long as the open ones).
-// Arg: 0 the defaults, 1 Algorithm 1's steps only (algorithm1_steps_only).
+// Arg: 0 the defaults, 1 Algorithm 1's steps only (algorithm1_steps_only), 2 the defaults without the
+// thinning of near points (above.thin_face_points 0, the defaults before 2026-12-17's thirteenth session).
+ts::SurfaceConfig bench_config(long arg) {
+  if (arg == 1) return algorithm1_steps_only();
+  ts::SurfaceConfig c;
+  if (arg == 2) c.above.thin_face_points = 0.0;
+  return c;
+}
+
 void BM_PostStereo_Ours(benchmark::State& state) {
   const Data& d = data();
-  ts::SurfaceDetector detector(state.range(0) == 0 ? ts::SurfaceConfig{} : algorithm1_steps_only(), d.geometry);
+  ts::SurfaceDetector detector(bench_config(state.range(0)), d.geometry);
   std::size_t i = 0;
   std::vector<std::vector<double>> stage(8);
   double scenario_ms[2] = {0, 0};
@@ -212,7 +221,7 @@ void BM_PostStereo_Ours(benchmark::State& state) {
   state.counters["open_mean_ms"] = scenario_ms[0] / static_cast<double>(std::max(1L, scenario_frames[0]));
   state.counters["reflections_mean_ms"] = scenario_ms[1] / static_cast<double>(std::max(1L, scenario_frames[1]));
 }
-BENCHMARK(BM_PostStereo_Ours)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PostStereo_Ours)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_PostStereo_Pcl(benchmark::State& state) {
   const Data& d = data();

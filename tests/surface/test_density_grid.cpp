@@ -173,8 +173,57 @@ TEST(RequiredDensity, FormulaByHand) {
   // Subsampled cloud: scaled by the kept share.
   EXPECT_NEAR(ts::required_density(o, 5.0, 0.5), 98.0, 1e-9);
   EXPECT_EQ(ts::box_size_voxels(o), 3);
+  // Thinned within Z0 = 8 m: scaled by (Z / Z0)^2 nearer, unchanged beyond.
+  o.thin_within_m = 8.0;
+  EXPECT_NEAR(ts::thinning_share(o, 5.0), 25.0 / 64.0, 1e-12);
+  EXPECT_NEAR(ts::required_density(o, 5.0), 196.0 * 25.0 / 64.0, 1e-9);
+  EXPECT_NEAR(ts::required_density(o, 10.0), 0.25 * 196.0 * (0.3 / (2 * 100 * 0.5 / 140.0)), 1e-9);
+  EXPECT_DOUBLE_EQ(ts::thinning_share(o, 9.0), 1.0);
+  // Z0 for 500 face points: f s / sqrt(500) = 140 / 22.36.
+  EXPECT_NEAR(ts::thinning_range_m(o, 500.0), 140.0 / std::sqrt(500.0), 1e-12);
+  EXPECT_DOUBLE_EQ(ts::thinning_range_m(o, 0.0), 0.0);
+  o.thin_within_m = 0.0;
+  EXPECT_DOUBLE_EQ(ts::thinning_share(o, 0.5), 1.0);
   o.voxel_size_m = 0.05;  // 0.2/0.05 = 4 -> 5
   EXPECT_EQ(ts::box_size_voxels(o), 5);
+}
+
+// The thinning keeps the share thin(Z) of every run of consecutive points (neighbouring pixels of a
+// stereo cloud), not only on average: over runs of 100 indices the count kept is within 3 of 100 share
+// (a random keep would be off by up to 3 standard deviations, 15 at share 0.5).
+TEST(Thinning, KeepsTheShareOfEveryRunOfPoints) {
+  const float z0 = 8.0f;
+  for (const double share : {0.05, 0.25, 0.5, 0.9}) {
+    const auto range = static_cast<float>(z0 * std::sqrt(share));
+    const float r2 = range * range;
+    for (std::uint32_t start : {0u, 1u, 12345u, 999983u, 4000000000u}) {
+      int kept = 0;
+      for (std::uint32_t i = start; i < start + 100u; ++i) kept += ts::thinning_keeps(i, r2, z0 * z0) ? 1 : 0;
+      EXPECT_NEAR(kept, 100.0 * share, 3.0) << "share " << share << " from " << start;
+    }
+  }
+  // Beyond Z0 and without thinning every point is kept.
+  for (std::uint32_t i = 0; i < 1000; ++i) {
+    ASSERT_TRUE(ts::thinning_keeps(i, 64.0f, 64.0f));
+    ASSERT_TRUE(ts::thinning_keeps(i, 1.0f, 0.0f));
+  }
+  // A stereo cloud is in pixel order: in 10 x 10 pixel windows of 640 and 1278 px wide images the count
+  // kept is within 6 of 100 share too (an independent random keep at share 0.5 has a standard deviation
+  // of 5, and over these 160 windows would exceed 6 in about a quarter of them).
+  for (const std::uint32_t width : {640u, 1278u}) {
+    for (const double share : {0.25, 0.5}) {
+      const auto r2 = static_cast<float>(share) * z0 * z0;
+      for (std::uint32_t y0 = 0; y0 < 60; y0 += 7) {
+        for (std::uint32_t x0 = 0; x0 < 600; x0 += 37) {
+          int kept = 0;
+          for (std::uint32_t y = 0; y < 10; ++y) {
+            for (std::uint32_t x = 0; x < 10; ++x) kept += ts::thinning_keeps((y0 + y) * width + x0 + x, r2, z0 * z0) ? 1 : 0;
+          }
+          ASSERT_NEAR(kept, 100.0 * share, 6.0) << "width " << width << " share " << share << " at " << x0 << ", " << y0;
+        }
+      }
+    }
+  }
 }
 
 // Brute force over points: the density at a point's cell is the number of points whose cell is within
@@ -207,6 +256,7 @@ TEST_P(DensityPoints, MatchesPairwiseCounts) {
   o.focal_px = 120;
   o.required_fraction = 0.3;
   o.min_required_points = 3;
+  o.thin_within_m = seed == 2 ? 6.0 : 0.0;  // the threshold of a thinned cloud (scaled by (Z / Z0)^2)
   ts::VoxelGrid grid;
   ts::voxelise(pts, frame, o, grid);
   ASSERT_EQ(grid.point_cell.size(), pts.size());
@@ -238,7 +288,9 @@ TEST_P(DensityPoints, MatchesPairwiseCounts) {
     // Independent required density: (f s / Z)^2 * min(1, L / (2 Z^2 sigma / (f b))) * fraction, floor 3.
     const double L = ts::box_size_voxels(o) * voxel;
     const double dz = range * range * o.disparity_noise_px / (o.focal_px * o.baseline_m);
-    const double need = std::max(3.0, 0.3 * std::pow(o.focal_px * min_size / range, 2) * std::min(1.0, L / (2 * dz)));
+    const double thin = o.thin_within_m > 0.0 ? std::min(1.0, range * range / (o.thin_within_m * o.thin_within_m)) : 1.0;
+    const double need =
+        std::max(3.0, 0.3 * std::pow(o.focal_px * min_size / range, 2) * std::min(1.0, L / (2 * dz)) * thin);
     if (std::abs(neighbours - need) > 1e-6) {
       EXPECT_EQ(density.mask[static_cast<std::size_t>(idx)] != 0, neighbours >= need) << "point " << i;
     }

@@ -393,14 +393,12 @@ TEST(DetectorCloud, SupportBinsHoldEveryPointOfATangentWindow) {
 
 // Algorithm 1 step 7 (the blocked, vectorised pass; without the local water level) against a plain loop
 // in double precision: the points within the range limits and higher than epsilon above the fitted
-// plane, in cloud order; the in-range
-// count. Points within 1e-4 m of a limit may go either way (float against double) and are not compared.
+// plane, in cloud order; the in-range count. With the thinning (above.thin_face_points), a point at range Z
+// is kept when Z^2 >= Z0^2 u(i), u(i) the golden-ratio sequence of its cloud index i in 24-bit fixed point
+// and Z0 = f s / sqrt(face points). Points within 1e-4 m of a limit (or 1e-3 m^2 of the thinning's bound)
+// may go either way (float against double) and are not compared.
 TEST(DetectorCloud, AboveSurfaceMatchesPlainFilter) {
   const auto cam = tt::vga_camera();
-  ts::SurfaceConfig config;
-  config.level.enabled = false;  // the cut with the local water level: test_water_level.cpp
-  config.above.near_epsilon_m = config.above.epsilon_m;  // one epsilon; the falling one: test_water_level.cpp
-  auto detector = make_detector(cam, config);
   const tt::RayScene scene = random_scene(21, cam);
   ts::PointCloud cloud;
   cloud.points = tt::ray_cast(scene, cam, {}).points;
@@ -408,34 +406,60 @@ TEST(DetectorCloud, AboveSurfaceMatchesPlainFilter) {
   std::mt19937 rng(4);
   std::uniform_real_distribution<float> u(-25.0f, 25.0f), z(0.2f, 30.0f);
   for (int i = 0; i < 30000; ++i) cloud.points.emplace_back(u(rng) * 0.5f, u(rng) * 0.1f, z(rng));
-  const auto r = detector.detect_cloud(cloud, ts::ImuAttitude{scene.roll_rad, scene.pitch_rad, 0.0});
-  const Eigen::Vector3d n = r.plane.normal();
-  const double d = r.plane.offset(), eps = ts::SurfaceConfig{}.above.epsilon_m;
-  const double rmin = ts::SurfaceConfig{}.range.min_range_m, rmax = ts::SurfaceConfig{}.range.max_range_m;
-  std::vector<ts::Point3f> expected, ambiguous;
-  long in_range = 0, ambiguous_range = 0;
-  for (const auto& p : cloud.points) {
-    const Eigen::Vector3d q = p.cast<double>();
-    const double range = q.norm(), h = n.dot(q) + d;
-    const bool range_edge = std::abs(range - rmin) < 1e-4 || std::abs(range - rmax) < 1e-4;
-    ambiguous_range += range_edge;
-    const bool inside = range >= rmin && range <= rmax;
-    in_range += inside;
-    if (range_edge || (inside && std::abs(h - eps) < 1e-4)) {
-      ambiguous.push_back(p);
-    } else if (inside && h > eps) {
-      expected.push_back(p);
+  std::size_t thinned_out_at_500 = 0;
+  for (const double face_points : {0.0, 500.0}) {
+    ts::SurfaceConfig config;
+    config.level.enabled = false;  // the cut with the local water level: test_water_level.cpp
+    config.above.near_epsilon_m = config.above.epsilon_m;  // one epsilon; the falling one: test_water_level.cpp
+    config.above.thin_face_points = face_points;
+    auto detector = make_detector(cam, config);
+    const auto r = detector.detect_cloud(cloud, ts::ImuAttitude{scene.roll_rad, scene.pitch_rad, 0.0});
+    const Eigen::Vector3d n = r.plane.normal();
+    const double d = r.plane.offset(), eps = ts::SurfaceConfig{}.above.epsilon_m;
+    const double rmin = ts::SurfaceConfig{}.range.min_range_m, rmax = ts::SurfaceConfig{}.range.max_range_m;
+    const double z0 = face_points > 0.0 ? cam.f * config.density.min_obstacle_size_m / std::sqrt(face_points) : 0.0;
+    std::vector<ts::Point3f> expected, ambiguous;
+    long in_range = 0, ambiguous_range = 0;
+    std::size_t thinned_out = 0;
+    for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+      const ts::Point3f& p = cloud.points[i];
+      const Eigen::Vector3d q = p.cast<double>();
+      const double range = q.norm(), h = n.dot(q) + d;
+      const bool range_edge = std::abs(range - rmin) < 1e-4 || std::abs(range - rmax) < 1e-4;
+      ambiguous_range += range_edge;
+      const bool inside = range >= rmin && range <= rmax;
+      in_range += inside;
+      const double u24 = static_cast<double>((static_cast<std::uint32_t>(i) * 2654435769u) >> 8) / 16777216.0;
+      const double thin_bound = z0 * z0 * u24;
+      const bool thin_edge = std::abs(range * range - thin_bound) < 1e-3;
+      const bool thin_keeps = range * range >= thin_bound;
+      if (range_edge || (inside && (std::abs(h - eps) < 1e-4 || thin_edge))) {
+        ambiguous.push_back(p);
+      } else if (inside && h > eps) {
+        if (thin_keeps) {
+          expected.push_back(p);
+        } else {
+          ++thinned_out;
+        }
+      }
     }
+    ASSERT_GT(expected.size(), 1000u);
+    if (face_points == 0.0) {
+      EXPECT_EQ(thinned_out, 0u);
+    } else {
+      thinned_out_at_500 = thinned_out;
+    }
+    EXPECT_NEAR(static_cast<double>(r.cloud_points), static_cast<double>(in_range), static_cast<double>(ambiguous_range));
+    // Remove the ambiguous points from the result, then it must equal the expected list, in order.
+    std::vector<ts::Point3f> got;
+    for (const auto& p : r.above_water.points) {
+      bool amb = false;
+      for (const auto& a : ambiguous) amb |= a == p;
+      if (!amb) got.push_back(p);
+    }
+    ASSERT_EQ(got.size(), expected.size()) << "face points " << face_points;
+    for (std::size_t i = 0; i < got.size(); ++i) ASSERT_EQ(got[i], expected[i]) << "point " << i;
   }
-  ASSERT_GT(expected.size(), 1000u);
-  EXPECT_NEAR(static_cast<double>(r.cloud_points), static_cast<double>(in_range), static_cast<double>(ambiguous_range));
-  // Remove the ambiguous points from the result, then it must equal the expected list, in order.
-  std::vector<ts::Point3f> got;
-  for (const auto& p : r.above_water.points) {
-    bool amb = false;
-    for (const auto& a : ambiguous) amb |= a == p;
-    if (!amb) got.push_back(p);
-  }
-  ASSERT_EQ(got.size(), expected.size());
-  for (std::size_t i = 0; i < got.size(); ++i) ASSERT_EQ(got[i], expected[i]) << "point " << i;
+  // The thinning took out a good share of the near points above the water.
+  EXPECT_GT(thinned_out_at_500, 200u);
 }

@@ -33,6 +33,11 @@ struct AboveSurfaceOptions {
   double epsilon_m = 0.2;       ///< epsilon (paper: 20 cm, bounded by the waves tolerated and the smallest obstacle)
   double near_epsilon_m = 0.12;  ///< the least epsilon, near the camera; = epsilon_m: one epsilon everywhere
   double epsilon_range_m = 15;   ///< epsilon(f) reaches epsilon_m at this forward distance
+  /// Not in the paper: points above the surface are thinned where a minimum-size obstacle (s x s)
+  /// would bring more than this many points, (f s / Z)^2 > this, to that many (kept with share
+  /// this / (f s / Z)^2: nearer than Z0 = f s / sqrt(this), density_grid.hpp), and the density
+  /// threshold is scaled the same way; 0 = off. Points.
+  double thin_face_points = 500;
 
   /// epsilon at forward distance f, m.
   double epsilon_at(double forward_m) const;
@@ -45,7 +50,7 @@ struct SurfaceConfig {
   WaterPlaneOptions plane;
   AboveSurfaceOptions above;
   WaterLevelOptions level;    // added to above.epsilon_m per forward distance
-  DensityOptions density;     // max_range_m is overwritten from `range`
+  DensityOptions density;     // max_range_m is overwritten from `range`; the detector sets thin_within_m
   /// For stereo input take density.focal_px and density.baseline_m from the calibration.
   bool density_from_calibration = true;
   ObstacleOptions objects;

@@ -80,6 +80,7 @@ void validate(const DensityOptions& o) {
   if (!(o.max_height_m > 0.0 && o.max_height_m <= 100.0)) bad("max_height_m", o.max_height_m, "(0, 100]");
   if (!(o.max_range_m > 0.0 && o.max_range_m <= 1000.0)) bad("max_range_m", o.max_range_m, "(0, 1000]");
   if (o.max_grid_cells < 1) bad("max_grid_cells", static_cast<double>(o.max_grid_cells), ">= 1");
+  if (!(o.thin_within_m >= 0.0 && o.thin_within_m <= 1000.0)) bad("thin_within_m", o.thin_within_m, "[0, 1000]");
 }
 
 int box_size_voxels(const DensityOptions& o) {
@@ -96,7 +97,17 @@ double required_density(const DensityOptions& o, double range_m, double point_fr
   const double dz = z * z * o.disparity_noise_px / (o.focal_px * o.baseline_m);
   const double depth_share = dz > 0.0 ? std::min(1.0, box_depth / (2.0 * dz)) : 1.0;
   return std::max(static_cast<double>(o.min_required_points),
-                  o.required_fraction * pixels * depth_share * point_fraction);
+                  o.required_fraction * pixels * depth_share * point_fraction * thinning_share(o, z));
+}
+
+double thinning_range_m(const DensityOptions& o, double face_points) {
+  if (!(face_points > 0.0)) return 0.0;
+  return o.focal_px * o.min_obstacle_size_m / std::sqrt(face_points);
+}
+
+double thinning_share(const DensityOptions& o, double range_m) {
+  if (!(o.thin_within_m > 0.0)) return 1.0;
+  return std::min(1.0, (range_m * range_m) / (o.thin_within_m * o.thin_within_m));
 }
 
 namespace {
@@ -372,11 +383,13 @@ void threshold_density(const VoxelGrid& grid, const PlaneFrame& frame, const Den
   const double box_depth = box_size_voxels(options) * options.voxel_size_m;
   const double spread_per_z2 = options.disparity_noise_px / (options.focal_px * options.baseline_m);
   const double scale = options.required_fraction * point_fraction;
+  const double inv_thin2 = options.thin_within_m > 0.0 ? 1.0 / (options.thin_within_m * options.thin_within_m) : 0.0;
   const auto required_at = [&](double z2) {
     z2 = std::max(z2, 1e-6);
     const double dz = z2 * spread_per_z2;
     const double depth_share = dz > 0.0 ? std::min(1.0, box_depth / (2.0 * dz)) : 1.0;
-    return std::max(static_cast<double>(options.min_required_points), scale * (fs2 / z2) * depth_share);
+    const double thin = inv_thin2 > 0.0 ? std::min(1.0, z2 * inv_thin2) : 1.0;
+    return std::max(static_cast<double>(options.min_required_points), scale * (fs2 / z2) * depth_share * thin);
   };
   for (int z = 0; z < grid.dims[2]; ++z) {
     for (int y = 0; y < grid.dims[1]; ++y) {

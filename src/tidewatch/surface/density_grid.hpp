@@ -8,13 +8,23 @@
 // odd number (s = 0.2 m, voxel 0.1 m -> k = 3, a 0.3 m box). A voxel is kept when its box sum reaches the required density at its range Z:
 //
 //   expected(Z) = (f s / Z)^2 * min(1, L / (2 dz(Z))),   dz(Z) = Z^2 sigma_d / (f b),   L = k * voxel
-//   required(Z) = max(min_required_points, required_fraction * expected(Z) * point_fraction)
+//   required(Z) = max(min_required_points, required_fraction * expected(Z) * point_fraction * thin(Z))
 //
 // (f s / Z)^2 is the number of pixels (= stereo points) a minimum-size obstacle of side s covers at range Z
 // with focal length f; dz is the depth spread of those points for a disparity noise sigma_d and baseline b,
 // of which a box of depth L sees about L / (2 dz). For a LIDAR set f = 1 / angular resolution (rad) and
 // sigma_d = 0. point_fraction is the share of points kept when the cloud was subsampled. Z is the distance
 // of the voxel centre from the camera. See docs/surface.md.
+//
+// Thinning (not in the paper): a camera's (or a LIDAR's) points per square metre of surface fall as
+// 1 / Z^2, so a near obstacle brings far more points than its density test needs -- a boat 3 m away
+// 100 000 of them. Thinned with Z0 > 0, the points nearer than Z0 are cut to the density at Z0 before
+// they are voxelised: a point at range Z is kept with probability thin(Z) = min(1, (Z / Z0)^2),
+// deterministically by its index in the cloud (thinning_keeps). The counts a voxel's box can expect
+// scale by thin(Z), so with thin_within_m = Z0 required(Z) is scaled by the same thin(Z): the test asks
+// the same share of them, and only its sampling noise changes, where expected(Z) is large. Whoever
+// thins sets thin_within_m (SurfaceDetector does both, with Z0 = thinning_range_m of
+// AboveSurfaceOptions::thin_face_points: 500 points, 8.4 m for the 1278 px camera, f = 933 px).
 #include <Eigen/Core>
 
 #include <array>
@@ -38,6 +48,9 @@ struct DensityOptions {
   double max_height_m = 3.0;          ///< points higher above the water are not voxelised, metres, (0, 100]
   double max_range_m = 20.0;          ///< grid extent: |lateral|, forward <= this, metres, (0, 1000]
   long max_grid_cells = 16L * 1024 * 1024;  ///< a larger bounding box is an error (raise voxel_size_m)
+  /// Z0 the voxelised points were thinned with (header; thinning_keeps), which scales required(Z);
+  /// 0 = not thinned, metres, [0, 1000]. SurfaceDetector thins in step 7 (AboveSurfaceOptions).
+  double thin_within_m = 0.0;
 };
 
 void validate(const DensityOptions& options);
@@ -47,6 +60,22 @@ int box_size_voxels(const DensityOptions& options);
 
 /// required(Z) of the header comment.
 double required_density(const DensityOptions& options, double range_m, double point_fraction = 1.0);
+
+/// The Z0 at which a minimum-size obstacle brings face_points points: (f s / Z0)^2 = face_points, so
+/// Z0 = f s / sqrt(face_points); 0 when face_points is 0 (no thinning).
+double thinning_range_m(const DensityOptions& options, double face_points);
+
+/// thin(Z) of the header comment: min(1, (Z / thin_within_m)^2); 1 when thinning is off.
+double thinning_share(const DensityOptions& options, double range_m);
+
+/// Whether the thinning keeps the index-th point of a cloud, at squared range range2: range2 >=
+/// thin_within2 u(index), where u(i) = frac(i (sqrt(5) - 1) / 2) in 24-bit fixed point (the golden-ratio
+/// sequence: any run of consecutive indices -- neighbouring pixels of a stereo cloud -- keeps close to
+/// the share thin(Z) of its points). thin_within2 = Z0^2; 0 keeps every point.
+inline bool thinning_keeps(std::uint32_t index, float range2_m2, float thin_within2_m2) {
+  const auto u24 = static_cast<std::int32_t>((index * 2654435769u) >> 8);
+  return range2_m2 >= thin_within2_m2 * (static_cast<float>(u24) * (1.0f / 16777216.0f));
+}
 
 /// A half-open x-range [begin, end) of one (y, z) row of a grid; begin >= end is an empty row.
 struct RowSpan {

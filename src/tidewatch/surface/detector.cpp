@@ -22,18 +22,21 @@ double ms_since(Clock::time_point t0) {
 struct AboveTest {
   float nx, ny, nz, d, eps;  // plane n . p + d, height threshold epsilon
   float lo2, hi2;            // squared range limits
+  float thin2;               // squared thinning range Z0^2 (thinning_keeps); 0 = off
 };
 
-// Per point of xyz (n packed x, y, z floats): bit 0 = in range, bit 1 = in range and above epsilon.
-// Returns the number in range. Branch-free so that it vectorises; built for SSE2 and AVX2.
+// Per point of xyz (n packed x, y, z floats, the first of them point `first` of the cloud): bit 0 = in
+// range, bit 1 = in range, above epsilon and kept by the thinning (density_grid.hpp). Returns the number
+// in range. Branch-free so that it vectorises; built for SSE2 and AVX2.
 TIDEWATCH_CLONE_AVX2
-int mark_above_surface(const float* xyz, std::size_t n, AboveTest t, std::uint8_t* marked) {
+int mark_above_surface(const float* xyz, std::size_t n, std::uint32_t first, AboveTest t, std::uint8_t* marked) {
   int in_range = 0;
   for (std::size_t j = 0; j < n; ++j) {
     const float x = xyz[3 * j], y = xyz[3 * j + 1], z = xyz[3 * j + 2];
     const float r2 = x * x + y * y + z * z;
     const int ok = static_cast<int>(r2 >= t.lo2) & static_cast<int>(r2 <= t.hi2);
-    const int up = static_cast<int>(t.nx * x + t.ny * y + t.nz * z + t.d > t.eps);
+    const int up = static_cast<int>(t.nx * x + t.ny * y + t.nz * z + t.d > t.eps) &
+                   static_cast<int>(thinning_keeps(first + static_cast<std::uint32_t>(j), r2, t.thin2));
     in_range += ok;
     marked[j] = static_cast<std::uint8_t>(ok | ((ok & up) << 1));
   }
@@ -46,13 +49,13 @@ SurfaceDetector::SurfaceDetector(const SurfaceConfig& config, std::optional<Ster
     : config_(config), geometry_(std::move(geometry)) {
   config_.validate();
   density_options_ = config_.density_options();
-  if (geometry_) {
-    if (config_.density_from_calibration) {
-      if (geometry_->focal_px() > 0) density_options_.focal_px = geometry_->focal_px();
-      if (geometry_->baseline_m() > 0) density_options_.baseline_m = geometry_->baseline_m();
-    }
-    stereo_.emplace(config_.stereo_options(), *geometry_);
+  if (geometry_ && config_.density_from_calibration) {
+    if (geometry_->focal_px() > 0) density_options_.focal_px = geometry_->focal_px();
+    if (geometry_->baseline_m() > 0) density_options_.baseline_m = geometry_->baseline_m();
   }
+  // Step 7 thins the points above and the density threshold is told so (density_grid.hpp).
+  density_options_.thin_within_m = thinning_range_m(density_options_, config_.above.thin_face_points);
+  if (geometry_) stereo_.emplace(config_.stereo_options(), *geometry_);
 }
 
 Eigen::Vector3d SurfaceDetector::imu_normal(const ImuAttitude& imu) const {
@@ -146,7 +149,8 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
 
   // 7: AboveSurface <- Cloud(height > epsilon), within the range limits. Where epsilon falls towards the
   // camera (above.near_epsilon_m), this cut is at the least epsilon and the voxelisation cuts again at
-  // epsilon(forward).
+  // epsilon(forward). Not in the paper: near points are thinned here (above.thin_face_points,
+  // density_grid.hpp), a near boat's 100 000 points to the 30 000 its density test needs.
   t0 = Clock::now();
   const AboveSurfaceOptions& above_options = config_.above;
   const bool one_epsilon = !(above_options.near_epsilon_m < above_options.epsilon_m);
@@ -175,16 +179,21 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     static_assert(sizeof(Point3f) == 3 * sizeof(float), "Point3f must be three packed floats");
     constexpr std::size_t kBlock = 4096;
     std::array<std::uint8_t, kBlock> marked{};
+    std::array<Point3f, kBlock> block_above;  // a block's points above, before they are appended
     const float nx = n.x(), ny = n.y(), nz = n.z();
     // Without range limits every (finite) point passes the two comparisons.
     const float lo2 = apply_range ? rmin2 : -1.0f;
     const float hi2 = apply_range ? rmax2 : std::numeric_limits<float>::infinity();
-    const AboveTest test{nx, ny, nz, d, eps, lo2, hi2};
+    const auto thin = static_cast<float>(density_options_.thin_within_m);
+    const AboveTest test{nx, ny, nz, d, eps, lo2, hi2, thin * thin};
     long kept = 0;
     std::size_t next_support = 0;  // the support sample: points 0, stride, 2 stride, ... that are in range
     for (std::size_t b0 = 0; b0 < cloud.size(); b0 += kBlock) {
       const std::size_t nb = std::min(kBlock, cloud.size() - b0);
-      kept += mark_above_surface(cloud[b0].data(), nb, test, marked.data());
+      kept += mark_above_surface(cloud[b0].data(), nb, static_cast<std::uint32_t>(b0), test, marked.data());
+      // Each point is written to the block's next free slot, which advances when the point is marked
+      // (no branch on the mark: with the thinning, marks alternate within a surface).
+      std::size_t n_block = 0;
       for (std::size_t j = 0; j < nb;) {
         if (j + 8 <= nb) {
           std::uint64_t word;
@@ -194,9 +203,11 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
             continue;
           }
         }
-        if (marked[j] & 2) above.push_back(cloud[b0 + j]);
+        block_above[n_block] = cloud[b0 + j];
+        n_block += (marked[j] >> 1) & 1u;
         ++j;
       }
+      above.insert(above.end(), block_above.begin(), block_above.begin() + static_cast<std::ptrdiff_t>(n_block));
       // The support sample from the block just read (still in cache).
       for (; support && next_support < b0 + nb; next_support += stride) {
         const Eigen::Vector3f q = rot * (cloud[next_support] - origin);
