@@ -179,7 +179,6 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     static_assert(sizeof(Point3f) == 3 * sizeof(float), "Point3f must be three packed floats");
     constexpr std::size_t kBlock = 4096;
     std::array<std::uint8_t, kBlock> marked{};
-    std::array<Point3f, kBlock> block_above;  // a block's points above, before they are appended
     const float nx = n.x(), ny = n.y(), nz = n.z();
     // Without range limits every (finite) point passes the two comparisons.
     const float lo2 = apply_range ? rmin2 : -1.0f;
@@ -191,8 +190,12 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     for (std::size_t b0 = 0; b0 < cloud.size(); b0 += kBlock) {
       const std::size_t nb = std::min(kBlock, cloud.size() - b0);
       kept += mark_above_surface(cloud[b0].data(), nb, static_cast<std::uint32_t>(b0), test, marked.data());
-      // Each point is written to the block's next free slot, which advances when the point is marked
-      // (no branch on the mark: with the thinning, marks alternate within a surface).
+      // Each point is written to the next free slot, which advances when the point is marked (no branch
+      // on the mark: with the thinning, marks alternate within a surface). Room for the whole block is
+      // made first; Point3f's default constructor leaves it unwritten, so this costs no fill.
+      const std::size_t n_before = above.size();
+      above.resize(n_before + nb);
+      Point3f* const block_above = above.data() + n_before;
       std::size_t n_block = 0;
       for (std::size_t j = 0; j < nb;) {
         if (j + 8 <= nb) {
@@ -207,7 +210,7 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
         n_block += (marked[j] >> 1) & 1u;
         ++j;
       }
-      above.insert(above.end(), block_above.begin(), block_above.begin() + static_cast<std::ptrdiff_t>(n_block));
+      above.resize(n_before + n_block);
       // The support sample from the block just read (still in cache).
       for (; support && next_support < b0 + nb; next_support += stride) {
         const Eigen::Vector3f q = rot * (cloud[next_support] - origin);
