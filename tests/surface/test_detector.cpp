@@ -104,6 +104,61 @@ TEST(DetectorCloud, FScoreOnRandomScenes) {
   EXPECT_GE(without_imu.f(), 0.9);
 }
 
+// The thinning of near points (above.thin_face_points, on by default) against the detector without it,
+// on the random scenes and on obstacles 1.5-4 m away (Z0 = 500 px * 0.2 m / sqrt(500) = 4.5 m here):
+// the same obstacles, boxes within a few pixels of each other, and far fewer points above the water
+// where an obstacle is near.
+TEST(DetectorCloud, ThinningKeepsTheDetectionsOfTheFullCloud) {
+  const auto cam = tt::vga_camera();
+  ts::SurfaceConfig full_config;
+  full_config.above.thin_face_points = 0.0;
+  auto thinned = make_detector(cam);
+  auto full = make_detector(cam, full_config);
+  ASSERT_GT(ts::SurfaceConfig{}.above.thin_face_points, 0.0) << "the thinning is on by default";
+  Score s_thinned, s_full;
+  int boxes = 0, close_boxes = 0;
+  long points_thinned = 0, points_full = 0;
+  for (unsigned seed = 1; seed <= 16; ++seed) {
+    tt::RayScene scene = random_scene(seed, cam);
+    if (seed > 12) {  // one obstacle 1.5-4 m ahead besides the random ones
+      const double y = 1.5 + 0.6 * (seed - 12);
+      scene.boxes.push_back({{-0.4, y, -0.3}, {0.4, y + 0.5, 0.9}});
+    }
+    tt::RayCloudOptions o;
+    o.seed = seed;
+    o.depth_noise_px = 0.25;
+    ts::PointCloud cloud;
+    cloud.points = tt::ray_cast(scene, cam, o).points;
+    const ts::ImuAttitude imu{scene.roll_rad, scene.pitch_rad, 0.0};
+    const auto a = thinned.detect_cloud(cloud, imu);
+    const auto b = full.detect_cloud(cloud, imu);
+    score_frame(scene, cam, a, s_thinned);
+    score_frame(scene, cam, b, s_full);
+    if (seed > 12) {
+      points_thinned += static_cast<long>(a.above_water.size());
+      points_full += static_cast<long>(b.above_water.size());
+    }
+    for (std::size_t i = 0; i < b.obstacles.size(); ++i) {
+      if (!b.boxes.kept[i]) continue;
+      const auto& bb = b.boxes.boxes[i];
+      double best = 0.0;
+      for (std::size_t j = 0; j < a.obstacles.size(); ++j) {
+        if (!a.boxes.kept[j]) continue;
+        const auto& ab = a.boxes.boxes[j];
+        best = std::max(best, tt::iou({bb.x, bb.y, bb.x + bb.width, bb.y + bb.height},
+                                      {ab.x, ab.y, ab.x + ab.width, ab.y + ab.height}));
+      }
+      ++boxes;
+      close_boxes += best >= 0.9 ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(s_thinned.tp, s_full.tp);
+  EXPECT_LE(s_thinned.fp, s_full.fp + 1);
+  EXPECT_GT(boxes, 30);
+  EXPECT_GE(close_boxes, boxes - 1) << "boxes of the full cloud matched by a box of the thinned one at IoU >= 0.9";
+  EXPECT_LT(points_thinned, points_full * 7 / 10) << "obstacles within Z0 bring fewer points";
+}
+
 TEST(DetectorCloud, PierWallDoesNotBecomeTheWater) {
   const auto cam = tt::vga_camera();
   tt::RayScene scene;
