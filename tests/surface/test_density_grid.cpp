@@ -5,10 +5,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <random>
 #include <tuple>
 
+#include "support/expect_error.hpp"
 #include "tidewatch/surface/density_grid.hpp"
 #include "tidewatch/surface/plane_frame.hpp"
 #include "tidewatch/surface/water_level.hpp"
@@ -373,6 +375,12 @@ TEST(Voxelise, HeightAndRangeLimits) {
   // Too many cells is a clear error.
   o.max_grid_cells = 10;
   EXPECT_THROW(ts::voxelise(pts, frame, o, grid), std::invalid_argument);
+  // So is a negative or non-finite thinning range, named.
+  o.max_grid_cells = ts::DensityOptions{}.max_grid_cells;
+  for (const double bad : {-1.0, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    o.thin_within_m = bad;
+    tidewatch::testing::expect_error_naming<std::invalid_argument>([&] { ts::voxelise(pts, frame, o, grid); }, "thin_within_m");
+  }
 }
 
 // voxelise's counts and row spans against a direct count per point: each point's cell from its own

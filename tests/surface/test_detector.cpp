@@ -157,6 +157,15 @@ TEST(DetectorCloud, ThinningKeepsTheDetectionsOfTheFullCloud) {
   EXPECT_GT(boxes, 30);
   EXPECT_GE(close_boxes, boxes - 1) << "boxes of the full cloud matched by a box of the thinned one at IoU >= 0.9";
   EXPECT_LT(points_thinned, points_full * 7 / 10) << "obstacles within Z0 bring fewer points";
+  // An extreme setting thins nearly everything away (Z0 of kilometres) but is no error.
+  ts::SurfaceConfig extreme;
+  extreme.above.thin_face_points = 1e-6;
+  auto sparse = make_detector(cam, extreme);
+  const tt::RayScene scene = random_scene(1, cam);
+  ts::PointCloud cloud;
+  cloud.points = tt::ray_cast(scene, cam, {}).points;
+  const auto r = sparse.detect_cloud(cloud, ts::ImuAttitude{scene.roll_rad, scene.pitch_rad, 0.0});
+  EXPECT_LT(r.above_water.size(), 50u);
 }
 
 TEST(DetectorCloud, PierWallDoesNotBecomeTheWater) {

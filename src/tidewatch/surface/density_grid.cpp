@@ -80,7 +80,7 @@ void validate(const DensityOptions& o) {
   if (!(o.max_height_m > 0.0 && o.max_height_m <= 100.0)) bad("max_height_m", o.max_height_m, "(0, 100]");
   if (!(o.max_range_m > 0.0 && o.max_range_m <= 1000.0)) bad("max_range_m", o.max_range_m, "(0, 1000]");
   if (o.max_grid_cells < 1) bad("max_grid_cells", static_cast<double>(o.max_grid_cells), ">= 1");
-  if (!(o.thin_within_m >= 0.0 && o.thin_within_m <= 1000.0)) bad("thin_within_m", o.thin_within_m, "[0, 1000]");
+  if (!(o.thin_within_m >= 0.0 && std::isfinite(o.thin_within_m))) bad("thin_within_m", o.thin_within_m, "a finite number >= 0");
 }
 
 int box_size_voxels(const DensityOptions& o) {

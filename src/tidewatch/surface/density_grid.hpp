@@ -24,7 +24,7 @@
 // scale by thin(Z), so with thin_within_m = Z0 required(Z) is scaled by the same thin(Z): the test asks
 // the same share of them, and only its sampling noise changes, where expected(Z) is large. Whoever
 // thins sets thin_within_m (SurfaceDetector does both, with Z0 = thinning_range_m of
-// AboveSurfaceOptions::thin_face_points: 500 points, 8.4 m for the 1278 px camera, f = 933 px).
+// AboveSurfaceOptions::thin_face_points: 500 points, 8.35 m for the 1278 px camera, f = 933 px).
 #include <Eigen/Core>
 
 #include <array>
@@ -49,7 +49,7 @@ struct DensityOptions {
   double max_range_m = 20.0;          ///< grid extent: |lateral|, forward <= this, metres, (0, 1000]
   long max_grid_cells = 16L * 1024 * 1024;  ///< a larger bounding box is an error (raise voxel_size_m)
   /// Z0 the voxelised points were thinned with (header; thinning_keeps), which scales required(Z);
-  /// 0 = not thinned, metres, [0, 1000]. SurfaceDetector thins in step 7 (AboveSurfaceOptions).
+  /// 0 = not thinned, metres, finite and >= 0. SurfaceDetector thins in step 7 (AboveSurfaceOptions).
   double thin_within_m = 0.0;
 };
 
