@@ -34,6 +34,7 @@ above:
   epsilon_m: 0.2  # epsilon: points higher than this are above the surface [m]; a number in [0, 10]
   near_epsilon_m: 0.12  # not in the paper: the least epsilon, near the camera; epsilon(f) = clamp(epsilon_m f / epsilon_range_m, near_epsilon_m, epsilon_m) at forward distance f; = epsilon_m: one epsilon everywhere [m]; a number in [0, 10]
   epsilon_range_m: 15  # epsilon(f) reaches epsilon_m at this forward distance [m]; a number in [0.1, 1000]
+  epsilon_range_focal_baseline_px_m: 186.6666667  # stereo: epsilon_range_m is for a pair with this f b (the synthetic 1278 px pair); with a calibration it is scaled by f b / this, as the water's height noise grows as 1 / (f b); 0 = no scaling [px m]; a number in [0, 1000000000]
   thin_face_points: 500  # not in the paper: where a density.min_obstacle_size_m face would bring more points, (f s / Z)^2, the points above are thinned to this many (kept with share this / (f s / Z)^2) and the required density is scaled the same way; 0 = off [points]; a number in [0, 1000000000]
 level:
   enabled: true  # local water level (not in the paper): cut at epsilon above the water's measured level ahead, not above the plane; true or false

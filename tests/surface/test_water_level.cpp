@@ -359,6 +359,10 @@ TEST_P(AboveSurfaceCut, MatchesPlainFilter) {
   ts::SurfaceDetector detector(config, ts::ideal_stereo_geometry({cam.width, cam.height}, cam.f, cam.cx, cam.cy, 0.2));
   const auto r = detector.detect_cloud(cloud, ts::ImuAttitude{0, 0, 0});
   ASSERT_EQ(r.water_level.applied, with_level);
+  // Epsilon's ramp is scaled to this pair's f b (500 px x 0.2 m) from the 933.3 px x 0.2 m it is set for.
+  EXPECT_NEAR(detector.epsilon_range_m(), config.above.epsilon_range_m * (cam.f * 0.2) / (933.333333333 * 0.2), 1e-9);
+  ts::AboveSurfaceOptions applied = config.above;
+  applied.epsilon_range_m = detector.epsilon_range_m();
   if (with_level) {
     EXPECT_GT(r.water_level.level_at(18.0), 0.05);
   }
@@ -371,7 +375,7 @@ TEST_P(AboveSurfaceCut, MatchesPlainFilter) {
     const Eigen::Vector3d q = p.cast<double>();
     if (q.norm() < config.range.min_range_m || q.norm() > config.range.max_range_m) continue;
     const double f = forward.dot(q - r.frame.origin);
-    const double cut = config.above.epsilon_at(f) + r.water_level.level_at(f);
+    const double cut = applied.epsilon_at(f) + r.water_level.level_at(f);
     const double h = n.dot(q) + d;
     // Points the first cut (at the least epsilon) keeps and the second must take out.
     if (h > std::min(config.above.near_epsilon_m, config.above.epsilon_m) + 1e-4 && h < cut - 1e-4) ++between_cuts;

@@ -67,6 +67,9 @@ void SurfaceConfig::describe(ParamList& list) {
              "not in the paper: the least epsilon, near the camera; epsilon(f) = clamp(epsilon_m f / epsilon_range_m, "
              "near_epsilon_m, epsilon_m) at forward distance f; = epsilon_m: one epsilon everywhere");
     list.add("epsilon_range_m", &above.epsilon_range_m, 0.1, 1000.0, "m", "epsilon(f) reaches epsilon_m at this forward distance");
+    list.add("epsilon_range_focal_baseline_px_m", &above.epsilon_range_focal_baseline_px_m, 0.0, 1e9, "px m",
+             "stereo: epsilon_range_m is for a pair with this f b (the synthetic 1278 px pair); with a calibration it is "
+             "scaled by f b / this, as the water's height noise grows as 1 / (f b); 0 = no scaling");
     list.add("thin_face_points", &above.thin_face_points, 0.0, 1e9, "points",
              "not in the paper: where a density.min_obstacle_size_m face would bring more points, (f s / Z)^2, the "
              "points above are thinned to this many (kept with share this / (f s / Z)^2) and the required density "

@@ -33,6 +33,10 @@ struct AboveSurfaceOptions {
   double epsilon_m = 0.2;       ///< epsilon (paper: 20 cm, bounded by the waves tolerated and the smallest obstacle)
   double near_epsilon_m = 0.12;  ///< the least epsilon, near the camera; = epsilon_m: one epsilon everywhere
   double epsilon_range_m = 15;   ///< epsilon(f) reaches epsilon_m at this forward distance
+  /// Stereo: epsilon_range_m is for a pair with this f b (px m: 933.3 px x 0.2 m, the synthetic
+  /// 1278 px pair). A water point's height error grows as Z h sigma_d / (f b), so with a calibration the
+  /// range is scaled by f b / this (a 640 px image of the same pair: 7.5 m); 0 = no scaling.
+  double epsilon_range_focal_baseline_px_m = 933.333333333 * 0.2;
   /// Not in the paper: points above the surface are thinned where a minimum-size obstacle (s x s)
   /// would bring more than this many points, (f s / Z)^2 > this, to that many (kept with share
   /// this / (f s / Z)^2: nearer than Z0 = f s / sqrt(this), density_grid.hpp), and the density

@@ -55,6 +55,13 @@ SurfaceDetector::SurfaceDetector(const SurfaceConfig& config, std::optional<Ster
   }
   // Step 7 thins the points above and the density threshold is told so (density_grid.hpp).
   density_options_.thin_within_m = thinning_range_m(density_options_, config_.above.thin_face_points);
+  // Epsilon's ramp follows the water's height noise, Z h sigma_d / (f b): a pair with half the f b
+  // reaches a given noise at half the range.
+  epsilon_range_m_ = config_.above.epsilon_range_m;
+  const double fb_reference = config_.above.epsilon_range_focal_baseline_px_m;
+  if (geometry_ && fb_reference > 0.0 && geometry_->focal_px() > 0.0 && geometry_->baseline_m() > 0.0) {
+    epsilon_range_m_ *= geometry_->focal_px() * geometry_->baseline_m() / fb_reference;
+  }
   if (geometry_) stereo_.emplace(config_.stereo_options(), *geometry_);
 }
 
@@ -238,7 +245,7 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
   if (result.water_level.applied || !one_epsilon) {
     voxelise_above(result.above_water.points,
                    WaterLevelCut::of(result.water_level, above_options.epsilon_m, above_options.near_epsilon_m,
-                                     above_options.epsilon_range_m),
+                                     epsilon_range_m_),
                    result.frame, density_options_, grid_);
   } else {
     voxelise(result.above_water.points, result.frame, density_options_, grid_);

@@ -82,6 +82,8 @@ class SurfaceDetector {
   const std::optional<StereoGeometry>& geometry() const { return geometry_; }
   /// IMU-predicted plane normal for an attitude (with the configured mount).
   Eigen::Vector3d imu_normal(const ImuAttitude& imu) const;
+  /// above.epsilon_range_m as applied: scaled by the calibration's f b (above.epsilon_range_focal_baseline_px_m).
+  double epsilon_range_m() const { return epsilon_range_m_; }
 
  private:
   /// Steps 3-11 and the boxes; with apply_range the range limits are applied on the way.
@@ -92,6 +94,7 @@ class SurfaceDetector {
 
   SurfaceConfig config_;
   DensityOptions density_options_;
+  double epsilon_range_m_ = 0.0;  // above.epsilon_range_m, scaled for the calibration
   std::optional<StereoGeometry> geometry_;
   std::optional<StereoCloud> stereo_;
   // Buffers reused from frame to frame (no state carried between frames).
