@@ -299,8 +299,9 @@ TEST(DetectorCloud, SlopeTestDropsFalseMatchRampsAndOverhangs) {
     config.objects.max_see_through = 1.0;
     config.objects.min_rise_angle_deg = set.min_deg;
     config.objects.max_rise_angle_deg = set.max_deg;
-    // The scene was built for epsilon's ramp unscaled (15 m): scaled to this 500 px pair's f b (8 m) the
-    // pontoon's lower face is cut higher and its component is no longer tested whole.
+    // The scene was built for epsilon's ramp unscaled (15 m). Scaled to this 500 px pair's f b (8 m), the
+    // cut at the pontoon (6-9 m) rises from 0.12 m to 0.15-0.2 m, and its component is then not tested
+    // whole (no rise fitted).
     config.above.epsilon_range_focal_baseline_px_m = 0.0;
     auto detector = make_detector(cam, config);
     const auto r = detector.detect_cloud(cloud, ts::ImuAttitude{});
