@@ -157,7 +157,8 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
   // 7: AboveSurface <- Cloud(height > epsilon), within the range limits. Where epsilon falls towards the
   // camera (above.near_epsilon_m), this cut is at the least epsilon and the voxelisation cuts again at
   // epsilon(forward). Not in the paper: near points are thinned here (above.thin_face_points,
-  // density_grid.hpp), a near boat's 100 000 points to the 30 000 its density test needs.
+  // density_grid.hpp): on the benchmark's reflections frames, a boat 4-8 m away brings 121 000 points
+  // above the water, of which about 33 000 are kept.
   t0 = Clock::now();
   const AboveSurfaceOptions& above_options = config_.above;
   const bool one_epsilon = !(above_options.near_epsilon_m < above_options.epsilon_m);
