@@ -493,4 +493,29 @@ TEST(VoxeliseAbove, EqualsVoxeliseOfWhatAPlainLoopKeeps) {
     EXPECT_EQ(reused.point_cell, ref.point_cell);
     EXPECT_EQ(reused.counts, ref.counts) << "frame " << frame_no;
   }
+  // Points from uncut_from on are kept whatever the cut (upright points added below it): the same as
+  // voxelise of what the cut keeps of the first ones followed by all of the rest.
+  std::uniform_real_distribution<double> lat(-3.0, 3.0), fwd(0.5, 24.0), high(0.0, 0.5);
+  std::vector<ts::Point3f> pts, plain, tail;
+  for (int i = 0; i < 4000; ++i) {
+    const Eigen::Vector3d q(lat(rng), fwd(rng), high(rng));
+    const double at = eps + level.level_at(q.y());
+    if (std::abs(q.z() - at) < 1e-4) continue;
+    const ts::Point3f p = frame.to_camera(q).cast<float>();
+    pts.push_back(p);
+    if (q.z() > at) plain.push_back(p);
+  }
+  const std::size_t uncut_from = pts.size();
+  for (int i = 0; i < 1000; ++i) {
+    const ts::Point3f p = frame.to_camera(Eigen::Vector3d(lat(rng), fwd(rng), high(rng))).cast<float>();
+    pts.push_back(p);
+    tail.push_back(p);
+  }
+  plain.insert(plain.end(), tail.begin(), tail.end());
+  ts::VoxelGrid ref;
+  ts::voxelise(plain, frame, o, ref);
+  ts::voxelise_above(pts, cut, frame, o, reused, uncut_from);
+  ASSERT_EQ(pts, plain);
+  EXPECT_EQ(reused.counts, ref.counts);
+  EXPECT_EQ(reused.point_cell, ref.point_cell);
 }

@@ -115,7 +115,8 @@ namespace {
 // `points` are counted; with a cut, only those it keeps, compacted into *kept in order. *kept may be
 // `points` itself: point i is copied out before it is written anywhere, and written to slot i or earlier.
 void voxelise_points(const std::vector<Point3f>& points, std::vector<Point3f>* kept, const WaterLevelCut* cut,
-                     const PlaneFrame& frame, const DensityOptions& options, VoxelGrid& grid) {
+                     const PlaneFrame& frame, const DensityOptions& options, VoxelGrid& grid,
+                     std::size_t uncut_from = std::numeric_limits<std::size_t>::max()) {
   validate(options);
   const double v = options.voxel_size_m;
   grid.voxel_size_m = v;
@@ -141,7 +142,7 @@ void voxelise_points(const std::vector<Point3f>& points, std::vector<Point3f>* k
     if (cut != nullptr) {
       // Written to the next free slot and kept there when the cut keeps it (no branch for the copy).
       (*kept)[n] = p;
-      if (!cut->keeps(q.y(), q.z())) continue;
+      if (!cut->keeps(q.y(), q.z()) && i < uncut_from) continue;
     }
     ++n;
     if (std::abs(q.x()) > rmax || std::abs(q.y()) > rmax || q.z() > hmax || q.z() < -hmax) continue;
@@ -233,8 +234,8 @@ void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const
 }
 
 void voxelise_above(std::vector<Point3f>& points, const WaterLevelCut& cut, const PlaneFrame& frame,
-                    const DensityOptions& options, VoxelGrid& grid) {
-  voxelise_points(points, &points, &cut, frame, options, grid);
+                    const DensityOptions& options, VoxelGrid& grid, std::size_t uncut_from) {
+  voxelise_points(points, &points, &cut, frame, options, grid, uncut_from);
 }
 
 void box_filter(const std::vector<std::uint16_t>& counts, const std::array<int, 3>& dims, int k,

@@ -29,6 +29,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "tidewatch/surface/plane_frame.hpp"
@@ -110,9 +111,11 @@ void voxelise(const std::vector<Point3f>& points, const PlaneFrame& frame, const
 
 /// voxelise with the local water level's second cut (water_level.hpp) folded into its pass to the plane
 /// frame: the points `cut` does not keep are first dropped from `points` (in place, order kept), then the
-/// rest are counted as voxelise counts them. One pass over the points instead of two.
+/// rest are counted as voxelise counts them. One pass over the points instead of two. The points from
+/// index `uncut_from` on are kept whatever the cut (points added below it on purpose: upright_points.hpp).
 void voxelise_above(std::vector<Point3f>& points, const WaterLevelCut& cut, const PlaneFrame& frame,
-                    const DensityOptions& options, VoxelGrid& grid);
+                    const DensityOptions& options, VoxelGrid& grid,
+                    std::size_t uncut_from = std::numeric_limits<std::size_t>::max());
 
 /// Box sums of side k (odd) by separable running sums; out[i] = sum of counts in the k^3 box centred on
 /// cell i, clipped at the grid border and saturated at 65535. `tmp` and `out` are reused buffers.
