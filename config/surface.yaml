@@ -36,6 +36,12 @@ above:
   epsilon_range_m: 15  # epsilon(f) reaches epsilon_m at this forward distance [m]; a number in [0.1, 1000]
   epsilon_range_focal_baseline_px_m: 186.6666667  # stereo: epsilon_range_m is for a pair with this f b (the synthetic 1278 px pair); with a calibration it is scaled by f b / this, as the water's height noise grows as 1 / (f b); 0 = no scaling [px m]; a number in [0, 1000000000]
   thin_face_points: 500  # not in the paper: where a density.min_obstacle_size_m face would bring more points, (f s / Z)^2, the points above are thinned to this many (kept with share this / (f s / Z)^2) and the required density is scaled the same way; 0 = off [points]; a number in [0, 1000000000]
+upright:
+  enabled: true  # not in the paper, stereo only: points below the cut on upright surfaces (the disparity rows_px rows above within max_disparity_change_px) that stand clearly above the water join the points above (a swimmer's head that rises little more than epsilon); true or false
+  rows_px: 8  # the pixel compared with is this many rows above [px]; an integer in [1, 1000]
+  max_disparity_change_px: 0.25  # upright: the two disparities within this (the water's grow by b / h, 0.29 px, per row) [px]; a number in [0, 64]
+  min_height_m: 0.05  # at least this above the local water level [m]; a number in [0, 10]
+  height_noise_sigmas: 3  # ... and at least this many times the height spread h Z sigma_d / (f b) at the point's depth; a number in [0, 100]
 level:
   enabled: true  # local water level (not in the paper): cut at epsilon above the water's measured level ahead, not above the plane; true or false
   band_m: 2  # forward-distance band the level is measured in [m]; a number in [0.1, 100]
@@ -107,3 +113,10 @@ bridge:
   min_row_overlap: 0.5  # shared rows, share of the shorter box's height; a number in [0.01, 1]
   max_farther_share: 0.2  # at most this share of the gap's pixels matched farther than both obstacles (by the support test's margin); a number in [0, 0.99]
   min_unmatched_share: 0.4  # ... and at least this share unmatched (the plain body); a number in [0, 1]
+flanks:
+  enabled: true  # stereo only: an obstacle's lateral extent grows over the matched pixels beside its box at its depth that stand above the water but below the cut (a swimmer's head found from its top); true or false
+  min_height_m: 0.05  # a flank pixel stands at least this above the water level [m]; a number in [0, 10]
+  height_noise_sigmas: 3  # ... and at least this many times the height spread h Z sigma_d / (f b) at the obstacle's range; a number in [0, 100]
+  min_column_share: 0.2  # a column beside the box is the obstacle's when this share of the box's rows (and 2 pixels) are flank pixels; a number in [1e-06, 1]
+  max_gap_columns: 1  # columns without that the walk crosses [px]; an integer in [0, 1000]
+  max_growth_m: 1  # the walk's length on each side, at the obstacle's range; 0 = off [m]; a number in [0, 50]

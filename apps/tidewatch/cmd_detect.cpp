@@ -102,6 +102,8 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
                    {"enclosed", r.enclosed.dropped},
                    {"bridged", r.bridge.joined}};
   j["unseen_base"] = {{"kept", r.kept_unseen_base}, {"widened", r.widened_unseen}};
+  j["flanks"] = {{"widened", r.widened_flanks}};
+  j["upright_points"] = r.upright_points;
   j["hidden_base"] = {{"kept", r.kept_hidden_base}};
   json obs = json::array();
   for (std::size_t i = 0; i < r.obstacles.size(); ++i) {
@@ -152,7 +154,7 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
   j["obstacles"] = obs;
   const auto& t = r.times;
   j["times_ms"] = {{"rectify", t.rectify_ms}, {"stereo", t.stereo_ms},     {"reproject", t.reproject_ms},
-                   {"range", t.range_ms},     {"plane", t.plane_ms},       {"level", t.level_ms},      {"above", t.above_ms},
+                   {"range", t.range_ms},     {"plane", t.plane_ms},       {"level", t.level_ms},      {"above", t.above_ms}, {"upright", t.upright_ms},
                    {"density", t.density_ms}, {"objects", t.objects_ms},   {"boxes", t.boxes_ms},
                    {"post_stereo", t.post_stereo_ms()}, {"total", t.total_ms()}};
   return j;

@@ -76,6 +76,19 @@ void SurfaceConfig::describe(ParamList& list) {
              "is scaled the same way; 0 = off");
   }
   {
+    ScopedPrefix s(list, "upright");
+    list.add("enabled", &upright.enabled,
+             "not in the paper, stereo only: points below the cut on upright surfaces (the disparity rows_px rows "
+             "above within max_disparity_change_px) that stand clearly above the water join the points above (a "
+             "swimmer's head that rises little more than epsilon)");
+    list.add("rows_px", &upright.rows_px, 1, 1000, "px", "the pixel compared with is this many rows above");
+    list.add("max_disparity_change_px", &upright.max_disparity_change_px, 0.0, 64.0, "px",
+             "upright: the two disparities within this (the water's grow by b / h, 0.29 px, per row)");
+    list.add("min_height_m", &upright.min_height_m, 0.0, 10.0, "m", "at least this above the local water level");
+    list.add("height_noise_sigmas", &upright.height_noise_sigmas, 0.0, 100.0, "1",
+             "... and at least this many times the height spread h Z sigma_d / (f b) at the point's depth");
+  }
+  {
     ScopedPrefix s(list, "level");
     list.add("enabled", &level.enabled,
              "local water level (not in the paper): cut at epsilon above the water's measured level ahead, "
@@ -219,6 +232,20 @@ void SurfaceConfig::describe(ParamList& list) {
     list.add("min_unmatched_share", &bridge.min_unmatched_share, 0.0, 1.0, "1",
              "... and at least this share unmatched (the plain body)");
   }
+  {
+    ScopedPrefix s(list, "flanks");
+    list.add("enabled", &flanks.enabled,
+             "stereo only: an obstacle's lateral extent grows over the matched pixels beside its box at its depth that "
+             "stand above the water but below the cut (a swimmer's head found from its top)");
+    list.add("min_height_m", &flanks.min_height_m, 0.0, 10.0, "m", "a flank pixel stands at least this above the water level");
+    list.add("height_noise_sigmas", &flanks.height_noise_sigmas, 0.0, 100.0, "1",
+             "... and at least this many times the height spread h Z sigma_d / (f b) at the obstacle's range");
+    list.add("min_column_share", &flanks.min_column_share, 1e-6, 1.0, "1",
+             "a column beside the box is the obstacle's when this share of the box's rows (and 2 pixels) are flank pixels");
+    list.add("max_gap_columns", &flanks.max_gap_columns, 0, 1000, "px", "columns without that the walk crosses");
+    list.add("max_growth_m", &flanks.max_growth_m, 0.0, 50.0, "m",
+             "the walk's length on each side, at the obstacle's range; 0 = off");
+  }
 }
 
 void SurfaceConfig::validate() const {
@@ -264,6 +291,8 @@ void SurfaceConfig::validate() const {
   wrap([&] { surface::validate(reflections); });
   wrap([&] { surface::validate(enclosed); });
   wrap([&] { surface::validate(bridge); });
+  wrap([&] { surface::validate(flanks); });
+  wrap([&] { surface::validate(upright); });
   wrap([&] { surface::validate(level); });
 }
 

@@ -7,9 +7,11 @@
 #include "tidewatch/surface/box_projection.hpp"
 #include "tidewatch/surface/density_grid.hpp"
 #include "tidewatch/surface/enclosed_test.hpp"
+#include "tidewatch/surface/flank_growth.hpp"
 #include "tidewatch/surface/obstacles.hpp"
 #include "tidewatch/surface/reflection_test.hpp"
 #include "tidewatch/surface/stereo_cloud.hpp"
+#include "tidewatch/surface/upright_points.hpp"
 #include "tidewatch/surface/water_level.hpp"
 #include "tidewatch/surface/water_plane.hpp"
 
@@ -53,6 +55,7 @@ struct SurfaceConfig {
   ImuOptions imu;
   WaterPlaneOptions plane;
   AboveSurfaceOptions above;
+  UprightOptions upright;     // stereo input only
   WaterLevelOptions level;    // added to above.epsilon_m per forward distance
   DensityOptions density;     // max_range_m is overwritten from `range`; the detector sets thin_within_m
   /// For stereo input take density.focal_px and density.baseline_m from the calibration.
@@ -62,6 +65,7 @@ struct SurfaceConfig {
   ReflectionOptions reflections;  // stereo input with a colour left image only
   EnclosedOptions enclosed;       // stereo input only
   BridgeOptions bridge;           // stereo input only
+  FlankOptions flanks;            // stereo input only
 
   void describe(ParamList& list);
   /// Cross-field checks; throws ConfigError naming the keys.

@@ -239,15 +239,39 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
   if (config_.level.enabled) result.water_level = fit_water_level(support_sample_, config_.range.max_range_m, config_.level);
   result.times.level_ms = ms_since(t0);
 
+  // The cut of the points above at epsilon(forward) plus the level where they are (water_level.hpp).
+  const WaterLevelCut cut =
+      WaterLevelCut::of(result.water_level, above_options.epsilon_m, above_options.near_epsilon_m, epsilon_range_m_);
+
+  // Stereo, not in the paper: the points of upright surfaces below that cut (upright_points.hpp) join the
+  // points above, after those step 7 kept.
+  t0 = Clock::now();
+  const std::size_t n_step7 = result.above_water.points.size();
+  if (disparity16 != nullptr && geometry_ && config_.upright.enabled) {
+    UprightInput upright;
+    upright.q = geometry_->q;
+    upright.frame = result.frame;
+    upright.cut = cut;
+    upright.water_level = &result.water_level;
+    upright.min_range2 = rmin2;
+    upright.max_range2 = rmax2;
+    upright.thin2 = static_cast<float>(density_options_.thin_within_m * density_options_.thin_within_m);
+    upright.point_stride_px = stereo_->options().point_stride_px;
+    upright.min_disparity = stereo_->options().min_disparity;
+    upright.camera_height_m = result.plane.offset();
+    upright.disparity_noise_px = density_options_.disparity_noise_px;
+    upright.focal_baseline_px_m = geometry_->focal_px() * geometry_->baseline_m();
+    result.upright_points = static_cast<long>(
+        upright_points_below_cut(*disparity16, upright, config_.upright, result.above_water.points));
+  }
+  result.times.upright_ms = ms_since(t0);
+
   // 8-9: PointDensity <- PDEstimation(AboveSurface) (voxels + 3D box filter); 3Dblobs <- Threshold.
-  // With a local water level, or an epsilon that falls towards the camera, the points above are cut again
-  // at epsilon(forward) plus the level where they are, in the voxelisation's pass to the plane frame.
+  // With a local water level, or an epsilon that falls towards the camera, step 7's points are cut again
+  // at `cut`, in the voxelisation's pass to the plane frame (the upright points are not).
   t0 = Clock::now();
   if (result.water_level.applied || !one_epsilon) {
-    voxelise_above(result.above_water.points,
-                   WaterLevelCut::of(result.water_level, above_options.epsilon_m, above_options.near_epsilon_m,
-                                     epsilon_range_m_),
-                   result.frame, density_options_, grid_);
+    voxelise_above(result.above_water.points, cut, result.frame, density_options_, grid_, n_step7);
   } else {
     voxelise(result.above_water.points, result.frame, density_options_, grid_);
   }
@@ -263,7 +287,7 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
   {
     if (disparity16 != nullptr && stereo_ &&
         (config_.objects.max_seen_below > 0.0 || config_.objects.min_hidden_below > 0.0 || config_.enclosed.enabled ||
-         config_.bridge.enabled)) {
+         config_.bridge.enabled || config_.flanks.enabled)) {
       const StereoOptions& so = stereo_->options();
       matched = matched_mask(*disparity16, so.min_disparity, so.num_disparities, so.block_size_px, geometry_->p1,
                              geometry_->focal_px() * geometry_->baseline_m());
@@ -290,6 +314,17 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     if (matched) {
       result.widened_unseen =
           grow_unseen_bodies(result.obstacles, result.frame, *matched, config_.objects.max_unseen_growth_m, config_.boxes);
+      // ... and objects found from their tops are widened over their flanks below the cut (flank_growth.hpp).
+      FlankInput flank;
+      flank.mask = &*matched;
+      flank.water_level = &result.water_level;
+      flank.camera_height_m = result.plane.offset();
+      flank.disparity_noise_px = density_options_.disparity_noise_px;
+      flank.depth_spread_per_m2 = support_.depth_spread_per_m2;
+      flank.forward_tolerance_m = config_.objects.see_through_tolerance_m;
+      flank.fattening_px = stereo_->options().block_size_px / 2;
+      flank.cut = cut;
+      result.widened_flanks = grow_flanks(result.obstacles, result.frame, flank, config_.flanks, config_.boxes);
     }
   }
   result.times.objects_ms = ms_since(t0);

@@ -28,10 +28,11 @@ struct StageTimes {
   double plane_ms = 0;      ///< steps 3-6
   double level_ms = 0;      ///< the local water level's fit (level.*; not in the paper)
   double above_ms = 0;      ///< step 7
+  double upright_ms = 0;    ///< stereo: the upright points below the cut (upright.*; not in the paper)
   double density_ms = 0;    ///< steps 8-9 (voxelise, box filter, threshold); with the level, its cut (voxelise_above)
   double objects_ms = 0;    ///< steps 10-11 (flood fill, MeanMinMax), the support test and the unseen-base rule
   double boxes_ms = 0;      ///< section 4 box projection and filtering
-  double post_stereo_ms() const { return range_ms + plane_ms + level_ms + above_ms + density_ms + objects_ms + boxes_ms; }
+  double post_stereo_ms() const { return range_ms + plane_ms + level_ms + above_ms + upright_ms + density_ms + objects_ms + boxes_ms; }
   double total_ms() const { return rectify_ms + stereo_ms + reproject_ms + post_stereo_ms(); }
 };
 
@@ -55,6 +56,8 @@ struct DetectionResult {
   int kept_unseen_base = 0;        ///< floating objects kept over an unmatched window (objects.max_seen_below)
   int kept_hidden_base = 0;        ///< floating objects kept over a nearer object (objects.min_hidden_below)
   int widened_unseen = 0;          ///< of which widened over their unmatched bodies (objects.max_unseen_growth_m)
+  long upright_points = 0;         ///< stereo: points of upright surfaces added below the cut (upright.*)
+  int widened_flanks = 0;          ///< obstacles widened over their flanks below the cut (flanks.*)
   std::array<int, 3> grid_dims{0, 0, 0};
   bool imu_available = false;      ///< an IMU sample was given (and imu.use_imu)
   StageTimes times;
