@@ -70,6 +70,7 @@ void record(std::map<std::string, std::vector<double>>& t, const ts::DetectionRe
   t["plane_ms"].push_back(r.times.plane_ms);
   t["level_ms"].push_back(r.times.level_ms);
   t["above_ms"].push_back(r.times.above_ms);
+  t["upright_ms"].push_back(r.times.upright_ms);
   t["density_ms"].push_back(r.times.density_ms);
   t["objects_ms"].push_back(r.times.objects_ms);
   t["boxes_ms"].push_back(r.times.boxes_ms);
@@ -112,7 +113,8 @@ BENCHMARK(BM_StereoBM)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTi
 // Stages after stereo on the real stereo clouds of rendered frames (one core), side by side. Arg: 0 the
 // local water level (level.enabled) off, 1 the defaults, 2 the defaults before the eleventh session (one
 // epsilon everywhere, no hidden-base rule), 3 the eleventh session's defaults (no enclosure test), 4 the
-// twelfth session's (no thinning of near points). 2-4 do not thin.
+// twelfth session's (no thinning of near points), 5 the thirteenth session's (no upright points below the
+// cut, no flank growth). 2-4 do not thin; 2-5 have neither of 5's stages.
 void BM_PostStereo_RenderedCloud(benchmark::State& state) {
   const Frames& f = rendered_frames();
   const auto& stereo = stereo_results();
@@ -123,7 +125,11 @@ void BM_PostStereo_RenderedCloud(benchmark::State& state) {
     config.objects.min_hidden_below = 0.0;
   }
   if (state.range(0) == 2 || state.range(0) == 3) config.enclosed.enabled = false;
-  if (state.range(0) >= 2) config.above.thin_face_points = 0.0;
+  if (state.range(0) >= 2 && state.range(0) <= 4) config.above.thin_face_points = 0.0;
+  if (state.range(0) >= 2) {
+    config.upright.enabled = false;
+    config.flanks.enabled = false;
+  }
   ts::SurfaceDetector detector(config, f.geometry);
   std::map<std::string, std::vector<double>> t;
   std::size_t i = 0;
@@ -138,7 +144,7 @@ void BM_PostStereo_RenderedCloud(benchmark::State& state) {
   report_stages(state, t);
   state.counters["points"] = static_cast<double>(points);
 }
-BENCHMARK(BM_PostStereo_RenderedCloud)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PostStereo_RenderedCloud)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Arg(4)->Arg(5)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Stages after stereo on a ray-cast cloud with one point per pixel of 1278x958 and obstacles, plus a
 // pier wall that puts a large share of the points above the water (worst case for the density grid).
