@@ -122,8 +122,9 @@ struct WithAndWithout {
 // The goal is F >= 0.9; it is not reached on the rendered stream (docs/surface.md, measured with
 // `tidewatch detect synthetic:SEED --scenario S --frames N --score`). Obstacles mostly hidden behind
 // nearer ones no longer count (MaritimeObstacleTruth::visible_fraction). The remaining misses are
-// (a) swimmers: the head's top is 1.6 r = 0.18-0.21 m above the water, i.e. at epsilon (0.2 m, the issue's
-// default), so no point of it is above the surface; (b) obstacles joined in one flood-fill component with
+// (a) swimmers: the head's top is 1.6 r = 0.18-0.21 m above the water, at epsilon (0.2 m, the issue's
+// default; 0.12-0.2 m with the ramp), so few of its points are above the surface (the upright points
+// below the cut bring some of the rest, UprightPointsFindASwimmerAtTheCut); (b) obstacles joined in one flood-fill component with
 // an adjacent false-match patch (another obstacle's reflection), whose box is then too wide for IoU 0.5.
 // The false positives left are reflection patches that reconstruct as upright surfaces reaching below
 // epsilon (the support test, ObstacleOptions::max_see_through, removes the rest). The bounds are
@@ -137,15 +138,15 @@ TEST(DetectorStereo, OpenSeaFScore) {
   }
   std::cout << "[ synthetic stereo, open ] frames " << total.frames << ": TP " << total.tp << ", FP " << total.fp
             << ", FN " << total.fn << ", F = " << total.f_score() << ", aFP = " << total.afp() << "\n";
-  EXPECT_GE(total.f_score(), 0.65);  // measured 0.71 (TP 15, FP 3, FN 9 over 6 frames)
-  EXPECT_LE(total.afp(), 0.75);      // measured 0.5
+  EXPECT_GE(total.f_score(), 0.8);  // measured 0.875 (TP 21, FP 3, FN 3 over 6 frames)
+  EXPECT_LE(total.afp(), 0.75);     // measured 0.5
 }
 
 TEST(DetectorStereo, ReflectionsScenario) {
   const Score s = run_scenario("reflections", 23, 3);
   std::cout << "[ synthetic stereo, reflections ] frames " << s.frames << ": TP " << s.tp << ", FP " << s.fp
             << ", FN " << s.fn << ", F = " << s.f_score() << ", aFP = " << s.afp() << "\n";
-  EXPECT_GE(s.f_score(), 0.65);  // measured 0.74 (TP 10, FP 5, FN 2)
+  EXPECT_GE(s.f_score(), 0.65);  // measured 0.69 (TP 9, FP 5, FN 3)
   // Measured 1.67 (5 FP in 3 frames; one FP moves it by 0.33). Reflections and glints are the paper's
   // Fig. 2 false positives; over 60 frames (3 seeds x 20) aFP is 1.17 (docs/surface.md).
   EXPECT_LE(s.afp(), 2.0);
@@ -154,7 +155,7 @@ TEST(DetectorStereo, ReflectionsScenario) {
 TEST(DetectorStereo, EmptySeaHasFewFalsePositives) {
   const Score s = run_scenario("empty", 24, 3, nullptr);
   std::cout << "[ synthetic stereo, empty ] frames " << s.frames << ": FP " << s.fp << ", aFP = " << s.afp() << "\n";
-  EXPECT_LE(s.afp(), 0.34);  // measured 0.33
+  EXPECT_LE(s.afp(), 0.34);  // measured 0 (0.33 before the thirteenth session)
 }
 
 // A boat 4.9 m ahead whose plain dark hull StereoBM does not match (seed 7 of the open scenario, frames
@@ -326,4 +327,35 @@ TEST(DetectorStereo, BridgeJoinsASplitHull) {
     const auto at = static_cast<std::size_t>(boat - f.truth.obstacles.begin());
     EXPECT_GT(sa.obstacles[at].best_iou, sb.obstacles[at].best_iou) << "frame " << i;
   }
+}
+
+// Open seed 23, frames 11-13: a swimmer 11.7 m away whose head rises 0.2 m, against a cut of 0.16 m
+// there. Step 7 keeps only its top, too few points for the density test; the upright points below the
+// cut (upright_points.hpp) bring its lower part, and with the flank growth its box is the head's.
+TEST(DetectorStereo, UprightPointsFindASwimmerAtTheCut) {
+  ts::SurfaceConfig off;
+  off.upright.enabled = false;
+  WithAndWithout ab(23, 14, off);
+  int found_with = 0, found_without = 0;
+  for (const int i : {11, 12, 13}) {
+    const auto [f, a, b] = ab.run(i);
+    int swimmer = -1;
+    for (std::size_t k = 0; k < f.truth.obstacles.size(); ++k) {
+      const auto& o = f.truth.obstacles[k];
+      if (o.kind == "swimmer" && o.distance_m > 11.0 && o.distance_m < 12.5) swimmer = static_cast<int>(k);
+    }
+    ASSERT_GE(swimmer, 0) << "frame " << i << ": the scene changed (no swimmer at 11-12.5 m)";
+    EXPECT_GT(a.upright_points, 0);
+    EXPECT_EQ(b.upright_points, 0);
+    const auto sa = sim::score_frame(f.truth, a.boxes.kept_rects());
+    const auto sb = sim::score_frame(f.truth, b.boxes.kept_rects());
+    found_with += sa.obstacles[static_cast<std::size_t>(swimmer)].matched ? 1 : 0;
+    found_without += sb.obstacles[static_cast<std::size_t>(swimmer)].matched ? 1 : 0;
+    EXPECT_GE(sa.tp, sb.tp) << "frame " << i;
+    EXPECT_LE(sa.fp, sb.fp + 1) << "frame " << i;
+  }
+  std::cout << "[ upright points ] swimmer found in " << found_with << " of 3 frames, " << found_without
+            << " without\n";
+  EXPECT_GE(found_with, 2);  // measured 2 of 3 (frame 12: IoU below 0.5)
+  EXPECT_EQ(found_without, 0);
 }
