@@ -120,3 +120,4 @@ flanks:
   min_column_share: 0.2  # a column beside the box is the obstacle's when this share of the box's rows (and 2 pixels) are flank pixels; a number in [1e-06, 1]
   max_gap_columns: 1  # columns without that the walk crosses [px]; an integer in [0, 1000]
   max_growth_m: 1  # the walk's length on each side, at the obstacle's range; 0 = off [m]; a number in [0, 50]
+  fattening_blocks: 0.25  # the side is taken this many matcher blocks inside the last flank column (block matching's foreground fattening reaches half a block); a number in [0, 0.5]

@@ -356,6 +356,6 @@ TEST(DetectorStereo, UprightPointsFindASwimmerAtTheCut) {
   }
   std::cout << "[ upright points ] swimmer found in " << found_with << " of 3 frames, " << found_without
             << " without\n";
-  EXPECT_GE(found_with, 2);  // measured 2 of 3 (frame 12: IoU below 0.5)
+  EXPECT_GE(found_with, 2);  // measured 3 of 3
   EXPECT_EQ(found_without, 0);
 }

@@ -166,7 +166,8 @@ TEST(FlankGrowth, OptionsAreChecked) {
            {"flanks.height_noise_sigmas", [](ts::FlankOptions& o) { o.height_noise_sigmas = std::nan(""); }},
            {"flanks.min_column_share", [](ts::FlankOptions& o) { o.min_column_share = 0.0; }},
            {"flanks.max_gap_columns", [](ts::FlankOptions& o) { o.max_gap_columns = -1; }},
-           {"flanks.max_growth_m", [](ts::FlankOptions& o) { o.max_growth_m = 1e6; }}}) {
+           {"flanks.max_growth_m", [](ts::FlankOptions& o) { o.max_growth_m = 1e6; }},
+           {"flanks.fattening_blocks", [](ts::FlankOptions& o) { o.fattening_blocks = 0.6; }}}) {
     ts::FlankOptions o;
     set(o);
     tidewatch::testing::expect_error_naming<std::invalid_argument>([&] { ts::validate(o); }, field);

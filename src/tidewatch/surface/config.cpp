@@ -245,6 +245,9 @@ void SurfaceConfig::describe(ParamList& list) {
     list.add("max_gap_columns", &flanks.max_gap_columns, 0, 1000, "px", "columns without that the walk crosses");
     list.add("max_growth_m", &flanks.max_growth_m, 0.0, 50.0, "m",
              "the walk's length on each side, at the obstacle's range; 0 = off");
+    list.add("fattening_blocks", &flanks.fattening_blocks, 0.0, 0.5, "1",
+             "the side is taken this many matcher blocks inside the last flank column (block matching's foreground "
+             "fattening reaches half a block)");
   }
 }
 

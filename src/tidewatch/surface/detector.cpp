@@ -1,6 +1,7 @@
 #include "tidewatch/surface/detector.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdint>
 #include <cstring>
@@ -322,7 +323,7 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
       flank.disparity_noise_px = density_options_.disparity_noise_px;
       flank.depth_spread_per_m2 = support_.depth_spread_per_m2;
       flank.forward_tolerance_m = config_.objects.see_through_tolerance_m;
-      flank.fattening_px = stereo_->options().block_size_px / 2;
+      flank.fattening_px = static_cast<int>(std::floor(config_.flanks.fattening_blocks * stereo_->options().block_size_px));
       flank.cut = cut;
       result.widened_flanks = grow_flanks(result.obstacles, result.frame, flank, config_.flanks, config_.boxes);
     }

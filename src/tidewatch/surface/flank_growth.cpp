@@ -18,6 +18,8 @@ void validate(const FlankOptions& o) {
     throw std::invalid_argument("flanks.min_column_share must be in (0, 1], got " + std::to_string(o.min_column_share));
   if (o.max_gap_columns < 0 || o.max_gap_columns > 1000)
     throw std::invalid_argument("flanks.max_gap_columns must be in [0, 1000], got " + std::to_string(o.max_gap_columns));
+  if (!in(o.fattening_blocks, 0.0, 0.5))
+    throw std::invalid_argument("flanks.fattening_blocks must be in [0, 0.5], got " + std::to_string(o.fattening_blocks));
   if (!in(o.max_growth_m, 0.0, 50.0))
     throw std::invalid_argument("flanks.max_growth_m must be in [0, 50] m, got " + std::to_string(o.max_growth_m));
 }
@@ -95,8 +97,8 @@ int grow_flanks(std::vector<Obstacle>& obstacles, const PlaneFrame& frame, const
           break;
         }
       }
-      // The matcher's window puts the obstacle's disparity on up to half a window of the water beside it
-      // (foreground fattening): the side is taken that far inside the last flank column.
+      // The matcher's window puts the obstacle's disparity on up to half a window of what lies beside it
+      // (foreground fattening): the side is taken fattening_px inside the last flank column.
       if (columns.empty()) continue;
       const int last = columns.back().walked - input.fattening_px;
       const Column* side = nullptr;

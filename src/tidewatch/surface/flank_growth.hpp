@@ -16,8 +16,9 @@
 //     and no higher than the obstacle's top plus that margin.
 // A column with at least min_column_share of the box's rows on the flank (and 2 pixels) is the
 // obstacle's; the walk goes on over at most max_gap_columns columns without, at most max_growth_m at the
-// obstacle's range, and not into the box of a nearer obstacle. The lateral extents (plane and view
-// frames) grow to the flank pixels' laterals. Heights and forward extents are not changed.
+// obstacle's range, and not into the box of a nearer obstacle. The side is the flank column
+// fattening_px inside the last one found (the matcher's foreground fattening), and the lateral extents
+// (plane and view frames) grow to its flank pixels' laterals. Heights and forward extents are not changed.
 #include <opencv2/core.hpp>
 
 #include <vector>
@@ -37,6 +38,12 @@ struct FlankOptions {
   double min_column_share = 0.2;    ///< share of the box's rows on the flank for a column to count, (0, 1]
   int max_gap_columns = 1;          ///< columns without that the walk crosses, [0, 1000]
   double max_growth_m = 1.0;        ///< the walk's length on each side at the obstacle's range, m, [0, 50]
+  /// The side is taken this many matcher blocks inside the last flank column, [0, 0.5]. Block matching
+  /// puts a surface's disparity on up to half a block beside it (foreground fattening); below the cut
+  /// the water beside an obstacle lies at nearly its depth, so the fattened pixels mostly fail the
+  /// height test, and a quarter block was best measured (open 1-24 F: 0 0.884, 2 px 0.892, 3 px 0.894,
+  /// 4 px 0.893, half a block 0.889; docs/surface.md).
+  double fattening_blocks = 0.25;
 };
 
 void validate(const FlankOptions& options);  ///< throws std::invalid_argument naming the field
@@ -50,7 +57,7 @@ struct FlankInput {
   double disparity_noise_px = 0.5;              ///< sigma_d of sigma_h
   double depth_spread_per_m2 = 0.0;             ///< dz(Z) = this * Z^2 (the support test's)
   double forward_tolerance_m = 0.1;             ///< the support test's see_through_tolerance_m
-  int fattening_px = 7;                         ///< half the matcher's block: the side is this far inside the last flank column
+  int fattening_px = 0;                         ///< the side is this far inside the last flank column (detector: fattening_blocks x block)
 };
 
 /// Widens the obstacles (sorted by range, nearest first) that are not base_unseen. Returns how many grew.
