@@ -9,14 +9,14 @@
 #include <vector>
 
 #include "../support/expect_error.hpp"
+#include "surface/drawn_disparity.hpp"
 #include "tidewatch/surface/flank_growth.hpp"
 
 namespace ts = tidewatch::surface;
 
 namespace {
 
-constexpr int kWidth = 640, kHeight = 480;
-constexpr double kFocal = 500.0, kCx = 320.0, kCy = 240.0, kBaseline = 0.2, kCameraHeight = 0.7;
+using namespace tidewatch::surface::testing;  // the drawn scene: kWidth, kFocal, ..., Face, draw_disparity
 
 Eigen::Matrix<double, 3, 4> projection() {
   Eigen::Matrix<double, 3, 4> p = Eigen::Matrix<double, 3, 4>::Zero();
@@ -30,25 +30,9 @@ ts::PlaneFrame water_frame() {
   return ts::make_plane_frame(plane);
 }
 
-// An upright face at camera depth z_m, lateral [x0, x1], height above the water [h0, h1].
-struct Face {
-  double z_m, x0, x1, h0, h1;
-};
-
-// Disparities (16 x px) of the nearest face on each pixel's ray, else of the water, and the matched mask.
+// The drawn disparities and their matched mask.
 ts::MatchedMask draw(const std::vector<Face>& faces) {
-  cv::Mat d(kHeight, kWidth, CV_16S, cv::Scalar(-16));
-  for (int v = 0; v < kHeight; ++v) {
-    for (int u = 0; u < kWidth; ++u) {
-      double z = 1e9;
-      for (const Face& f : faces) {
-        const double x = (u - kCx) * f.z_m / kFocal, height = kCameraHeight - (v - kCy) * f.z_m / kFocal;
-        if (x >= f.x0 && x <= f.x1 && height >= f.h0 && height <= f.h1) z = std::min(z, f.z_m);
-      }
-      if (z > 1e8 && v > kCy) z = kCameraHeight * kFocal / (v - kCy);
-      if (z <= 25.0) d.at<short>(v, u) = static_cast<short>(std::lround(16.0 * kFocal * kBaseline / z));
-    }
-  }
+  const cv::Mat d = draw_disparity(faces);
   ts::MatchedMask m;
   m.disparity16 = d;
   m.matched = d > 0;

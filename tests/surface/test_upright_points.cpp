@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "../support/expect_error.hpp"
+#include "surface/drawn_disparity.hpp"
 #include "tidewatch/surface/density_grid.hpp"
 #include "tidewatch/surface/upright_points.hpp"
 
@@ -16,8 +17,7 @@ namespace ts = tidewatch::surface;
 
 namespace {
 
-constexpr int kWidth = 640, kHeight = 480;
-constexpr double kFocal = 500.0, kCx = 320.0, kCy = 240.0, kBaseline = 0.2, kCameraHeight = 0.7;
+using namespace tidewatch::surface::testing;  // the drawn scene: kWidth, kFocal, ..., Face, draw_disparity
 
 // Q of a rectified pair with these intrinsics: X = (u - cx) b / d, Y = (v - cy) b / d, Z = f b / d.
 cv::Matx44d q_matrix() {
@@ -29,29 +29,6 @@ ts::PlaneFrame water_frame() {
   Eigen::Vector4d plane;
   plane << 0.0, -1.0, 0.0, kCameraHeight;
   return ts::make_plane_frame(plane);
-}
-
-// An upright face at camera depth z_m, lateral [x0, x1], height above the water [h0, h1].
-struct Face {
-  double z_m, x0, x1, h0, h1;
-};
-
-// The scene's disparity (16 x px) per pixel: the nearest face the ray meets, else the water within
-// max_range_m, else invalid (-16).
-cv::Mat draw_disparity(const std::vector<Face>& faces, double max_range_m = 25.0) {
-  cv::Mat d(kHeight, kWidth, CV_16S, cv::Scalar(-16));
-  for (int v = 0; v < kHeight; ++v) {
-    for (int u = 0; u < kWidth; ++u) {
-      double z = 1e9;
-      for (const Face& f : faces) {
-        const double x = (u - kCx) * f.z_m / kFocal, height = kCameraHeight - (v - kCy) * f.z_m / kFocal;
-        if (x >= f.x0 && x <= f.x1 && height >= f.h0 && height <= f.h1) z = std::min(z, f.z_m);
-      }
-      if (z > 1e8 && v > kCy) z = kCameraHeight * kFocal / (v - kCy);  // the water
-      if (z <= max_range_m) d.at<short>(v, u) = static_cast<short>(std::lround(16.0 * kFocal * kBaseline / z));
-    }
-  }
-  return d;
 }
 
 ts::UprightInput input_for(double epsilon_m, double near_epsilon_m, double epsilon_range_m) {

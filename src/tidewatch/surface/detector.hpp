@@ -40,7 +40,7 @@ struct DetectionResult {
   WaterPlaneResult plane;          ///< SeaSurface
   PlaneFrame frame;                ///< plane-aligned frame of the voxel grid
   WaterLevelResult water_level;    ///< local water level ahead, added to epsilon (level.*; not in the paper)
-  PointCloud above_water;          ///< AboveSurface (camera frame), thinned near the camera (above.thin_face_points); obstacles' members index into it
+  PointCloud above_water;          ///< AboveSurface (camera frame), thinned near the camera (above.thin_face_points), then from a stereo pair the upright points below the cut (upright.*); obstacles' members index into it
   std::vector<Obstacle> obstacles; ///< Obstacles (MeanMinMax), nearest first
   BoxResult boxes;                 ///< per obstacle; empty when no camera projection is known
   ReflectionResult reflections;    ///< the mirror test per obstacle (stereo with a colour left image only)
