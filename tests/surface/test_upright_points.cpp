@@ -98,7 +98,8 @@ TEST(UprightPoints, TheLowerPartOfAnUprightFaceOnly) {
   ASSERT_EQ(out.size(), n + 1);
   EXPECT_EQ(out.front(), ts::Point3f(9, 9, 9));
   out.erase(out.begin());
-  // At 6 m the face is 25 px wide; heights 0.05 to 0.2 - 0.096 m are 3.8 rows: about 95 points.
+  // At 6 m the face is 25 px wide, and heights 0.05 to 0.2 - 0.096 m are 4 rows (83 rows per metre):
+  // 100 points by the same rule computed outside the code.
   EXPECT_GE(n, 60u);
   EXPECT_LE(n, 130u);
   for (const auto& p : out) {
@@ -109,7 +110,7 @@ TEST(UprightPoints, TheLowerPartOfAnUprightFaceOnly) {
     EXPECT_LE(std::abs(p.x()), 0.15 + 0.03);
   }
   expect_same_points(reference(d16, in, options, 0.2, 0.12, 15.0), out);
-  // Off: the stage is not asked (the detector checks `enabled`), but the options are validated.
+  // The options are checked: rows_px 0 is an error that names the field.
   ts::UprightOptions bad;
   bad.rows_px = 0;
   tidewatch::testing::expect_error_naming<std::invalid_argument>(
