@@ -57,7 +57,7 @@ ts::FlankInput input_for(const ts::MatchedMask& mask, int fattening_px = 0) {
   ts::FlankInput in;
   in.mask = &mask;
   in.cut = ts::WaterLevelCut::of(ts::WaterLevelResult{}, 0.2, 0.12, 15.0);
-  in.camera_height_m = kCameraHeight;
+  in.height_spread_per_m = kCameraHeight * 0.5 / (kFocal * kBaseline);  // h sigma_d / (f b), sigma_d 0.5 px
   in.depth_spread_per_m2 = 0.5 / (kFocal * kBaseline);
   in.fattening_px = fattening_px;
   return in;
@@ -146,8 +146,8 @@ TEST(FlankGrowth, StopsAtANearerObstaclesBox) {
 
 TEST(FlankGrowth, OptionsAreChecked) {
   for (const auto& [field, set] : std::vector<std::pair<const char*, void (*)(ts::FlankOptions&)>>{
-           {"flanks.min_height_m", [](ts::FlankOptions& o) { o.min_height_m = -0.1; }},
-           {"flanks.height_noise_sigmas", [](ts::FlankOptions& o) { o.height_noise_sigmas = std::nan(""); }},
+           {"flanks.min_height_m", [](ts::FlankOptions& o) { o.clearance.min_height_m = -0.1; }},
+           {"flanks.height_noise_sigmas", [](ts::FlankOptions& o) { o.clearance.height_noise_sigmas = std::nan(""); }},
            {"flanks.min_column_share", [](ts::FlankOptions& o) { o.min_column_share = 0.0; }},
            {"flanks.max_gap_columns", [](ts::FlankOptions& o) { o.max_gap_columns = -1; }},
            {"flanks.max_growth_m", [](ts::FlankOptions& o) { o.max_growth_m = 1e6; }},

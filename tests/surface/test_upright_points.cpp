@@ -38,9 +38,7 @@ ts::UprightInput input_for(double epsilon_m, double near_epsilon_m, double epsil
   in.cut = ts::WaterLevelCut::of(ts::WaterLevelResult{}, epsilon_m, near_epsilon_m, epsilon_range_m);
   in.min_range2 = 1.0f;
   in.max_range2 = 400.0f;
-  in.camera_height_m = kCameraHeight;
-  in.disparity_noise_px = 0.5;
-  in.focal_baseline_px_m = kFocal * kBaseline;
+  in.height_spread_per_m = kCameraHeight * 0.5 / (kFocal * kBaseline);  // h sigma_d / (f b), sigma_d 0.5 px
   return in;
 }
 
@@ -61,8 +59,8 @@ std::vector<Eigen::Vector3d> reference(const cv::Mat& d16, const ts::UprightInpu
       const double forward = z, height = kCameraHeight - p.y();  // level camera: plane frame = (x, z, 0.7 - y)
       const double eps = std::clamp(epsilon_m * forward / epsilon_range_m, near_epsilon_m, epsilon_m);
       if (height > eps) continue;  // above the cut
-      const double sigma_h = kCameraHeight * z * in.disparity_noise_px / (kFocal * kBaseline);
-      if (height < std::max(o.min_height_m, o.height_noise_sigmas * sigma_h)) continue;
+      const double sigma_h = kCameraHeight * z * 0.5 / (kFocal * kBaseline);
+      if (height < std::max(o.clearance.min_height_m, o.clearance.height_noise_sigmas * sigma_h)) continue;
       const auto index = static_cast<std::uint32_t>(v * d16.cols + u);
       if (!ts::thinning_keeps(index, static_cast<float>(r2), in.thin2)) continue;
       out.push_back(p);
@@ -142,8 +140,8 @@ TEST(UprightPoints, MatchesThePerPixelReference) {
   // The water alone, with no height floor: the upright test by itself rejects all of it, and a tolerance
   // above the water's change over 8 rows (0.29 px per row: 2.3 px) takes it in.
   ts::UprightOptions no_floor;
-  no_floor.min_height_m = 0.0;
-  no_floor.height_noise_sigmas = 0.0;
+  no_floor.clearance.min_height_m = 0.0;
+  no_floor.clearance.height_noise_sigmas = 0.0;
   const cv::Mat water16 = draw_disparity({});
   std::vector<ts::Point3f> water;
   EXPECT_EQ(ts::upright_points_below_cut(water16, input_for(0.2, 0.12, 15.0), no_floor, water), 0u);
@@ -160,8 +158,8 @@ TEST(UprightPoints, BadInput) {
       "CV_16S");
   for (const auto& [field, set] : std::vector<std::pair<const char*, void (*)(ts::UprightOptions&)>>{
            {"upright.max_disparity_change_px", [](ts::UprightOptions& o) { o.max_disparity_change_px = -1; }},
-           {"upright.min_height_m", [](ts::UprightOptions& o) { o.min_height_m = std::nan(""); }},
-           {"upright.height_noise_sigmas", [](ts::UprightOptions& o) { o.height_noise_sigmas = 1e9; }}}) {
+           {"upright.min_height_m", [](ts::UprightOptions& o) { o.clearance.min_height_m = std::nan(""); }},
+           {"upright.height_noise_sigmas", [](ts::UprightOptions& o) { o.clearance.height_noise_sigmas = 1e9; }}}) {
     ts::UprightOptions o;
     set(o);
     tidewatch::testing::expect_error_naming<std::invalid_argument>([&] { ts::validate(o); }, field);

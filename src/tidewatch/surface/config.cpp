@@ -10,6 +10,16 @@ double AboveSurfaceOptions::epsilon_at(double forward_m) const {
   return std::clamp(epsilon_m * forward_m / epsilon_range_m, near_epsilon_m, epsilon_m);
 }
 
+namespace {
+// The two keys of a WaterClearance, in the current section: `what` describes min_height_m, `at` says
+// where sigma_h is taken.
+void describe_clearance(ParamList& list, WaterClearance& c, const char* what, const std::string& at) {
+  list.add("min_height_m", &c.min_height_m, 0.0, 10.0, "m", what);
+  list.add("height_noise_sigmas", &c.height_noise_sigmas, 0.0, 100.0, "1",
+           "... and at least this many times the height spread h Z sigma_d / (f b) at " + at);
+}
+}  // namespace
+
 void SurfaceConfig::describe(ParamList& list) {
   {
     ScopedPrefix s(list, "stereo");
@@ -84,9 +94,7 @@ void SurfaceConfig::describe(ParamList& list) {
     list.add("rows_px", &upright.rows_px, 1, 1000, "px", "the pixel compared with is this many rows above");
     list.add("max_disparity_change_px", &upright.max_disparity_change_px, 0.0, 64.0, "px",
              "upright: the two disparities within this (the water's grow by b / h, 0.29 px, per row)");
-    list.add("min_height_m", &upright.min_height_m, 0.0, 10.0, "m", "at least this above the local water level");
-    list.add("height_noise_sigmas", &upright.height_noise_sigmas, 0.0, 100.0, "1",
-             "... and at least this many times the height spread h Z sigma_d / (f b) at the point's depth");
+    describe_clearance(list, upright.clearance, "at least this above the local water level", "the point's depth");
   }
   {
     ScopedPrefix s(list, "level");
@@ -237,9 +245,8 @@ void SurfaceConfig::describe(ParamList& list) {
     list.add("enabled", &flanks.enabled,
              "stereo only: an obstacle's lateral extent grows over the matched pixels beside its box at its depth that "
              "stand above the water but below the cut (a swimmer's head found from its top)");
-    list.add("min_height_m", &flanks.min_height_m, 0.0, 10.0, "m", "a flank pixel stands at least this above the water level");
-    list.add("height_noise_sigmas", &flanks.height_noise_sigmas, 0.0, 100.0, "1",
-             "... and at least this many times the height spread h Z sigma_d / (f b) at the obstacle's range");
+    describe_clearance(list, flanks.clearance, "a flank pixel stands at least this above the water level",
+                       "the obstacle's range");
     list.add("min_column_share", &flanks.min_column_share, 1e-6, 1.0, "1",
              "a column beside the box is the obstacle's when this share of the box's rows (and 2 pixels) are flank pixels");
     list.add("max_gap_columns", &flanks.max_gap_columns, 0, 1000, "px", "columns without that the walk crosses");

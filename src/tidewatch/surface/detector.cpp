@@ -243,6 +243,11 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
   // The cut of the points above at epsilon(forward) plus the level where they are (water_level.hpp).
   const WaterLevelCut cut =
       WaterLevelCut::of(result.water_level, above_options.epsilon_m, above_options.near_epsilon_m, epsilon_range_m_);
+  // Stereo: a water point's height spread per metre of depth, h sigma_d / (f b), for the two stages below
+  // that ask what stands clearly above the water (WaterClearance).
+  const double focal_baseline = geometry_ ? geometry_->focal_px() * geometry_->baseline_m() : 0.0;
+  const double height_spread_per_m =
+      focal_baseline > 0.0 ? result.plane.offset() * density_options_.disparity_noise_px / focal_baseline : 0.0;
 
   // Stereo, not in the paper: the points of upright surfaces below that cut (upright_points.hpp) join the
   // points above, after those step 7 kept.
@@ -259,9 +264,7 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     upright.thin2 = static_cast<float>(density_options_.thin_within_m * density_options_.thin_within_m);
     upright.point_stride_px = stereo_->options().point_stride_px;
     upright.min_disparity = stereo_->options().min_disparity;
-    upright.camera_height_m = result.plane.offset();
-    upright.disparity_noise_px = density_options_.disparity_noise_px;
-    upright.focal_baseline_px_m = geometry_->focal_px() * geometry_->baseline_m();
+    upright.height_spread_per_m = height_spread_per_m;
     result.upright_points = static_cast<long>(
         upright_points_below_cut(*disparity16, upright, config_.upright, result.above_water.points));
   }
@@ -319,8 +322,7 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
       FlankInput flank;
       flank.mask = &*matched;
       flank.water_level = &result.water_level;
-      flank.camera_height_m = result.plane.offset();
-      flank.disparity_noise_px = density_options_.disparity_noise_px;
+      flank.height_spread_per_m = height_spread_per_m;
       flank.depth_spread_per_m2 = support_.depth_spread_per_m2;
       flank.forward_tolerance_m = config_.objects.see_through_tolerance_m;
       flank.fattening_px = static_cast<int>(std::floor(config_.flanks.fattening_blocks * stereo_->options().block_size_px));

@@ -9,11 +9,7 @@ namespace tidewatch::surface {
 
 void validate(const FlankOptions& o) {
   auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
-  if (!in(o.min_height_m, 0.0, 10.0))
-    throw std::invalid_argument("flanks.min_height_m must be in [0, 10] m, got " + std::to_string(o.min_height_m));
-  if (!in(o.height_noise_sigmas, 0.0, 100.0))
-    throw std::invalid_argument("flanks.height_noise_sigmas must be in [0, 100], got " +
-                                std::to_string(o.height_noise_sigmas));
+  validate(o.clearance, "flanks");
   if (!in(o.min_column_share, 1e-9, 1.0))
     throw std::invalid_argument("flanks.min_column_share must be in (0, 1], got " + std::to_string(o.min_column_share));
   if (o.max_gap_columns < 0 || o.max_gap_columns > 1000)
@@ -48,8 +44,7 @@ int grow_flanks(std::vector<Obstacle>& obstacles, const PlaneFrame& frame, const
     const double dz = input.depth_spread_per_m2 * range * range;
     const double forward_lo = o.min_plane.y() - input.forward_tolerance_m - 3.0 * dz;
     const double forward_hi = o.max_plane.y() + input.forward_tolerance_m + 3.0 * dz;
-    const double sigma_h = input.camera_height_m * range * input.disparity_noise_px / mask.focal_baseline_px_m;
-    const double rise = std::max(options.min_height_m, options.height_noise_sigmas * sigma_h);
+    const double rise = options.clearance.clearance_m(range, input.height_spread_per_m);
     const double top = o.max_plane.z() + rise;
     const int need = std::max(2, static_cast<int>(std::ceil(options.min_column_share * rect.height)));
     const int max_walk = static_cast<int>(std::min<double>(width, fx * options.max_growth_m / range));

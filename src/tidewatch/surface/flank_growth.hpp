@@ -11,9 +11,9 @@
 // are walked outwards; in the box's rows a pixel is on the obstacle's flank when its point (Z = f b / d)
 //   - lies within the obstacle's forward extent, grown by the support test's margin
 //     (see_through_tolerance_m + 3 dz(Z), dz the depth spread at Z), and
-//   - stands higher above the local water level than max(min_height_m, height_noise_sigmas * sigma_h),
-//     sigma_h = h Z sigma_d / (f b) the height spread of a water point seen from the camera's height h,
-//     and no higher than the obstacle's top plus that margin.
+//   - stands higher above the local water level than the clearance at the obstacle's range
+//     (WaterClearance: max(min_height_m, height_noise_sigmas * sigma_h), sigma_h = h Z sigma_d / (f b)),
+//     and no higher than the obstacle's top plus that clearance.
 // A column with at least min_column_share of the box's rows on the flank (and 2 pixels) is the
 // obstacle's; the walk goes on over at most max_gap_columns columns without, at most max_growth_m at the
 // obstacle's range, and not into the box of a nearer obstacle. The side is the flank column
@@ -33,8 +33,7 @@ namespace tidewatch::surface {
 
 struct FlankOptions {
   bool enabled = true;              ///< run the stage (stereo input only)
-  double min_height_m = 0.05;       ///< a flank pixel stands at least this above the water, m, [0, 10]
-  double height_noise_sigmas = 3.0; ///< ... and at least this many sigma_h, [0, 100]
+  WaterClearance clearance;         ///< how far above the local water level a flank pixel stands
   double min_column_share = 0.2;    ///< share of the box's rows on the flank for a column to count, (0, 1]
   int max_gap_columns = 1;          ///< columns without that the walk crosses, [0, 1000]
   double max_growth_m = 1.0;        ///< the walk's length on each side at the obstacle's range, m, [0, 50]
@@ -53,8 +52,7 @@ struct FlankInput {
   const MatchedMask* mask = nullptr;            ///< disparities, P1 and f b (f b = 0: nothing is done)
   const WaterLevelResult* water_level = nullptr;  ///< may be null (level 0)
   WaterLevelCut cut;                            ///< step 7's cut (epsilon(forward) + level): flank pixels lie below it
-  double camera_height_m = 0.7;                 ///< h of sigma_h (the plane's offset)
-  double disparity_noise_px = 0.5;              ///< sigma_d of sigma_h
+  double height_spread_per_m = 0.0;             ///< h sigma_d / (f b), WaterClearance::clearance_m's
   double depth_spread_per_m2 = 0.0;             ///< dz(Z) = this * Z^2 (the support test's)
   double forward_tolerance_m = 0.1;             ///< the support test's see_through_tolerance_m
   int fattening_px = 0;                         ///< the side is this far inside the last flank column (detector: fattening_blocks x block)

@@ -36,11 +36,7 @@ void validate(const UprightOptions& o) {
   if (!in(o.max_disparity_change_px, 0.0, 64.0))
     throw std::invalid_argument("upright.max_disparity_change_px must be in [0, 64] px, got " +
                                 std::to_string(o.max_disparity_change_px));
-  if (!in(o.min_height_m, 0.0, 10.0))
-    throw std::invalid_argument("upright.min_height_m must be in [0, 10] m, got " + std::to_string(o.min_height_m));
-  if (!in(o.height_noise_sigmas, 0.0, 100.0))
-    throw std::invalid_argument("upright.height_noise_sigmas must be in [0, 100], got " +
-                                std::to_string(o.height_noise_sigmas));
+  validate(o.clearance, "upright");
 }
 
 std::size_t upright_points_below_cut(const cv::Mat& disparity16, const UprightInput& in, const UprightOptions& options,
@@ -58,9 +54,6 @@ std::size_t upright_points_below_cut(const cv::Mat& disparity16, const UprightIn
   const cv::Matx44d& q = in.q;
   const Eigen::Matrix3f rot = in.frame.rotation.cast<float>();
   const Eigen::Vector3f origin = in.frame.origin.cast<float>();
-  // sigma_h = h Z sigma_d / (f b): per metre of camera depth.
-  const double sigma_h_per_m =
-      in.focal_baseline_px_m > 0.0 ? in.camera_height_m * in.disparity_noise_px / in.focal_baseline_px_m : 0.0;
   // Heights above the plane, without the point: for the homogeneous point Q [u v d 1] = (X, Y, Z, W),
   // height * W = up . (X, Y, Z) - (up . origin) W, linear in u and d along a row. Pixels far above every
   // cut (boat sides, buoys) or below the least floor are rejected with that alone.
@@ -69,7 +62,7 @@ std::size_t upright_points_below_cut(const cv::Mat& disparity16, const UprightIn
   const auto row_of_q = [&](int i) { return Eigen::Vector4d(q(i, 0), q(i, 1), q(i, 2), q(i, 3)); };
   const Eigen::Vector4d hq = up.x() * row_of_q(0) + up.y() * row_of_q(1) + up.z() * row_of_q(2) - up_origin * row_of_q(3);
   const double max_cut_m = std::max(in.cut.epsilon_m, in.cut.near_epsilon_m) + std::max(0.0f, in.cut.max_level_m);
-  const double min_floor_m = options.min_height_m;  // the level is never below 0 (water_level.hpp)
+  const double min_floor_m = options.clearance.min_height_m;  // the level is never below 0 (water_level.hpp)
   std::vector<std::uint8_t> upright(static_cast<std::size_t>(disparity16.cols));
   // The rows the cloud was reprojected from (multiples of the stride) that have a row k above them.
   for (int v = (k + stride - 1) / stride * stride; v < disparity16.rows; v += stride) {
@@ -106,7 +99,7 @@ std::size_t upright_points_below_cut(const cv::Mat& disparity16, const UprightIn
       const Eigen::Vector3f pq = rot * (p - origin);
       if (in.cut.keeps(pq.y(), pq.z())) continue;  // above the cut: step 7 has it already
       const double level = in.water_level != nullptr ? in.water_level->level_at(pq.y()) : 0.0;
-      const double floor_m = level + std::max(options.min_height_m, options.height_noise_sigmas * sigma_h_per_m * p.z());
+      const double floor_m = level + options.clearance.clearance_m(p.z(), in.height_spread_per_m);
       if (!(pq.z() >= floor_m)) continue;
       const auto index = static_cast<std::uint32_t>(static_cast<std::size_t>(v) * static_cast<std::size_t>(n_cols) +
                                                     static_cast<std::size_t>(u));

@@ -17,8 +17,8 @@
 //
 // Such a pixel's point is added to the points above the surface when it lies
 //   - within the range limits and below step 7's cut (the points above the cut are already there);
-//   - higher above the local water level than max(min_height_m, height_noise_sigmas * sigma_h), with
-//     sigma_h = h Z sigma_d / (f b) the height spread of a water point at range Z;
+//   - higher above the local water level than the clearance at its depth (WaterClearance:
+//     max(min_height_m, height_noise_sigmas * sigma_h), sigma_h = h Z sigma_d / (f b));
 //   - and is kept by step 7's thinning (thinning_keeps, by its pixel index v * width + u).
 // Every point_stride_px-th pixel in x and y is read, as the cloud was reprojected.
 #include <opencv2/core.hpp>
@@ -36,8 +36,7 @@ struct UprightOptions {
   bool enabled = true;                     ///< run the stage (stereo input only)
   int rows_px = 8;                         ///< the pixel compared with is this many rows above, [1, 1000]
   double max_disparity_change_px = 0.25;   ///< upright: disparities within this of each other, px, [0, 64]
-  double min_height_m = 0.05;              ///< at least this above the local water level, m, [0, 10]
-  double height_noise_sigmas = 3.0;        ///< ... and at least this many sigma_h, [0, 100]
+  WaterClearance clearance;                ///< how far above the local water level, at the point's depth
 };
 
 void validate(const UprightOptions& options);  ///< throws std::invalid_argument naming the field
@@ -52,9 +51,7 @@ struct UprightInput {
   float thin2 = 0.0f;                         ///< squared thinning range Z0^2 (0: no thinning)
   int point_stride_px = 1;                    ///< read every n-th pixel in x and y
   int min_disparity = 0;                      ///< the matcher's; disparities at or below (min - 1) are invalid
-  double camera_height_m = 0.7;               ///< h of sigma_h
-  double disparity_noise_px = 0.5;            ///< sigma_d of sigma_h
-  double focal_baseline_px_m = 0.0;           ///< f b of sigma_h (0: sigma_h = 0)
+  double height_spread_per_m = 0.0;           ///< h sigma_d / (f b), WaterClearance::clearance_m's
 };
 
 /// Appends the upright points below the cut (camera frame) of a CV_16S disparity image (16 x px) to

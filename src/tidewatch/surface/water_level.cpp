@@ -25,6 +25,14 @@ void validate(const WaterLevelOptions& o) {
   if (!(o.max_level_m >= 0.0 && o.max_level_m <= 10.0)) bad("max_level_m", o.max_level_m, "[0, 10]");
 }
 
+void validate(const WaterClearance& c, const std::string& section) {
+  if (!(std::isfinite(c.min_height_m) && c.min_height_m >= 0.0 && c.min_height_m <= 10.0))
+    throw std::invalid_argument(section + ".min_height_m must be in [0, 10] m, got " + std::to_string(c.min_height_m));
+  if (!(std::isfinite(c.height_noise_sigmas) && c.height_noise_sigmas >= 0.0 && c.height_noise_sigmas <= 100.0))
+    throw std::invalid_argument(section + ".height_noise_sigmas must be in [0, 100], got " +
+                                std::to_string(c.height_noise_sigmas));
+}
+
 double WaterLevelResult::level_at(double forward_m) const {
   if (!applied) return 0.0;
   const double f = std::clamp(forward_m, forward_lo, forward_hi);

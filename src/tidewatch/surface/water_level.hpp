@@ -22,6 +22,8 @@
 // floating rule (objects.max_base_height_m) measures an object's base from the same level.
 #include <Eigen/Core>
 
+#include <algorithm>
+#include <string>
 #include <vector>
 
 namespace tidewatch::surface {
@@ -86,6 +88,23 @@ struct WaterLevelCut {
  private:
   float zero_ = 0;  // a member, not a literal: see keeps()
 };
+
+/// "Clearly above the water" (not in the paper), for the stages that read back from the disparity image
+/// what step 7's cut removed (upright_points.hpp, flank_growth.hpp): a point at depth Z stands at least
+/// clearance_m(Z) = max(min_height_m, height_noise_sigmas * sigma_h(Z)) above the local level, where
+/// sigma_h(Z) = h Z sigma_d / (f b) is the height spread of a water point seen from the camera's height h.
+struct WaterClearance {
+  double min_height_m = 0.05;        ///< m, [0, 10]
+  double height_noise_sigmas = 3.0;  ///< [0, 100]
+
+  /// height_spread_per_m = h sigma_d / (f b), so that sigma_h(Z) = height_spread_per_m * Z.
+  double clearance_m(double depth_m, double height_spread_per_m) const {
+    return std::max(min_height_m, height_noise_sigmas * height_spread_per_m * depth_m);
+  }
+};
+
+/// Throws std::invalid_argument naming `section`.min_height_m or `section`.height_noise_sigmas.
+void validate(const WaterClearance& clearance, const std::string& section);
 
 /// Fits the level on `plane_points` (plane frame: lateral, forward, height; see plane_frame.hpp), in
 /// bands from 0 to `max_forward_m` ahead. Throws std::invalid_argument on invalid options.
