@@ -248,6 +248,7 @@ struct Options {
   bool no_video = false;
   bool score = false;
   std::string score_size = "largest";
+  std::string score_box = "silhouette";
   int frames = -1;
   std::string scenario = "open";
   std::string cloud_axes = "camera";
@@ -276,16 +277,18 @@ const char* status_name(sim::TruthStatus s) {
   return "?";
 }
 
-json score_json(const sim::MaritimeFrameTruth& truth, const sim::FrameScore& s) {
+json score_json(const sim::MaritimeFrameTruth& truth, const sim::FrameScore& s, const sim::ScoreOptions& so) {
   json obs = json::array();
   for (std::size_t g = 0; g < truth.obstacles.size(); ++g) {
     const auto& o = truth.obstacles[g];
     const auto& os = s.obstacles[g];
+    const cv::Rect2d& b = sim::scored_box(o, so);  // the box matched (visible part or whole silhouette)
     obs.push_back({{"id", o.id},
                    {"kind", o.kind},
                    {"status", status_name(os.status)},
                    {"distance_m", round3(o.distance_m)},
                    {"visible_fraction", round3(o.visible_fraction)},
+                   {"box_px", json::array({round3(b.x), round3(b.y), round3(b.width), round3(b.height)})},
                    {"matched", os.matched},
                    {"best_iou", round3(os.best_iou)},
                    {"fragments", os.fragments}});
@@ -455,6 +458,7 @@ int run(const Options& opts) {
       if (truth) {
         sim::ScoreOptions so;
         if (opts.score_size == "height") so.size_rule = sim::ScoreOptions::SizeRule::kHeightAboveWater;
+        if (opts.score_box == "visible") so.truth_box = sim::ScoreOptions::TruthBox::kVisible;
         const sim::FrameScore fs = sim::score_frame(*truth, r.boxes.kept_rects(), so);
         sum.score.add(fs);
         for (std::size_t g = 0; g < truth->obstacles.size(); ++g) {
@@ -464,7 +468,7 @@ int run(const Options& opts) {
           sum.large_fragments += fs.obstacles[g].fragments;
           sum.large_matched += fs.obstacles[g].matched ? 1 : 0;
         }
-        line["score"] = score_json(*truth, fs);
+        line["score"] = score_json(*truth, fs, so);
       } else {
         ++sum.scored_frames_without_truth;
       }
@@ -541,6 +545,11 @@ const bool kRegistered = register_command([](CLI::App& app) {
                   "--score: an obstacle counts when larger than 20 cm: 'largest' extent above water (default) or "
                   "'height' above water (the paper's epsilon)")
       ->check(CLI::IsMember({"largest", "height"}));
+  sub->add_option("--score-box", opts->score_box,
+                  "--score: the truth box a detection is matched against: 'silhouette' (the obstacle's whole "
+                  "outline, parts hidden by nearer obstacles included; default) or 'visible' (the pixels where it "
+                  "is the nearest surface)")
+      ->check(CLI::IsMember({"silhouette", "visible"}));
   sub->add_option("--scenario", opts->scenario, "synthetic: scenario preset")
       ->check(CLI::IsMember(sim::MaritimeSimConfig::scenario_names()));
   sub->add_option("--cloud-axes", opts->cloud_axes,

@@ -1,6 +1,7 @@
 // Scoring against the maritime ground truth (sim/maritime_score) and the occlusion-aware truth
 // (MaritimeObstacleTruth::visible_fraction from the rendered labels).
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include "tidewatch/sim/maritime_renderer.hpp"
 #include "tidewatch/sim/maritime_score.hpp"
@@ -68,7 +69,33 @@ TEST(MaritimeScore, CountingObstaclesAreMatchedBeforeIgnoredOnes) {
   EXPECT_EQ(s.detection_match[0], 1);
 }
 
-// visible_fraction: the pixels labelled with the obstacle over its unoccluded silhouette.
+// TruthBox::kVisible matches against visible_box_px where it is known, box_px elsewhere.
+TEST(MaritimeScore, VisibleTruthBoxOnlyWhereKnown) {
+  MaritimeFrameTruth t;
+  t.obstacles.push_back(obstacle(1, {100, 100, 40, 40}, 10, 0.5, 0.6));  // right half hidden
+  t.obstacles.back().visible_box_px = {100, 100, 20, 40};
+  t.obstacles.push_back(obstacle(2, {300, 100, 40, 40}, 10, 0.5, -1.0));  // not rendered: no visible box
+  const std::vector<cv::Rect2d> det = {{100, 100, 21, 40}, {300, 100, 40, 40}};
+  const FrameScore silhouette = score_frame(t, det);
+  EXPECT_EQ(silhouette.tp, 2);  // the half box: IoU 21 / 40 = 0.525 with the whole silhouette
+  ScoreOptions visible;
+  visible.truth_box = ScoreOptions::TruthBox::kVisible;
+  EXPECT_EQ(&scored_box(t.obstacles[0], visible), &t.obstacles[0].visible_box_px);
+  EXPECT_EQ(&scored_box(t.obstacles[1], visible), &t.obstacles[1].box_px);
+  EXPECT_EQ(&scored_box(t.obstacles[0], ScoreOptions{}), &t.obstacles[0].box_px);
+  const FrameScore v = score_frame(t, det, visible);
+  EXPECT_EQ(v.tp, 2);
+  EXPECT_NEAR(v.obstacles[0].best_iou, 20.0 / 21.0, 1e-12);
+  EXPECT_NEAR(silhouette.obstacles[0].best_iou, 21.0 / 40.0, 1e-12);
+  // A box a little wider than the whole silhouette misses the visible part.
+  const FrameScore whole = score_frame(t, {{98, 100, 44, 40}}, visible);  // IoU 800 / 1760
+  EXPECT_EQ(whole.tp, 0);
+  EXPECT_EQ(whole.fp, 1);
+  EXPECT_EQ(whole.fn, 2);
+}
+
+// visible_fraction: the pixels labelled with the obstacle over its unoccluded silhouette; visible_box_px:
+// their bounding box.
 TEST(MaritimeScore, VisibleFractionFromLabels) {
   MaritimeSimConfig c = MaritimeSimConfig::scenario("open");
   c.seed = 12;  // has a buoy behind a boat
@@ -85,6 +112,14 @@ TEST(MaritimeScore, VisibleFractionFromLabels) {
     EXPECT_NEAR(o.visible_fraction * static_cast<double>(o.silhouette_px), static_cast<double>(labelled), 0.5)
         << o.id;
     partly_hidden += o.visible_fraction < 0.5 ? 1 : 0;
+    const cv::Rect labelled_box = cv::boundingRect(f.left_labels == o.id);
+    EXPECT_EQ(o.visible_box_px, cv::Rect2d(labelled_box)) << o.id;
+    if (o.visible_fraction > 0.0) {
+      // Where it is visible, its box lies in the silhouette's (up to the wave troughs below the level).
+      EXPECT_GE(o.visible_box_px.x, o.box_px.x - 1.0) << o.id;
+      EXPECT_LE(o.visible_box_px.x + o.visible_box_px.width, o.box_px.x + o.box_px.width + 1.0) << o.id;
+      EXPECT_GE(o.visible_box_px.y, o.box_px.y - 1.0) << o.id;
+    }
   }
   EXPECT_GE(partly_hidden, 1);
   // truth() alone does not compute it.

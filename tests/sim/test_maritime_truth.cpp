@@ -30,11 +30,17 @@ MaritimeFrameTruth sample() {
   o.nearest_m = 10.1;
   o.moving = true;
   o.truncated = false;
+  o.visible_fraction = 0.75;  // rendered: partly hidden, with its visible box
+  o.silhouette_px = 700;
+  o.visible_box_px = {101, 201, 30, 18};
   t.obstacles.push_back(o);
   o.id = 4;
   o.kind = "pier";
   o.moving = false;
   o.truncated = true;
+  o.visible_fraction = -1.0;  // truth() only: none of the three
+  o.silhouette_px = -1;
+  o.visible_box_px = {};
   t.obstacles.push_back(o);
   t.distractor_boxes = {{5, 6, 7, 8}, {50, 60, 10, 5}};
   t.distractor_kinds = {"reflection", "glint"};
@@ -68,7 +74,11 @@ TEST(MaritimeTruth, JsonRoundTrip) {
     EXPECT_DOUBLE_EQ(x.nearest_m, y.nearest_m);
     EXPECT_EQ(x.moving, y.moving);
     EXPECT_EQ(x.truncated, y.truncated);
+    EXPECT_DOUBLE_EQ(x.visible_fraction, y.visible_fraction);
+    EXPECT_EQ(x.silhouette_px, y.silhouette_px);
+    EXPECT_EQ(x.visible_box_px, y.visible_box_px);
   }
+  EXPECT_FALSE(b.obstacles[0].visible_box_px.empty());
   EXPECT_EQ(b.distractor_boxes, a.distractor_boxes);
   EXPECT_EQ(b.distractor_kinds, a.distractor_kinds);
   EXPECT_EQ(b.sea_edge, a.sea_edge);

@@ -953,11 +953,14 @@ MaritimeStereoFrame MaritimeRenderer::render(int index) const {
     if (view == 0) depth.create(size, CV_32F);
     // Left view: per obstacle, pixels of its unoccluded silhouette and pixels where it is the nearest.
     const std::size_t n_inst = ctx.instances.size();
+    // And the bounding box of the pixels where it is the nearest: (u0, v0, u1, v1), inclusive.
     std::vector<long> silhouette_px(n_inst, 0), visible_px(n_inst, 0);
+    std::vector<cv::Vec4i> visible_box(n_inst, cv::Vec4i(W, H, -1, -1));
     std::mutex count_mutex;
     cv::parallel_for_(cv::Range(0, H), [&](const cv::Range& rows) {
       std::vector<std::uint8_t> marks(n_inst, 0);
       std::vector<long> sil(n_inst, 0), vis(n_inst, 0);
+      std::vector<cv::Vec4i> vbox(n_inst, cv::Vec4i(W, H, -1, -1));
       for (int v = rows.start; v < rows.end; ++v) {
         auto* px = image.ptr<cv::Vec3b>(v);
         auto* lab = labels.ptr<int>(v);
@@ -972,7 +975,14 @@ MaritimeStereoFrame MaritimeRenderer::render(int index) const {
           if (view == 0) {
             for (std::size_t k = 0; k < n_inst; ++k) {
               sil[k] += marks[k];
-              if (hit.instance == &ctx.instances[k]) ++vis[k];
+              if (hit.instance == &ctx.instances[k]) {
+                ++vis[k];
+                cv::Vec4i& b = vbox[k];
+                b[0] = std::min(b[0], u);
+                b[1] = std::min(b[1], v);
+                b[2] = std::max(b[2], u);
+                b[3] = std::max(b[3], v);
+              }
             }
           }
           cv::Vec3d c;
@@ -1032,6 +1042,8 @@ MaritimeStereoFrame MaritimeRenderer::render(int index) const {
       for (std::size_t k = 0; k < n_inst; ++k) {
         silhouette_px[k] += sil[k];
         visible_px[k] += vis[k];
+        for (int c = 0; c < 2; ++c) visible_box[k][c] = std::min(visible_box[k][c], vbox[k][c]);
+        for (int c = 2; c < 4; ++c) visible_box[k][c] = std::max(visible_box[k][c], vbox[k][c]);
       }
     });
     if (view == 0) {
@@ -1040,6 +1052,8 @@ MaritimeStereoFrame MaritimeRenderer::render(int index) const {
           if (ctx.instances[k].obstacle->id != ot.id) continue;
           ot.silhouette_px = silhouette_px[k];
           ot.visible_fraction = silhouette_px[k] > 0 ? static_cast<double>(visible_px[k]) / silhouette_px[k] : 0.0;
+          const cv::Vec4i& b = visible_box[k];
+          ot.visible_box_px = b[2] >= b[0] ? cv::Rect2d(b[0], b[1], b[2] - b[0] + 1, b[3] - b[1] + 1) : cv::Rect2d();
         }
       }
       out.left = image;

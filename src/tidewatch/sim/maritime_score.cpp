@@ -20,6 +20,11 @@ double box_iou(const cv::Rect2d& a, const cv::Rect2d& b) {
   return uni > 0 ? inter / uni : 0.0;
 }
 
+const cv::Rect2d& scored_box(const MaritimeObstacleTruth& o, const ScoreOptions& options) {
+  if (options.truth_box == ScoreOptions::TruthBox::kVisible && !o.visible_box_px.empty()) return o.visible_box_px;
+  return o.box_px;
+}
+
 FrameScore score_frame(const MaritimeFrameTruth& truth, const std::vector<cv::Rect2d>& detections,
                        const ScoreOptions& options) {
   FrameScore s;
@@ -35,10 +40,11 @@ FrameScore score_frame(const MaritimeFrameTruth& truth, const std::vector<cv::Re
   std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
   for (std::size_t g = 0; g < n_truth; ++g) {
     for (std::size_t d = 0; d < detections.size(); ++d) {
-      const double v = box_iou(truth.obstacles[g].box_px, detections[d]);
+      const cv::Rect2d& box = scored_box(truth.obstacles[g], options);
+      const double v = box_iou(box, detections[d]);
       s.obstacles[g].best_iou = std::max(s.obstacles[g].best_iou, v);
       const cv::Rect2d& det = detections[d];
-      if (det.area() > 0 && (truth.obstacles[g].box_px & det).area() >= options.ignore_cover * det.area()) {
+      if (det.area() > 0 && (box & det).area() >= options.ignore_cover * det.area()) {
         ++s.obstacles[g].fragments;
       }
       if (v >= options.min_iou) pairs.emplace_back(v, g, d);

@@ -10,6 +10,12 @@
 // silhouette's, occluded or not). The others are "ignored": a detection matching one with IoU >= min_iou,
 // or lying mostly (>= ignore_cover of its area) inside an ignored box, is neither a true nor a false
 // positive. F = 2 TP / (2 TP + FP + FN); aFP = FP per frame.
+//
+// The box a detection is matched against is by default the whole silhouette's (box_px: a partly hidden
+// obstacle's hidden part included, which the detector reaches by drawing boxes down to the water line,
+// unseen_base.hpp). TruthBox::kVisible takes instead the box of the pixels where the obstacle is the
+// nearest surface (visible_box_px, where the renderer computed it), the part an annotator who boxes only
+// what is seen would draw. The ignore test always uses box_px.
 #include <opencv2/core.hpp>
 
 #include <vector>
@@ -28,6 +34,8 @@ struct ScoreOptions {
   /// that does not rise more than epsilon above the water has no points above the surface.
   enum class SizeRule { kLargestExtent, kHeightAboveWater } size_rule = SizeRule::kLargestExtent;
   double min_visible_fraction = 0.5;  ///< obstacles more hidden by nearer ones are ignored
+  /// The truth box matched by IoU: kSilhouette = box_px; kVisible = visible_box_px where known, else box_px.
+  enum class TruthBox { kSilhouette, kVisible } truth_box = TruthBox::kSilhouette;
   double ignore_cover = 0.5;          ///< a detection this much inside an ignored box is not an FP
 };
 
@@ -53,6 +61,9 @@ struct FrameScore {
 TruthStatus truth_status(const MaritimeObstacleTruth& o, const ScoreOptions& options);
 
 double box_iou(const cv::Rect2d& a, const cv::Rect2d& b);
+
+/// The box of `o` detections are matched against under options.truth_box (header comment).
+const cv::Rect2d& scored_box(const MaritimeObstacleTruth& o, const ScoreOptions& options);
 
 FrameScore score_frame(const MaritimeFrameTruth& truth, const std::vector<cv::Rect2d>& detections,
                        const ScoreOptions& options = {});

@@ -77,6 +77,7 @@ nlohmann::json truth_to_json(const MaritimeFrameTruth& t) {
     if (o.visible_fraction >= 0) {
       obstacles.back()["visible_fraction"] = o.visible_fraction;
       obstacles.back()["silhouette_px"] = o.silhouette_px;
+      if (!o.visible_box_px.empty()) obstacles.back()["visible_box_px"] = box(o.visible_box_px);
     }
   }
   j["obstacles"] = obstacles;
@@ -137,6 +138,9 @@ MaritimeFrameTruth truth_from_json(const nlohmann::json& j, const std::string& s
       const json& px = r.field(o, "silhouette_px", where);
       if (!px.is_number_integer()) r.fail(where + ".silhouette_px", "expected an integer");
       ot.silhouette_px = px.get<long>();
+      if (o.find("visible_box_px") != o.end()) {
+        ot.visible_box_px = r.rect(r.field(o, "visible_box_px", where), where + ".visible_box_px");
+      }
     }
     t.obstacles.push_back(ot);
   }

@@ -39,6 +39,10 @@ struct MaritimeObstacleTruth {
   /// MaritimeRenderer::render() from the ray-cast labels; -1 = not computed (MaritimeRenderer::truth()).
   double visible_fraction = -1.0;
   long silhouette_px = -1;     ///< pixels of that silhouette in the left image; -1 = not computed
+  /// Bounding box of the left-image pixels where the obstacle is the nearest surface above the water
+  /// (the part of box_px not hidden by nearer obstacles: what an annotator would box). Set with
+  /// visible_fraction; empty when not computed or nothing is visible.
+  cv::Rect2d visible_box_px;
 };
 
 struct MaritimeFrameTruth {
