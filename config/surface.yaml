@@ -9,6 +9,7 @@ stereo:
   pre_filter_cap: 31  # pre-filter clipping value; an integer in [1, 63]
   speckle_window_size_px: 100  # speckle filter region size; 0 = off [px]; an integer in [0, 10000]
   speckle_range_px: 0.125  # max disparity difference between neighbours in a speckle (1/16 px steps) [px]; a number in [0, 64]
+  match_left_band: false  # not in the paper: also match the left image's first min_disparity + num_disparities - 1 columns, which the matchers leave empty (both images padded on the left, the disparity cropped back); true or false
   point_stride_px: 1  # reproject every n-th pixel in x and y (cloud subsampling) [px]; an integer in [1, 16]
 range:
   min_range_m: 1  # points closer are dropped (paper: 1 m) [m]; a number in [0, 1000]

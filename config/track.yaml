@@ -10,6 +10,7 @@ surface:
     pre_filter_cap: 31  # pre-filter clipping value; an integer in [1, 63]
     speckle_window_size_px: 100  # speckle filter region size; 0 = off [px]; an integer in [0, 10000]
     speckle_range_px: 0.125  # max disparity difference between neighbours in a speckle (1/16 px steps) [px]; a number in [0, 64]
+    match_left_band: false  # not in the paper: also match the left image's first min_disparity + num_disparities - 1 columns, which the matchers leave empty (both images padded on the left, the disparity cropped back); true or false
     point_stride_px: 1  # reproject every n-th pixel in x and y (cloud subsampling) [px]; an integer in [1, 16]
   range:
     min_range_m: 1  # points closer are dropped (paper: 1 m) [m]; a number in [0, 1000]
@@ -35,6 +36,14 @@ surface:
     epsilon_m: 0.2  # epsilon: points higher than this are above the surface [m]; a number in [0, 10]
     near_epsilon_m: 0.12  # not in the paper: the least epsilon, near the camera; epsilon(f) = clamp(epsilon_m f / epsilon_range_m, near_epsilon_m, epsilon_m) at forward distance f; = epsilon_m: one epsilon everywhere [m]; a number in [0, 10]
     epsilon_range_m: 15  # epsilon(f) reaches epsilon_m at this forward distance [m]; a number in [0.1, 1000]
+    epsilon_range_focal_baseline_px_m: 186.6666667  # stereo: epsilon_range_m is for a pair with this f b (the synthetic 1278 px pair); with a calibration it is scaled by f b / this, as the water's height noise grows as 1 / (f b); 0 = no scaling [px m]; a number in [0, 1000000000]
+    thin_face_points: 500  # not in the paper: where a density.min_obstacle_size_m face would bring more points, (f s / Z)^2, the points above are thinned to this many (kept with share this / (f s / Z)^2) and the required density is scaled the same way; 0 = off [points]; a number in [0, 1000000000]
+  upright:
+    enabled: true  # not in the paper, stereo only: points below the cut on upright surfaces (the disparity rows_px rows above within max_disparity_change_px) that stand clearly above the water join the points above (a swimmer's head that rises little more than epsilon); true or false
+    rows_px: 8  # the pixel compared with is this many rows above [px]; an integer in [1, 1000]
+    max_disparity_change_px: 0.25  # upright: the two disparities within this (the water's grow by b / h, 0.29 px, per row) [px]; a number in [0, 64]
+    min_height_m: 0.05  # at least this above the local water level [m]; a number in [0, 10]
+    height_noise_sigmas: 3  # ... and at least this many times the height spread h Z sigma_d / (f b) at the point's depth; a number in [0, 100]
   level:
     enabled: true  # local water level (not in the paper): cut at epsilon above the water's measured level ahead, not above the plane; true or false
     band_m: 2  # forward-distance band the level is measured in [m]; a number in [0.1, 100]
@@ -93,6 +102,27 @@ surface:
     max_colour_residual: 0.25  # residual off that line relative to the obstacle-water distance: at most this; a number in [0, 10]
     use_image_above: true  # no detected obstacle in mirror geometry: take the obstacle colour from the image strip above the box; true or false
     above_rows_fraction: 0.3  # that strip's height as a share of the box height (at least 3 rows); a number in [0.01, 10]
+  enclosed:
+    enabled: true  # enclosure test (stereo only): drop a box inside a nearer obstacle's box whose surrounding pixels are that nearer surface (a patch of wrong disparities on it); true or false
+    min_cover: 0.9  # share of the box inside the nearer obstacle's box; a number in [0.01, 1]
+    ring_px: 4  # width of the ring of pixels read around the box [px]; an integer in [1, 1000]
+    min_ring_matched: 0.1  # share of the ring matched, else inconclusive (kept); a number in [0, 1]
+    min_nearer_share: 0.85  # share of the ring's matched pixels nearer than the box's obstacle (by the support test's margin) to drop it; a number in [0.01, 1]
+  bridge:
+    enabled: false  # stereo only: a box takes another's at the same depth when the pixels between them do not show the water behind (a plain hull found as two parts); off by default (it joins boats into piers); true or false
+    max_gap_m: 3  # widest gap bridged, at the larger obstacle's depth [m]; a number in [0.01, 100]
+    forward_margin_m: 0.5  # the two forward extents overlap when each is grown by this [m]; a number in [0, 100]
+    min_row_overlap: 0.5  # shared rows, share of the shorter box's height; a number in [0.01, 1]
+    max_farther_share: 0.2  # at most this share of the gap's pixels matched farther than both obstacles (by the support test's margin); a number in [0, 0.99]
+    min_unmatched_share: 0.4  # ... and at least this share unmatched (the plain body); a number in [0, 1]
+  flanks:
+    enabled: true  # stereo only: an obstacle's lateral extent grows over the matched pixels beside its box at its depth that stand above the water but below the cut (a swimmer's head found from its top); true or false
+    min_height_m: 0.05  # a flank pixel stands at least this above the water level [m]; a number in [0, 10]
+    height_noise_sigmas: 3  # ... and at least this many times the height spread h Z sigma_d / (f b) at the obstacle's range; a number in [0, 100]
+    min_column_share: 0.2  # a column beside the box is the obstacle's when this share of the box's rows (and 2 pixels) are flank pixels; a number in [1e-06, 1]
+    max_gap_columns: 1  # columns without that the walk crosses [px]; an integer in [0, 1000]
+    max_growth_m: 1  # the walk's length on each side, at the obstacle's range; 0 = off [m]; a number in [0, 50]
+    fattening_blocks: 0.25  # the side is taken this many matcher blocks inside the last flank column (block matching's foreground fattening reaches half a block); a number in [0, 0.5]
 tracking:
   association:
     alpha: 0.5  # alpha of Eq. 1: weight of the centre distance vs. the fingerprint Hellinger distance; 1 = plain Munkres; a number in [0, 1]

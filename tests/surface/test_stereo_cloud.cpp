@@ -152,3 +152,43 @@ TEST(StereoCloud, SpeckleRangeIsInPixelsForBothMatchers) {
   o.speckle_range_px = 64.5;
   EXPECT_THROW(ts::StereoCloud(o, geom), std::invalid_argument);
 }
+
+// match_left_band: the first min_disparity + num_disparities - 1 columns, which the matcher leaves
+// empty, get disparities where the match lies in the right image; elsewhere the disparity is unchanged.
+TEST(StereoCloud, MatchLeftBandFillsTheFirstColumnsOnly) {
+  const int width = 320, height = 120;
+  const auto [left, right] = slanted_pair(width, height, 7, 2.0);
+  const auto geom = ts::ideal_stereo_geometry(left.size(), 100, 160, 60, 0.2);
+  ts::StereoOptions o;
+  o.num_disparities = 64;
+  o.block_size_px = 9;
+  o.speckle_window_size_px = 0;
+  const int band = o.num_disparities - 1;
+  o.match_left_band = false;
+  const cv::Mat plain = ts::StereoCloud(o, geom).compute(left, right).disparity;
+  o.match_left_band = true;
+  const cv::Mat padded = ts::StereoCloud(o, geom).compute(left, right).disparity;
+  ASSERT_EQ(padded.size(), left.size());
+  ASSERT_EQ(padded.type(), CV_16S);
+  const auto valid = [](const cv::Mat& d, int x0, int x1) {
+    return cv::countNonZero(d(cv::Rect(x0, 0, x1 - x0, d.rows)) > 0);
+  };
+  EXPECT_EQ(valid(plain, 0, band), 0);
+  // True disparity here is 8-11 px: from column 20 on the match is inside the right image.
+  const int x0 = 20;
+  EXPECT_GT(valid(padded, x0, band), 0.9 * (band - x0) * height);
+  int off = 0, n = 0;
+  for (int y = 0; y < height; ++y)
+    for (int x = x0; x < band; ++x) {
+      const short d16 = padded.at<short>(y, x);
+      if (d16 <= 0) continue;
+      const double truth = 8.0 + 16.0 * x / width + 0.4 * std::sin(0.7 * y);
+      off += std::abs(d16 / 16.0 - truth) > 1.0 ? 1 : 0;
+      ++n;
+    }
+  EXPECT_LT(off, n / 50) << off << " of " << n << " more than 1 px off";
+  // Right of the band (and of the block reaching into it) the disparity is the matcher's own.
+  const cv::Rect rest(band + o.block_size_px, 0, width - band - o.block_size_px, height);
+  EXPECT_EQ(cv::countNonZero(plain(rest) != padded(rest)), 0);
+  EXPECT_GT(valid(plain, rest.x, width), rest.area() / 2);
+}

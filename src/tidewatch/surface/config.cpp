@@ -35,6 +35,9 @@ void SurfaceConfig::describe(ParamList& list) {
              "speckle filter region size; 0 = off");
     list.add("speckle_range_px", &stereo.speckle_range_px, 0.0, 64.0, "px",
              "max disparity difference between neighbours in a speckle (1/16 px steps)");
+    list.add("match_left_band", &stereo.match_left_band,
+             "not in the paper: also match the left image's first min_disparity + num_disparities - 1 columns, "
+             "which the matchers leave empty (both images padded on the left, the disparity cropped back)");
     list.add("point_stride_px", &stereo.point_stride_px, 1, 16, "px",
              "reproject every n-th pixel in x and y (cloud subsampling)");
   }
