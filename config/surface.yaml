@@ -114,6 +114,8 @@ bridge:
   min_row_overlap: 0.5  # shared rows, share of the shorter box's height; a number in [0.01, 1]
   max_farther_share: 0.2  # at most this share of the gap's pixels matched farther than both obstacles (by the support test's margin); a number in [0, 0.99]
   min_unmatched_share: 0.4  # ... and at least this share unmatched (the plain body); a number in [0, 1]
+  occluded_gaps: true  # stereo only, whether or not enabled: also join two boxes at one depth across a gap hidden by something nearer (a boat with a buoy in front of its middle); true or false
+  min_occluded_share: 0.5  # occluded_gaps: at least this share of the gap's pixels matched nearer than both obstacles (by the support test's margin); a number in [0.01, 1]
 flanks:
   enabled: true  # stereo only: an obstacle's lateral extent grows over the matched pixels beside its box at its depth that stand above the water but below the cut (a swimmer's head found from its top); true or false
   min_height_m: 0.05  # a flank pixel stands at least this above the water level [m]; a number in [0, 10]

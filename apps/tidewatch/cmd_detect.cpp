@@ -147,7 +147,8 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
     if (i < r.bridge.joined_into.size() && r.bridge.joined_into[i] >= 0) {
       jo["bridge"] = {{"into", r.bridge.joined_into[i]},
                       {"gap_unmatched", round3(r.bridge.gap_unmatched[i])},
-                      {"gap_farther", round3(r.bridge.gap_farther[i])}};
+                      {"gap_farther", round3(r.bridge.gap_farther[i])},
+                      {"gap_nearer", round3(r.bridge.gap_nearer[i])}};
     }
     obs.push_back(jo);
   }

@@ -195,11 +195,60 @@ TEST(BoxBridge, OverlappingOrDroppedBoxesAreLeftAlone) {
   }
 }
 
+// A gap whose first `nearer` share of columns is a buoy at 9 m in front, the rest matched on the boat.
+Scene occluded_hull(double nearer) {
+  Scene s = split_hull(0.0, 0.0);
+  const int nn = static_cast<int>(std::lround(nearer * kGap.width));
+  s.disparity16(cv::Rect(kGap.x, kGap.y, nn, kGap.height)).setTo(disparity16_at(9.0));
+  return s;
+}
+
+TEST(BoxBridge, GapHiddenByANearerObstacleIsJoinedByDefault) {
+  const ts::BridgeOptions defaults;
+  ASSERT_TRUE(defaults.occluded_gaps);
+  const Scene s = occluded_hull(0.8);
+  Case c = body_and_sliver(kBody, kSliver);
+  const auto r = run(c, s, defaults);
+  EXPECT_EQ(r.joined, 1);
+  EXPECT_EQ(r.joined_into[1], 0);
+  EXPECT_FALSE(c.boxes.kept[1]);
+  EXPECT_DOUBLE_EQ(c.boxes.boxes[0].x, 270.0);
+  EXPECT_NEAR(r.gap_nearer[1], 57.0 / 71.0, 1e-9);  // lround(0.8 x 71) = 57 columns
+  EXPECT_DOUBLE_EQ(r.gap_farther[1], 0.0);
+  // Off: two boxes.
+  ts::BridgeOptions off = defaults;
+  off.occluded_gaps = false;
+  Case d = body_and_sliver(kBody, kSliver);
+  EXPECT_EQ(run(d, s, off).joined, 0);
+  EXPECT_TRUE(d.boxes.kept[1]);
+}
+
+TEST(BoxBridge, GapPartlyInFrontOrSeenThroughKeepsTwoBoxes) {
+  const ts::BridgeOptions defaults;
+  // 40 % in front, the rest matched on the boat: under min_occluded_share.
+  Case c = body_and_sliver(kBody, kSliver);
+  EXPECT_EQ(run(c, occluded_hull(0.4), defaults).joined, 0);
+  ts::BridgeOptions loose = defaults;
+  loose.min_occluded_share = 0.35;
+  Case d = body_and_sliver(kBody, kSliver);
+  EXPECT_EQ(run(d, occluded_hull(0.4), loose).joined, 1);
+  // 60 % in front but the rest the water behind (40 %, over max_farther_share): seen through.
+  Scene s = occluded_hull(0.6);
+  s.disparity16(cv::Rect(kGap.x + 43, kGap.y, kGap.width - 43, kGap.height)).setTo(disparity16_at(40.0));
+  Case e = body_and_sliver(kBody, kSliver);
+  EXPECT_EQ(run(e, s, defaults).joined, 0);
+  // Something in front at the boat's own depth is not nearer (within the margin): not joined.
+  Scene t = split_hull(0.0, 0.0);
+  t.disparity16(kGap).setTo(disparity16_at(16.3));
+  Case f = body_and_sliver(kBody, kSliver);
+  EXPECT_EQ(run(f, t, defaults).joined, 0);
+}
+
 TEST(BoxBridge, OffByDefault) {
   EXPECT_FALSE(ts::BridgeOptions{}.enabled);
   const Scene s = split_hull(0.5, 0.0);
   Case c = body_and_sliver(kBody, kSliver);
-  EXPECT_EQ(run(c, s, ts::BridgeOptions{}).joined, 0);
+  EXPECT_EQ(run(c, s, ts::BridgeOptions{}).joined, 0);  // (the occluded-gap rule finds nothing nearer there)
   EXPECT_TRUE(c.boxes.kept[1]);
 }
 
@@ -214,6 +263,9 @@ TEST(BoxBridge, BadOptionsAndSizesAreErrors) {
   o = {};
   o.min_unmatched_share = std::nan("");
   expect_error_naming<std::invalid_argument>([&] { ts::validate(o); }, "bridge.min_unmatched_share");
+  o = {};
+  o.min_occluded_share = 0.0;
+  expect_error_naming<std::invalid_argument>([&] { ts::validate(o); }, "bridge.min_occluded_share");
   o = {};
   o.min_row_overlap = 0.0;
   expect_error_naming<std::invalid_argument>([&] { ts::validate(o); }, "bridge.min_row_overlap");

@@ -329,6 +329,30 @@ TEST(DetectorStereo, BridgeJoinsASplitHull) {
   }
 }
 
+// Open seed 26, frames 2-4: a boat 19.9 m away with a buoy 11 m away in front of its middle is found as
+// two parts at one depth; the occluded-gap rule (bridge.occluded_gaps, on by default) joins them.
+TEST(DetectorStereo, OccludedGapJoinsABoatCutByABuoy) {
+  ts::SurfaceConfig off;
+  off.bridge.occluded_gaps = false;
+  WithAndWithout ab(26, 5, off);
+  for (const int i : {2, 3, 4}) {
+    const auto [f, a, b] = ab.run(i);
+    const auto boat = std::find_if(f.truth.obstacles.begin(), f.truth.obstacles.end(), [](const auto& o) {
+      return o.kind == "boat" && std::abs(o.distance_m - 19.9) < 0.5;
+    });
+    ASSERT_NE(boat, f.truth.obstacles.end()) << "frame " << i << ": the scene changed";
+    const auto at = static_cast<std::size_t>(boat - f.truth.obstacles.begin());
+    EXPECT_GE(a.bridge.joined, 1) << "frame " << i;
+    EXPECT_EQ(b.bridge.joined, 0) << "frame " << i;
+    const auto sa = sim::score_frame(f.truth, a.boxes.kept_rects());
+    const auto sb = sim::score_frame(f.truth, b.boxes.kept_rects());
+    EXPECT_TRUE(sa.obstacles[at].matched) << "frame " << i << ", IoU " << sa.obstacles[at].best_iou;
+    EXPECT_FALSE(sb.obstacles[at].matched) << "frame " << i << ", IoU " << sb.obstacles[at].best_iou;
+    EXPECT_GE(sa.tp, sb.tp + 1) << "frame " << i;
+    EXPECT_LT(sa.fp, sb.fp) << "frame " << i;
+  }
+}
+
 // Open seed 23, frames 11-13: a swimmer 11.7 m away whose head rises 0.2 m, against a cut of 0.16 m
 // there. Step 7 keeps only its top, too few points for the density test; the upright points below the
 // cut (upright_points.hpp) bring its lower part, and with the flank growth its box is the head's.

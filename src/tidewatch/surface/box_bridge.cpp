@@ -19,6 +19,8 @@ void validate(const BridgeOptions& o) {
   if (!(o.max_farther_share >= 0.0 && o.max_farther_share < 1.0)) bad("max_farther_share", o.max_farther_share, "[0, 1)");
   if (!(o.min_unmatched_share >= 0.0 && o.min_unmatched_share <= 1.0))
     bad("min_unmatched_share", o.min_unmatched_share, "[0, 1]");
+  if (!(o.min_occluded_share > 0.0 && o.min_occluded_share <= 1.0))
+    bad("min_occluded_share", o.min_occluded_share, "(0, 1]");
 }
 
 BridgeResult bridge_unmatched_gaps(const std::vector<Obstacle>& obstacles, const MatchedMask& mask,
@@ -32,7 +34,8 @@ BridgeResult bridge_unmatched_gaps(const std::vector<Obstacle>& obstacles, const
   result.joined_into.assign(obstacles.size(), -1);
   result.gap_unmatched.assign(obstacles.size(), 0.0);
   result.gap_farther.assign(obstacles.size(), 0.0);
-  if (!options.enabled || mask.matched.empty() || mask.disparity16.empty() || !(mask.focal_baseline_px_m > 0.0)) {
+  result.gap_nearer.assign(obstacles.size(), 0.0);
+  if (!(options.enabled || options.occluded_gaps) || mask.matched.empty() || mask.disparity16.empty() || !(mask.focal_baseline_px_m > 0.0)) {
     return result;
   }
   const double focal_px = mask.p1(0, 0);
@@ -75,8 +78,16 @@ BridgeResult bridge_unmatched_gaps(const std::vector<Obstacle>& obstacles, const
       window.pixels = gap.area();
       const long matched = cv::countNonZero(mask.matched(gap));
       const long farther = matched - nearer_pixels(window, mask, beyond_m);
-      if (static_cast<double>(farther) > options.max_farther_share * static_cast<double>(gap.area())) continue;
-      if (static_cast<double>(gap.area() - matched) < options.min_unmatched_share * static_cast<double>(gap.area())) continue;
+      const auto area = static_cast<double>(gap.area());
+      if (static_cast<double>(farther) > options.max_farther_share * area) continue;
+      // Not seen through: an unmatched body (enabled), or something nearer than both in front (occluded_gaps).
+      const bool unmatched_body =
+          options.enabled && static_cast<double>(gap.area() - matched) >= options.min_unmatched_share * area;
+      const double near_z = std::min(a.range_m, b.range_m);
+      const double nearer_than_m = near_z - tolerance_m - 3.0 * near_z * near_z * depth_spread_per_m2;
+      const long nearer = nearer_than_m > 0.0 ? nearer_pixels(window, mask, nearer_than_m) : 0;
+      const bool occluded = options.occluded_gaps && static_cast<double>(nearer) >= options.min_occluded_share * area;
+      if (!unmatched_body && !occluded) continue;
       ImageBox& grown = boxes.boxes[ai];
       const double gx0 = std::min(ba.x, bb.x), gy0 = std::min(ba.y, bb.y);
       const double gx1 = std::max(ba.x + ba.width, bb.x + bb.width), gy1 = std::max(ba.y + ba.height, bb.y + bb.height);
@@ -84,7 +95,8 @@ BridgeResult bridge_unmatched_gaps(const std::vector<Obstacle>& obstacles, const
       boxes.kept[bi] = false;
       result.joined_into[bi] = static_cast<int>(ai);
       result.gap_unmatched[bi] = 1.0 - static_cast<double>(matched) / static_cast<double>(gap.area());
-      result.gap_farther[bi] = static_cast<double>(farther) / static_cast<double>(gap.area());
+      result.gap_farther[bi] = static_cast<double>(farther) / area;
+      result.gap_nearer[bi] = static_cast<double>(nearer) / area;
       ++result.joined;
       break;
     }

@@ -21,7 +21,14 @@
 //  - at least min_unmatched_share of them are unmatched: the plain body the matcher could not follow
 //    (a swimmer in front of a boat has the boat's matched hull beside it, 1-27 % unmatched over the
 //    open seeds, where the split hulls had 45-68 %),
-// then A's box becomes the union of the two and B's is dropped. The obstacles themselves are left as
+// then A's box becomes the union of the two and B's is dropped.
+//
+// A gap hidden by a nearer surface (occluded_gaps, on by default): a boat with a buoy in front of its
+// middle is seen as two parts at one depth, the buoy between them. The same tests hold but the last:
+// instead, at least min_occluded_share of the gap's pixels are matched nearer than both obstacles' near
+// sides (range_m) by the support test's margin -- the gap shows something in front, not the water behind
+// and not an unmatched body. A pier cut by a boat moored in front of it is joined the same way; the
+// boat keeps its own box. The obstacles themselves are left as
 // they are (B stays in the list, its box not kept). Boxes are visited from the fewest member points up,
 // each joined into the first A found in order of decreasing points.
 #include <vector>
@@ -41,6 +48,9 @@ struct BridgeOptions {
   double min_row_overlap = 0.5;       ///< shared rows, share of the shorter box's height, (0, 1]
   double max_farther_share = 0.2;     ///< share of the gap's pixels matched farther than both, [0, 1)
   double min_unmatched_share = 0.4;   ///< share of the gap's pixels unmatched, [0, 1]
+  /// Also join across a gap hidden by a nearer surface (header), whether or not `enabled`.
+  bool occluded_gaps = true;
+  double min_occluded_share = 0.5;    ///< occluded_gaps: share of the gap's pixels matched nearer, (0, 1]
 };
 
 void validate(const BridgeOptions& options);  ///< throws std::invalid_argument naming the field
@@ -48,7 +58,7 @@ void validate(const BridgeOptions& options);  ///< throws std::invalid_argument 
 struct BridgeResult {
   std::vector<int> joined_into;  ///< per obstacle: the obstacle whose box took its box, or -1
   /// per obstacle joined: its gap's share of unmatched pixels and of pixels matched farther than both
-  std::vector<double> gap_unmatched, gap_farther;
+  std::vector<double> gap_unmatched, gap_farther, gap_nearer;
   int joined = 0;
 };
 

@@ -242,6 +242,12 @@ void SurfaceConfig::describe(ParamList& list) {
              "at most this share of the gap's pixels matched farther than both obstacles (by the support test's margin)");
     list.add("min_unmatched_share", &bridge.min_unmatched_share, 0.0, 1.0, "1",
              "... and at least this share unmatched (the plain body)");
+    list.add("occluded_gaps", &bridge.occluded_gaps,
+             "stereo only, whether or not enabled: also join two boxes at one depth across a gap hidden by something "
+             "nearer (a boat with a buoy in front of its middle)");
+    list.add("min_occluded_share", &bridge.min_occluded_share, 0.01, 1.0, "1",
+             "occluded_gaps: at least this share of the gap's pixels matched nearer than both obstacles (by the "
+             "support test's margin)");
   }
   {
     ScopedPrefix s(list, "flanks");
