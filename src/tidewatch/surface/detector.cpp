@@ -295,6 +295,8 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
       const StereoOptions& so = stereo_->options();
       matched = matched_mask(*disparity16, so.min_disparity, so.num_disparities, so.block_size_px, geometry_->p1,
                              geometry_->focal_px() * geometry_->baseline_m());
+      // With the band matched on padded images no column is blind by construction.
+      if (so.match_left_band) matched->first_column = 0;
     }
     // The support-test sample grouped by bearing, so that each component reads only its wedge.
     SupportInput& support = support_;
