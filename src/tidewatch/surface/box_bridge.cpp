@@ -35,8 +35,7 @@ BridgeResult bridge_unmatched_gaps(const std::vector<Obstacle>& obstacles, const
   result.gap_unmatched.assign(obstacles.size(), 0.0);
   result.gap_farther.assign(obstacles.size(), 0.0);
   result.gap_nearer.assign(obstacles.size(), 0.0);
-  const bool any_rule = options.enabled || options.occluded_gaps;
-  if (!any_rule || mask.matched.empty() || mask.disparity16.empty() || !(mask.focal_baseline_px_m > 0.0)) {
+  if (!options.runs() || mask.matched.empty() || mask.disparity16.empty() || !(mask.focal_baseline_px_m > 0.0)) {
     return result;
   }
   const double focal_px = mask.p1(0, 0);

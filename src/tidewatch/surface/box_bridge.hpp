@@ -51,6 +51,8 @@ struct BridgeOptions {
   /// Also join across a gap hidden by a nearer surface (header), whether or not `enabled`.
   bool occluded_gaps = true;
   double min_occluded_share = 0.5;    ///< occluded_gaps: share of the gap's pixels matched nearer, (0, 1]
+
+  bool runs() const { return enabled || occluded_gaps; }  ///< either rule is on
 };
 
 void validate(const BridgeOptions& options);  ///< throws std::invalid_argument naming the field

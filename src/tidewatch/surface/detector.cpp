@@ -291,7 +291,7 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
   {
     if (disparity16 != nullptr && stereo_ &&
         (config_.objects.max_seen_below > 0.0 || config_.objects.min_hidden_below > 0.0 || config_.enclosed.enabled ||
-         config_.bridge.enabled || config_.bridge.occluded_gaps || config_.flanks.enabled)) {
+         config_.bridge.runs() || config_.flanks.enabled)) {
       const StereoOptions& so = stereo_->options();
       matched = matched_mask(*disparity16, so.min_disparity, so.num_disparities, so.block_size_px, geometry_->p1,
                              geometry_->focal_px() * geometry_->baseline_m());
@@ -352,7 +352,7 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
                                                 config_.objects.see_through_tolerance_m, config_.enclosed, result.boxes);
     }
     // Not in the paper: two boxes at one depth with no water seen between them are one (box_bridge.hpp).
-    if (matched && (config_.bridge.enabled || config_.bridge.occluded_gaps)) {
+    if (matched && config_.bridge.runs()) {
       result.bridge = bridge_unmatched_gaps(result.obstacles, *matched, support_.depth_spread_per_m2,
                                             config_.objects.see_through_tolerance_m, config_.bridge, result.boxes);
     }
