@@ -91,20 +91,18 @@ void reproject_disparity(const cv::Mat& disparity16, const cv::Matx44d& q, const
   long n_valid = 0;
   for (int v = 0; v < disparity16.rows; v += stride) {
     const short* row = disparity16.ptr<short>(v);
-    // Row-constant parts of Q [u v d 1].
-    const double bx = q(0, 1) * v + q(0, 3), by = q(1, 1) * v + q(1, 3);
-    const double bz = q(2, 1) * v + q(2, 3), bw = q(3, 1) * v + q(3, 3);
+    const DisparityRow qrow(q, v);
     for (int u = 0; u < disparity16.cols; u += stride) {
       const short raw = row[u];
       if (raw <= invalid_below || raw <= 0) continue;
       ++n_valid;
       const double d = raw * (1.0 / 16.0);
-      const double w = q(3, 0) * u + q(3, 2) * d + bw;
+      const double w = qrow.w(u, d);
       if (!(std::abs(w) > 1e-12)) continue;
       const double iw = 1.0 / w;
-      const double x = (q(0, 0) * u + q(0, 2) * d + bx) * iw;
-      const double y = (q(1, 0) * u + q(1, 2) * d + by) * iw;
-      const double z = (q(2, 0) * u + q(2, 2) * d + bz) * iw;
+      const double x = qrow.x(u, d) * iw;
+      const double y = qrow.y(u, d) * iw;
+      const double z = qrow.z(u, d) * iw;
       const double r2 = x * x + y * y + z * z;
       if (r2 < rmin2 || r2 > rmax2 || z <= 0.0) continue;
       cloud.points.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));

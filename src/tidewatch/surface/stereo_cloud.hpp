@@ -74,6 +74,24 @@ struct StereoCloudResult {
   double reproject_ms = 0.0;
 };
 
+/// Q [u v d 1] = (X, Y, Z, W) along one image row v: the row-constant parts (Q's v and 1 columns) taken
+/// once, the rest per pixel; the point is (X, Y, Z) / W. Shared by reproject_disparity and the upright
+/// points (upright_points.hpp), so that both give a pixel the same point.
+struct DisparityRow {
+  DisparityRow(const cv::Matx44d& q, int v)
+      : xu(q(0, 0)), xd(q(0, 2)), bx(q(0, 1) * v + q(0, 3)),
+        yu(q(1, 0)), yd(q(1, 2)), by(q(1, 1) * v + q(1, 3)),
+        zu(q(2, 0)), zd(q(2, 2)), bz(q(2, 1) * v + q(2, 3)),
+        wu(q(3, 0)), wd(q(3, 2)), bw(q(3, 1) * v + q(3, 3)) {}
+  double w(int u, double d) const { return wu * u + wd * d + bw; }
+  double x(int u, double d) const { return xu * u + xd * d + bx; }
+  double y(int u, double d) const { return yu * u + yd * d + by; }
+  double z(int u, double d) const { return zu * u + zd * d + bz; }
+
+  // Q's u and d columns, and the row-constant part, per output (by value: no aliasing with the output).
+  double xu, xd, bx, yu, yd, by, zu, zd, bz, wu, wd, bw;
+};
+
 /// Reprojects a CV_16S disparity image (16 x px) with Q; keeps every stride-th pixel within the range.
 void reproject_disparity(const cv::Mat& disparity16, const cv::Matx44d& q, const StereoOptions& options,
                          PointCloud& cloud, long* valid = nullptr);

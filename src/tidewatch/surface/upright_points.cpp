@@ -9,6 +9,7 @@
 
 #include "tidewatch/core/cpu_dispatch.hpp"
 #include "tidewatch/surface/density_grid.hpp"
+#include "tidewatch/surface/stereo_cloud.hpp"
 
 namespace tidewatch::surface {
 
@@ -71,9 +72,8 @@ std::size_t upright_points_below_cut(const cv::Mat& disparity16, const UprightIn
     const int n_cols = disparity16.cols;
     mark_upright(row, above, n_cols, static_cast<std::int16_t>(first_valid16), static_cast<std::int16_t>(max_change16),
                  upright.data());
-    // Row-constant parts of Q [u v d 1] and of height * W.
-    const double bx = q(0, 1) * v + q(0, 3), by = q(1, 1) * v + q(1, 3);
-    const double bz = q(2, 1) * v + q(2, 3), bw = q(3, 1) * v + q(3, 3);
+    // Row-constant parts of Q [u v d 1] (as the cloud was reprojected) and of height * W.
+    const DisparityRow qrow(q, v);
     const double bh = hq(1) * v + hq(3);
     for (int u = 0; u < n_cols; u += stride) {
       if (stride == 1 && u + 8 <= n_cols) {  // skip 8 at a time where none is upright
@@ -86,14 +86,13 @@ std::size_t upright_points_below_cut(const cv::Mat& disparity16, const UprightIn
       }
       if (upright[static_cast<std::size_t>(u)] == 0) continue;
       const double d = row[u] * (1.0 / 16.0);
-      const double w = q(3, 0) * u + q(3, 2) * d + bw;
+      const double w = qrow.w(u, d);
       if (!(std::abs(w) > 1e-12)) continue;
       const double iw = 1.0 / w;
       const double height = (hq(0) * u + hq(2) * d + bh) * iw;
       if (!(height >= min_floor_m - 1e-3 && height <= max_cut_m + 1e-3)) continue;  // loose: the float tests decide
-      const Point3f p(static_cast<float>((q(0, 0) * u + q(0, 2) * d + bx) * iw),
-                      static_cast<float>((q(1, 0) * u + q(1, 2) * d + by) * iw),
-                      static_cast<float>((q(2, 0) * u + q(2, 2) * d + bz) * iw));
+      const Point3f p(static_cast<float>(qrow.x(u, d) * iw), static_cast<float>(qrow.y(u, d) * iw),
+                      static_cast<float>(qrow.z(u, d) * iw));
       const float r2 = p.squaredNorm();
       if (!(r2 >= in.min_range2 && r2 <= in.max_range2) || !(p.z() > 0.0f)) continue;
       const Eigen::Vector3f pq = rot * (p - origin);
