@@ -105,6 +105,17 @@ const cv::Rect kObjectBox(250, 150, 120, 60), kCandidateBox(262, 212, 96, 40);
 
 cv::Vec3d blend(const cv::Vec3d& w, const cv::Vec3d& a, double t) { return w + t * (a - w); }
 
+// The water's colour plus t times the white object's contrast along it and `residual` times that
+// contrast across it (either way): a candidate whose colour share is t and whose relative residual is
+// |residual|.
+cv::Vec3d off_the_line(double t, double residual) {
+  const Eigen::Vector3d w(kWater[0], kWater[1], kWater[2]), a = Eigen::Vector3d(kWhite[0], kWhite[1], kWhite[2]) - w;
+  const Eigen::Vector3d across = a.cross(Eigen::Vector3d(0, 0, 1)).normalized();
+  const Eigen::Vector3d c = w + t * a + residual * a.norm() * across;
+  EXPECT_TRUE((c.array() >= 0.0).all() && (c.array() <= 1.0).all()) << c.transpose();
+  return {c.x(), c.y(), c.z()};
+}
+
 }  // namespace
 
 TEST(MeanPointColour, ReadsTheProjectedPixelsDirectlyOrThroughTheMaps) {
@@ -177,17 +188,13 @@ TEST(DropReflections, KeepsACandidateWithAColourOfItsOwn) {
   EXPECT_FALSE(r.checks[0].reflection);
   EXPECT_EQ(r.dropped, 0);
   EXPECT_TRUE(s.boxes.kept[0]);
-  // Half the object's contrast along its colour but as much again across it: off the line, kept.
+  // Half the object's contrast along its colour and more than half of it across: off the line, kept.
   {
-    const Eigen::Vector3d w(kWater[0], kWater[1], kWater[2]), a = Eigen::Vector3d(kWhite[0], kWhite[1], kWhite[2]) - w;
-    const Eigen::Vector3d across = a.cross(Eigen::Vector3d(0, 0, 1)).normalized();
-    const Eigen::Vector3d c = w + 0.5 * a + 0.4 * a.norm() * across;
-    ASSERT_TRUE((c.array() >= 0.0).all() && (c.array() <= 1.0).all());
     Scene s3 = mirror_scene(kObjectBox, kCandidateBox);
-    const cv::Mat img3 = paint(kWater, kObjectBox, kWhite, kCandidateBox, cv::Vec3d(c.x(), c.y(), c.z()));
+    const cv::Mat img3 = paint(kWater, kObjectBox, kWhite, kCandidateBox, off_the_line(0.5, -0.55));
     const auto r3 = ts::drop_reflections(s3.obstacles, p1(), 0.7, plain(img3), ts::ReflectionOptions{}, s3.boxes);
     EXPECT_NEAR(r3.checks[0].colour_share, 0.5, 0.05);
-    EXPECT_NEAR(r3.checks[0].colour_residual, 0.4, 0.05);
+    EXPECT_NEAR(r3.checks[0].colour_residual, 0.55, 0.05);
     EXPECT_TRUE(s3.boxes.kept[0]);
   }
   // A candidate stronger than its object's colour (a white boat in front of a grey one) is kept too.
@@ -198,6 +205,51 @@ TEST(DropReflections, KeepsACandidateWithAColourOfItsOwn) {
       ts::drop_reflections(s2.obstacles, p1(), 0.7, plain(img2), ts::ReflectionOptions{}, s2.boxes);
   EXPECT_GT(r2.checks[0].colour_share, 1.0);
   EXPECT_TRUE(s2.boxes.kept[0]);
+}
+
+TEST(DropReflections, ACandidateAsTallAsItsObjectHasTheLooserResidualLimit) {
+  // A candidate a third of the way off the line (residual 0.35), two thirds of its object's height
+  // (40 of 60 px): a reflection (mirror_colour_residual 0.45 applies from half the height).
+  const cv::Vec3d colour = off_the_line(0.5, 0.35);
+  {
+    Scene s = mirror_scene(kObjectBox, kCandidateBox);
+    const cv::Mat img = paint(kWater, kObjectBox, kWhite, kCandidateBox, colour);
+    const auto r = ts::drop_reflections(s.obstacles, p1(), 0.7, plain(img), ts::ReflectionOptions{}, s.boxes);
+    EXPECT_EQ(r.checks[0].object, 1);
+    EXPECT_NEAR(r.checks[0].colour_residual, 0.35, 0.05);
+    EXPECT_TRUE(r.checks[0].reflection);
+    EXPECT_FALSE(s.boxes.kept[0]);
+    // Without the looser limit, max_colour_residual (0.25) keeps it.
+    ts::ReflectionOptions plain_limit;
+    plain_limit.mirror_colour_residual = 0.25;
+    Scene s2 = mirror_scene(kObjectBox, kCandidateBox);
+    EXPECT_EQ(ts::drop_reflections(s2.obstacles, p1(), 0.7, plain(img), plain_limit, s2.boxes).dropped, 0);
+  }
+  // The same colour on a candidate a third of the object's height (a swimmer in front of a boat): kept.
+  {
+    const cv::Rect short_box(262, 212, 96, 20);
+    Scene s = mirror_scene(kObjectBox, short_box);
+    const cv::Mat img = paint(kWater, kObjectBox, kWhite, short_box, colour);
+    const auto r = ts::drop_reflections(s.obstacles, p1(), 0.7, plain(img), ts::ReflectionOptions{}, s.boxes);
+    EXPECT_EQ(r.checks[0].object, 1);
+    EXPECT_NEAR(r.checks[0].colour_residual, 0.35, 0.05);
+    EXPECT_FALSE(r.checks[0].reflection);
+    EXPECT_TRUE(s.boxes.kept[0]);
+  }
+  // The tall candidate alone, the object painted 12 m away but not detected (the image strip above):
+  // the looser limit is for detected objects only, so it is kept.
+  {
+    Scene s = mirror_scene(kObjectBox, kCandidateBox);
+    s.obstacles.pop_back();
+    s.boxes.boxes.pop_back();
+    s.boxes.kept.pop_back();
+    const cv::Mat img = paint(kWater, kObjectBox, kWhite, kCandidateBox, colour);
+    const auto r =
+        ts::drop_reflections(s.obstacles, p1(), 0.7, with_depth(img, 12.0), ts::ReflectionOptions{}, s.boxes);
+    EXPECT_EQ(r.checks[0].object, -1);
+    EXPECT_NEAR(r.checks[0].colour_residual, 0.35, 0.05);
+    EXPECT_TRUE(s.boxes.kept[0]);
+  }
 }
 
 TEST(DropReflections, NeedsTheMirrorGeometry) {
@@ -364,6 +416,9 @@ TEST(DropReflections, RejectsBadOptionsAndMismatchedInputs) {
   o = {};
   o.max_colour_share = 0.1;
   expect_throw(o, "min_colour_share");
+  o = {};
+  o.mirror_height_fraction = 0.0;
+  expect_throw(o, "mirror_height_fraction");
   ts::BoxResult short_boxes;
   short_boxes.boxes = {image_box(kCandidateBox)};
   short_boxes.kept = {true};

@@ -212,6 +212,11 @@ void SurfaceConfig::describe(ParamList& list) {
     list.add("max_colour_share", &reflections.max_colour_share, 0.0, 10.0, "1", "... and at most this");
     list.add("max_colour_residual", &reflections.max_colour_residual, 0.0, 10.0, "1",
              "residual off that line relative to the obstacle-water distance: at most this");
+    list.add("mirror_colour_residual", &reflections.mirror_colour_residual, 0.0, 10.0, "1",
+             "... or at most this when the obstacle is a detected one and the box is at least mirror_height_fraction "
+             "of its height (a mirror image is as tall as its object)");
+    list.add("mirror_height_fraction", &reflections.mirror_height_fraction, 0.01, 10.0, "1",
+             "see mirror_colour_residual (swimmers in front of boats: 0.12-0.36 of their height)");
     list.add("use_image_above", &reflections.use_image_above,
              "no detected obstacle in mirror geometry: take the obstacle colour from the image strip above the box");
     list.add("above_rows_fraction", &reflections.above_rows_fraction, 0.01, 10.0, "1",

@@ -136,6 +136,8 @@ void validate(const ReflectionOptions& o) {
   require(o.min_colour_share >= 0.0 && o.min_colour_share < o.max_colour_share, "min_colour_share / max_colour_share",
           "0 <= min < max");
   require(o.max_colour_residual >= 0.0, "max_colour_residual", ">= 0");
+  require(o.mirror_colour_residual >= 0.0, "mirror_colour_residual", ">= 0");
+  require(o.mirror_height_fraction > 0.0 && o.mirror_height_fraction <= 10.0, "mirror_height_fraction", "in (0, 10]");
   require(o.above_rows_fraction > 0.0, "above_rows_fraction", "> 0");
 }
 
@@ -223,8 +225,13 @@ ReflectionResult drop_reflections(const std::vector<Obstacle>& obstacles,
     if (check.contrast < options.min_contrast) continue;
     check.colour_share = candidate.dot(object) / object.squaredNorm();
     check.colour_residual = (candidate - check.colour_share * object).norm() / check.contrast;
+    double max_residual = options.max_colour_residual;
+    if (check.object >= 0 &&
+        b.height >= options.mirror_height_fraction * boxes.boxes[static_cast<std::size_t>(check.object)].height) {
+      max_residual = std::max(max_residual, options.mirror_colour_residual);
+    }
     check.reflection = check.colour_share >= options.min_colour_share && check.colour_share <= options.max_colour_share &&
-                       check.colour_residual <= options.max_colour_residual;
+                       check.colour_residual <= max_residual;
     if (check.reflection) {
       boxes.kept[i] = false;
       ++result.dropped;

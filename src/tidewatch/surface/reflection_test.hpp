@@ -38,6 +38,13 @@
 // (the same water_strip_from / _to strips, at the strip's rows). The sea's colour changes with range, so
 // farther water above a swimmer differs from the water beside the swimmer, and a swimmer whose colour
 // happens to lie along that change would otherwise pass for a reflection (seen on seed 14).
+//
+// The residual may be larger (mirror_colour_residual 0.45 against max_colour_residual 0.25) when the
+// object is a detected one and the candidate is about as tall as it in the image, as its mirror image
+// is: at least mirror_height_fraction (0.5) of its box height. The reflection patches the looser
+// limit adds were mostly 0.5-2.2 times their object's height; the real obstacles in front of a farther
+// one whose colour came within 0.45 of the line were swimmers in front of boats and ships, 0.12-0.36
+// of it (docs/surface.md, "A reflection is as tall as its object").
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
@@ -63,6 +70,10 @@ struct ReflectionOptions {
   double min_colour_share = 0.25;      ///< t: the candidate carries at least this share of the object's colour
   double max_colour_share = 0.9;       ///< ... and at most this (a reflection is darker than its object)
   double max_colour_residual = 0.25;   ///< |B - W - t (A - W)| / |A - W| at most this
+  /// ... or at most this when A is a detected object and the candidate's box is at least
+  /// mirror_height_fraction of that object's box height (a mirror image is as tall as its object)
+  double mirror_colour_residual = 0.45;
+  double mirror_height_fraction = 0.5;  ///< see mirror_colour_residual, (0, 10]
   bool use_image_above = true;         ///< no detected object above: the image strip above the candidate
   double above_rows_fraction = 0.3;    ///< that strip's height, share of the candidate's box height
 };
