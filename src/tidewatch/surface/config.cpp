@@ -148,6 +148,10 @@ void SurfaceConfig::describe(ParamList& list) {
              "support test: fewer points on those rays = no decision (kept)");
     list.add("see_through_tolerance_m", &objects.see_through_tolerance_m, 0.0, 10.0, "m",
              "support test: beyond = farther than the far side + this + 3 dz(Z)");
+    list.add("support_slice_m", &objects.support_slice_m, 0.0, 100.0, "m",
+             "support test: a failing object is cut into vertical slices this wide across its bearing, and the "
+             "slices seen to stand are kept when together they stand (a reflection patch touching a buoy); "
+             "0 = whole objects only (default: the slices kept more false patches than buoys)");
     list.add("support_sample_points", &objects.support_sample_points, 1000, 10000000, "points",
              "support test (and local water level): every k-th cloud point, k chosen to draw about this many");
     list.add("max_seen_below", &objects.max_seen_below, 0.0, 1.0, "1",

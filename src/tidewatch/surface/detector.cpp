@@ -313,6 +313,7 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     result.rejected_see_through = objects.rejected_see_through;
     result.rejected_slope = objects.rejected_slope;
     result.slope_slices = objects.slope_slices;
+    result.see_through_slices = objects.see_through_slices;
     result.kept_unseen_base = objects.kept_unseen_base;
     result.kept_hidden_base = objects.kept_hidden_base;
     result.obstacles = std::move(objects.obstacles);
