@@ -5,6 +5,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "tidewatch/surface/box_projection.hpp"
@@ -189,4 +190,53 @@ TEST(BoxResult, KeptRectsAreTheKeptBoxesInOrder) {
   EXPECT_EQ(rects[0], cv::Rect2d(1, 2, 3, 4));
   EXPECT_EQ(rects[1], cv::Rect2d(9, 10, 11, 12));
   EXPECT_TRUE(ts::BoxResult{}.kept_rects().empty());
+}
+
+// boxes.top_from_members: a hull seen obliquely, turned 40 degrees, with its cabin (the highest part)
+// on its far half. The cuboid's top is its near top corner, higher in the image than any point of the
+// hull; with the option the top edge is the highest member's row, computed here by hand, and the other
+// edges stay.
+TEST(ObstacleBox, TopFromMembersIsTheHighestMemberRow) {
+  const Eigen::Vector4d plane(0, -1, 0, 0.7);
+  const auto frame = ts::make_plane_frame(plane);
+  Eigen::Matrix<double, 3, 4> p1;
+  p1 << 500, 0, 320, 0, 0, 500, 240, 0, 0, 0, 1, 0;
+  ts::Obstacle o;
+  const double turn = 40.0 * 3.14159265358979 / 180.0;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = Eigen::Vector3d::Constant(-1e9);
+  double top_reference = 1e9;
+  for (double along = -2.0; along <= 2.0; along += 0.05) {      // 4 m long
+    for (double across = -0.8; across <= 0.8 + 1e-9; across += 0.1) {  // 1.6 m wide
+      // Deck 0.5 m up; a cabin 1.3 m up over the far half (along > 0).
+      for (double h = 0.25; h <= (along > 0.0 ? 1.3 : 0.5) + 1e-9; h += 0.05) {
+        const Eigen::Vector3d q(std::cos(turn) * across + std::sin(turn) * along,
+                                6.0 - std::sin(turn) * across + std::cos(turn) * along, h);  // lateral, forward, height
+        lo = lo.cwiseMin(q);
+        hi = hi.cwiseMax(q);
+        const Eigen::Vector3d c = frame.to_camera(q);
+        o.member_points.push_back(c.cast<float>());
+        top_reference = std::min(top_reference, 240.0 + 500.0 * c.y() / c.z());
+      }
+    }
+  }
+  o.min_plane = o.min_view = lo;  // bearing 0: the view frame is the plane frame
+  o.max_plane = o.max_view = hi;
+  o.point_count = static_cast<int>(o.member_points.size());
+  ts::BoxOptions options;
+  EXPECT_TRUE(options.top_from_members) << "on by default";
+  options.top_from_members = false;
+  const ts::ImageBox cuboid = ts::obstacle_box(o, frame, p1, 640, 480, options);
+  options.top_from_members = true;
+  const ts::ImageBox tight = ts::obstacle_box(o, frame, p1, 640, 480, options);
+  EXPECT_NEAR(ts::highest_member_row(o, p1), top_reference, 1e-3);
+  EXPECT_GT(top_reference, cuboid.y + 20.0) << "the cuboid's near top corner stands well above the hull";
+  EXPECT_NEAR(tight.y, top_reference, 1e-3);
+  EXPECT_NEAR(tight.y + tight.height, cuboid.y + cuboid.height, 1e-9);
+  EXPECT_EQ(tight.x, cuboid.x);
+  EXPECT_EQ(tight.width, cuboid.width);
+  // Members above the cuboid's top (not possible for its own members) or none: the cuboid's top stays.
+  ts::Obstacle empty = o;
+  empty.member_points.clear();
+  EXPECT_EQ(ts::obstacle_box(empty, frame, p1, 640, 480, options).y, cuboid.y);
+  EXPECT_TRUE(std::isinf(ts::highest_member_row(empty, p1)));
 }

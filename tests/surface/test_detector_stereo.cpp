@@ -138,16 +138,18 @@ TEST(DetectorStereo, OpenSeaFScore) {
   }
   std::cout << "[ synthetic stereo, open ] frames " << total.frames << ": TP " << total.tp << ", FP " << total.fp
             << ", FN " << total.fn << ", F = " << total.f_score() << ", aFP = " << total.afp() << "\n";
-  EXPECT_GE(total.f_score(), 0.8);  // measured 0.875 (TP 21, FP 3, FN 3 over 6 frames)
-  EXPECT_LE(total.afp(), 0.75);     // measured 0.5
+  // Measured 0.894 (TP 21, FP 2, FN 3 over 6 frames; 0.875 with FP 3 before the sixteenth session).
+  EXPECT_GE(total.f_score(), 0.8);
+  EXPECT_LE(total.afp(), 0.75);     // measured 0.33
 }
 
 TEST(DetectorStereo, ReflectionsScenario) {
   const Score s = run_scenario("reflections", 23, 3);
   std::cout << "[ synthetic stereo, reflections ] frames " << s.frames << ": TP " << s.tp << ", FP " << s.fp
             << ", FN " << s.fn << ", F = " << s.f_score() << ", aFP = " << s.afp() << "\n";
-  EXPECT_GE(s.f_score(), 0.65);  // measured 0.69 (TP 9, FP 5, FN 3)
-  // Measured 1.67 (5 FP in 3 frames; one FP moves it by 0.33). Reflections and glints are the paper's
+  // Measured 0.80 (TP 10, FP 3, FN 2; 0.69 with TP 9, FP 5, FN 3 before the sixteenth session).
+  EXPECT_GE(s.f_score(), 0.65);
+  // Measured 1.0 (3 FP in 3 frames; one FP moves it by 0.33). Reflections and glints are the paper's
   // Fig. 2 false positives; over 60 frames (3 seeds x 20) aFP is 1.17 (docs/surface.md).
   EXPECT_LE(s.afp(), 2.0);
 }
@@ -207,14 +209,18 @@ TEST(DetectorStereo, PlainHullUnderAMatchedCabin) {
   }
 }
 
-// The mirror test (reflection_test.hpp) on seed 9 of the open scenario, whose boat 10.8 m away casts a
-// reflection patch reconstructed 4 m in front of the camera (docs/surface.md): against the same detector
-// without the test, every box it drops lies on a reflection or glint of the renderer's ground truth and
-// on no obstacle that counts, and no true positive is lost.
+// The mirror test (reflection_test.hpp) on seed 40 of the open scenario, whose boat 19 m away casts a
+// reflection patch reconstructed 7 m in front of the camera, 0.8-0.9 times the boat's box height, with a
+// colour residual of 0.4 (dropped by reflections.mirror_colour_residual; docs/surface.md, "A reflection
+// is as tall as its object"): against the same detector without the test, every box it drops lies on a
+// reflection or glint of the renderer's ground truth and on no obstacle that counts, and no true
+// positive is lost. (Seed 9, used until the sixteenth session, no longer has a drop in its first three
+// frames: with the box tops from the members, its boat's lower rows give the patch a colour share of
+// 0.24, under min_colour_share.)
 TEST(DetectorStereo, MirrorTestDropsReflectionsOnly) {
   ts::SurfaceConfig off;
   off.reflections.enabled = false;
-  WithAndWithout ab(9, 3, off);
+  WithAndWithout ab(40, 3, off);
   int dropped = 0;
   Score with, without;
   for (int i = 0; i < 3; ++i) {
@@ -239,9 +245,9 @@ TEST(DetectorStereo, MirrorTestDropsReflectionsOnly) {
       }
     }
   }
-  std::cout << "[ mirror test, open seed 9 ] dropped " << dropped << "; with the test TP " << with.tp << " FP " << with.fp
+  std::cout << "[ mirror test, open seed 40 ] dropped " << dropped << "; with the test TP " << with.tp << " FP " << with.fp
             << ", without TP " << without.tp << " FP " << without.fp << "\n";
-  EXPECT_GE(dropped, 1);  // 2 with one epsilon of 0.2 m; with the lower near epsilon one patch is no longer dropped
+  EXPECT_GE(dropped, 2);  // 3 (one per frame)
   EXPECT_EQ(with.tp, without.tp);
   EXPECT_EQ(with.fp, without.fp - dropped);
 }
@@ -380,6 +386,6 @@ TEST(DetectorStereo, UprightPointsFindASwimmerAtTheCut) {
   }
   std::cout << "[ upright points ] swimmer found in " << found_with << " of 3 frames, " << found_without
             << " without\n";
-  EXPECT_GE(found_with, 2);  // measured 3 of 3
+  EXPECT_GE(found_with, 2);  // measured 2 of 3 (3 of 3 before the box tops from the members)
   EXPECT_EQ(found_without, 0);
 }

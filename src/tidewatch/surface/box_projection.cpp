@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 
@@ -80,12 +81,32 @@ bool footprints_meet(const Footprint& a, const Footprint& b, double margin_m) {
 
 }  // namespace
 
+double highest_member_row(const Obstacle& obstacle, const Eigen::Matrix<double, 3, 4>& p1) {
+  // Only the row is needed: v = (P1 row 1 . p) / (P1 row 2 . p), in float (the members are float).
+  const Eigen::Vector4f r1 = p1.row(1).transpose().cast<float>(), r2 = p1.row(2).transpose().cast<float>();
+  float top = std::numeric_limits<float>::infinity();
+  for (const Point3f& p : obstacle.member_points) {
+    const float w = r2.head<3>().dot(p) + r2.w();
+    if (!(w > 0.0f)) continue;
+    top = std::min(top, (r1.head<3>().dot(p) + r1.w()) / w);
+  }
+  return static_cast<double>(top);
+}
+
 ImageBox obstacle_box(const Obstacle& obstacle, const PlaneFrame& frame, const Eigen::Matrix<double, 3, 4>& p1,
                       int image_width, int image_height, const BoxOptions& options) {
   Eigen::Vector3d lo = obstacle.min_view;
   if (options.extend_to_water) lo.z() = std::min(0.0, lo.z());
-  return project_cuboid(obstacle.view_cuboid_corners(frame, lo, obstacle.max_view), p1, image_width, image_height,
-                        options.min_depth_m);
+  ImageBox b = project_cuboid(obstacle.view_cuboid_corners(frame, lo, obstacle.max_view), p1, image_width, image_height,
+                              options.min_depth_m);
+  if (options.top_from_members && b.area() > 0.0) {
+    const double top = highest_member_row(obstacle, p1);
+    if (top > b.y && top < b.y + b.height) {
+      b.height -= top - b.y;
+      b.y = top;
+    }
+  }
+  return b;
 }
 
 BoxResult project_obstacles(const std::vector<Obstacle>& obstacles, const PlaneFrame& frame,

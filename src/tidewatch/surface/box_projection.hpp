@@ -57,6 +57,9 @@ struct BoxOptions {
   double footprint_percentile = 2.0;
   bool extend_to_water = true;         ///< cuboid bottom at the water (height 0) instead of the lowest point
   double min_depth_m = 0.1;            ///< corners are clamped to at least this camera depth, m
+  /// The box's top edge at the highest member's row where that is below the cuboid's top (the cuboid's
+  /// near top corners, which stereo depth noise and an oblique hull put nearer than any point that high)
+  bool top_from_members = true;
 };
 
 /// Bounding rectangle of the projections of `corners` (camera frame) with `p1` (3x4), clipped to
@@ -64,8 +67,12 @@ struct BoxOptions {
 ImageBox project_cuboid(const std::array<Eigen::Vector3d, 8>& corners, const Eigen::Matrix<double, 3, 4>& p1,
                         int image_width, int image_height, double min_depth_m);
 
+/// The smallest image row (P1) of an obstacle's member points in front of the camera; +inf when none.
+double highest_member_row(const Obstacle& obstacle, const Eigen::Matrix<double, 3, 4>& p1);
+
 /// One obstacle's image box: its view-frame cuboid (bottom at the water when options.extend_to_water)
-/// through project_cuboid. What project_obstacles computes for each obstacle before filtering.
+/// through project_cuboid, its top lowered to highest_member_row when options.top_from_members. What
+/// project_obstacles computes for each obstacle before filtering.
 ImageBox obstacle_box(const Obstacle& obstacle, const PlaneFrame& frame, const Eigen::Matrix<double, 3, 4>& p1,
                       int image_width, int image_height, const BoxOptions& options);
 

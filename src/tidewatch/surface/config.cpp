@@ -190,6 +190,9 @@ void SurfaceConfig::describe(ParamList& list) {
     list.add("footprint_percentile", &boxes.footprint_percentile, 0.0, 49.0, "%",
              "... footprints from this percentile to 100 minus it of the members' lateral and forward "
              "(depth noise stretches far obstacles' min/max); 0 = min/max");
+    list.add("top_from_members", &boxes.top_from_members,
+             "not in the paper: the box's top at the highest member point's row where that is below the cuboid's "
+             "top (the cuboid's near top corners stand higher than any point of an oblique or depth-spread obstacle)");
     list.add("extend_to_water", &boxes.extend_to_water, "cuboid bottom at the water line (height 0)");
   }
   {
