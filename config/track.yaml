@@ -71,6 +71,7 @@ surface:
     max_see_through: 0.15  # support test: objects with more than this share of the points on the rays just below them lying beyond them (water seen under a floating false match) are dropped; 1 = off; a number in [0, 1]
     min_see_through_rays: 10  # support test: fewer points on those rays = no decision (kept) [points]; an integer in [1, 1000000]
     see_through_tolerance_m: 0.1  # support test: beyond = farther than the far side + this + 3 dz(Z) [m]; a number in [0, 10]
+    support_slice_m: 0  # support test: a failing object is cut into vertical slices this wide across its bearing, and the slices seen to stand are kept when together they stand (a reflection patch touching a buoy); 0 = whole objects only (default: the slices kept more false patches than buoys) [m]; a number in [0, 100]
     support_sample_points: 30000  # support test (and local water level): every k-th cloud point, k chosen to draw about this many [points]; an integer in [1000, 10000000]
     max_seen_below: 0.3  # stereo: an object above max_base_height_m is kept (base set on the water) when less than this share of the image window below it was matched (a plain hull under a matched cabin); 0 = off; a number in [0, 1]
     min_window_px: 200  # stereo: smaller windows below a floating object give no such decision (dropped as floating) [px]; an integer in [1, 100000000]
@@ -86,6 +87,7 @@ surface:
     max_overlap_fraction: 0.5  # a box covered to this share by a box with more points is dropped; a number in [0.01, 1]
     overlap_3d_margin_m: 0.5  # ... only when the two obstacles' plane-frame footprints grown by this meet; < 0 = image only [m]; a number in [-1, 100]
     footprint_percentile: 2  # ... footprints from this percentile to 100 minus it of the members' lateral and forward (depth noise stretches far obstacles' min/max); 0 = min/max [%]; a number in [0, 49]
+    top_from_members: true  # not in the paper: the box's top at the highest member point's row where that is below the cuboid's top (the cuboid's near top corners stand higher than any point of an oblique or depth-spread obstacle); true or false
     extend_to_water: true  # cuboid bottom at the water line (height 0); true or false
   reflections:
     enabled: true  # mirror test (colour left image only): drop a box under a farther obstacle's water line that has that obstacle's colour blended into the water's; true or false
@@ -100,6 +102,8 @@ surface:
     min_colour_share: 0.25  # t in candidate - water = t (obstacle - water): at least this ...; a number in [0, 10]
     max_colour_share: 0.9  # ... and at most this; a number in [0, 10]
     max_colour_residual: 0.25  # residual off that line relative to the obstacle-water distance: at most this; a number in [0, 10]
+    mirror_colour_residual: 0.45  # ... or at most this when the obstacle is a detected one and the box is at least mirror_height_fraction of its height (a mirror image is as tall as its object); a number in [0, 10]
+    mirror_height_fraction: 0.5  # see mirror_colour_residual (swimmers in front of boats: 0.12-0.36 of their height); a number in [0.01, 10]
     use_image_above: true  # no detected obstacle in mirror geometry: take the obstacle colour from the image strip above the box; true or false
     above_rows_fraction: 0.3  # that strip's height as a share of the box height (at least 3 rows); a number in [0.01, 10]
   enclosed:
