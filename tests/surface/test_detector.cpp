@@ -75,6 +75,26 @@ ts::SurfaceDetector make_detector(const tt::RayCamera& cam, ts::SurfaceConfig co
   return ts::SurfaceDetector(config, ts::ideal_stereo_geometry({cam.width, cam.height}, cam.f, cam.cx, cam.cy, 0.2));
 }
 
+// The scene ray cast with 0.25 px of depth noise, as a point cloud.
+ts::PointCloud ray_cloud(const tt::RayScene& scene, const tt::RayCamera& cam) {
+  tt::RayCloudOptions o;
+  o.depth_noise_px = 0.25;
+  ts::PointCloud cloud;
+  cloud.points = tt::ray_cast(scene, cam, o).points;
+  return cloud;
+}
+
+// The best IoU of a kept box of `r` with `truth`.
+double best_kept_iou(const ts::DetectionResult& r, const tt::Rect& truth) {
+  double best = 0.0;
+  for (std::size_t i = 0; i < r.obstacles.size(); ++i) {
+    if (!r.boxes.kept[i]) continue;
+    const auto& bx = r.boxes.boxes[i];
+    best = std::max(best, tt::iou(truth, {bx.x, bx.y, bx.x + bx.width, bx.y + bx.height}));
+  }
+  return best;
+}
+
 }  // namespace
 
 TEST(DetectorCloud, FScoreOnRandomScenes) {
@@ -275,11 +295,7 @@ TEST(DetectorCloud, SupportTestSlicesKeepABuoyJoinedToAHoveringPatch) {
   tt::RayScene scene;
   scene.boxes.push_back({{-1.8, 6.0, 0.15}, {-0.3, 6.2, 0.5}});  // hovering, wide
   scene.boxes.push_back({{-0.3, 6.0, -0.2}, {0.3, 6.4, 0.9}});   // the buoy beside it, touching
-  tt::RayCloudOptions o;
-  o.depth_noise_px = 0.25;
-  const auto rc = tt::ray_cast(scene, cam, o);
-  ts::PointCloud cloud;
-  cloud.points = rc.points;
+  const ts::PointCloud cloud = ray_cloud(scene, cam);
   const tt::Rect buoy_truth = tt::ground_truth_box(scene, cam, scene.boxes[1]);
   for (double slice : {0.0, 0.2}) {
     ts::SurfaceConfig config;
@@ -288,15 +304,10 @@ TEST(DetectorCloud, SupportTestSlicesKeepABuoyJoinedToAHoveringPatch) {
     config.objects.support_slice_m = slice;
     auto detector = make_detector(cam, config);
     const auto r = detector.detect_cloud(cloud, ts::ImuAttitude{});
-    double best = 0.0;
-    bool slab = false;
-    for (std::size_t i = 0; i < r.obstacles.size(); ++i) {
-      slab |= r.obstacles[i].centre.x() < -0.6;
-      if (!r.boxes.kept[i]) continue;
-      const auto& bx = r.boxes.boxes[i];
-      best = std::max(best, tt::iou(buoy_truth, {bx.x, bx.y, bx.x + bx.width, bx.y + bx.height}));
-    }
-    EXPECT_FALSE(slab) << slice;
+    const double best = best_kept_iou(r, buoy_truth);
+    EXPECT_TRUE(std::none_of(r.obstacles.begin(), r.obstacles.end(),
+                             [](const ts::Obstacle& ob) { return ob.centre.x() < -0.6; }))
+        << slice << ": the slab";
     if (slice == 0.0) {
       EXPECT_EQ(best, 0.0) << "whole components: the buoy goes with the slab";
       EXPECT_EQ(r.rejected_see_through, 1);
@@ -394,11 +405,7 @@ TEST(DetectorCloud, SlopeTestSlicesPeelAFalsePatchOffAnObstacle) {
   scene.boxes.push_back({{1.0, 15.0, -0.3}, {5.0, 15.5, 2.0}});  // far boat
   scene.boxes.push_back({{1.4, 5.2, -0.3}, {2.0, 5.6, 0.8}});    // buoy beside where its patch lands
   scene.false_patches.push_back(tt::reflection_patch(scene, cam, 0));
-  tt::RayCloudOptions o;
-  o.depth_noise_px = 0.25;
-  const auto rc = tt::ray_cast(scene, cam, o);
-  ts::PointCloud cloud;
-  cloud.points = rc.points;
+  const ts::PointCloud cloud = ray_cloud(scene, cam);
   const tt::Rect buoy_truth = tt::ground_truth_box(scene, cam, scene.boxes[1]);
   for (double slice : {0.0, 0.2}) {
     ts::SurfaceConfig config;
@@ -406,12 +413,7 @@ TEST(DetectorCloud, SlopeTestSlicesPeelAFalsePatchOffAnObstacle) {
     config.objects.rise_slice_m = slice;
     auto detector = make_detector(cam, config);
     const auto r = detector.detect_cloud(cloud, ts::ImuAttitude{});
-    double best = 0.0;
-    for (std::size_t i = 0; i < r.obstacles.size(); ++i) {
-      if (!r.boxes.kept[i]) continue;
-      const auto& bx = r.boxes.boxes[i];
-      best = std::max(best, tt::iou(buoy_truth, {bx.x, bx.y, bx.x + bx.width, bx.y + bx.height}));
-    }
+    const double best = best_kept_iou(r, buoy_truth);
     if (slice == 0.0) {
       EXPECT_LT(best, 0.5) << "whole components: the buoy's box takes in the patch";
       EXPECT_EQ(r.slope_slices, 0);

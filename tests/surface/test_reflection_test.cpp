@@ -211,31 +211,31 @@ TEST(DropReflections, ACandidateAsTallAsItsObjectHasTheLooserResidualLimit) {
   // A candidate a third of the way off the line (residual 0.35), two thirds of its object's height
   // (40 of 60 px): a reflection (mirror_colour_residual 0.45 applies from half the height).
   const cv::Vec3d colour = off_the_line(0.5, 0.35);
-  {
-    Scene s = mirror_scene(kObjectBox, kCandidateBox);
-    const cv::Mat img = paint(kWater, kObjectBox, kWhite, kCandidateBox, colour);
-    const auto r = ts::drop_reflections(s.obstacles, p1(), 0.7, plain(img), ts::ReflectionOptions{}, s.boxes);
-    EXPECT_EQ(r.checks[0].object, 1);
-    EXPECT_NEAR(r.checks[0].colour_residual, 0.35, 0.05);
-    EXPECT_TRUE(r.checks[0].reflection);
-    EXPECT_FALSE(s.boxes.kept[0]);
-    // Without the looser limit, max_colour_residual (0.25) keeps it.
-    ts::ReflectionOptions plain_limit;
-    plain_limit.mirror_colour_residual = 0.25;
-    Scene s2 = mirror_scene(kObjectBox, kCandidateBox);
-    EXPECT_EQ(ts::drop_reflections(s2.obstacles, p1(), 0.7, plain(img), plain_limit, s2.boxes).dropped, 0);
-  }
+  // The check of a candidate `box` under the object, and whether its box was kept.
+  const auto check = [&](const cv::Rect& box, const ts::ReflectionOptions& options, bool& kept) {
+    Scene s = mirror_scene(kObjectBox, box);
+    const cv::Mat img = paint(kWater, kObjectBox, kWhite, box, colour);
+    const auto r = ts::drop_reflections(s.obstacles, p1(), 0.7, plain(img), options, s.boxes);
+    kept = s.boxes.kept[0];
+    return r.checks[0];
+  };
+  bool kept = true;
+  const ts::ReflectionCheck tall = check(kCandidateBox, {}, kept);
+  EXPECT_EQ(tall.object, 1);
+  EXPECT_NEAR(tall.colour_residual, 0.35, 0.05);
+  EXPECT_TRUE(tall.reflection);
+  EXPECT_FALSE(kept);
+  // Without the looser limit, max_colour_residual (0.25) keeps it.
+  ts::ReflectionOptions plain_limit;
+  plain_limit.mirror_colour_residual = 0.25;
+  EXPECT_FALSE(check(kCandidateBox, plain_limit, kept).reflection);
+  EXPECT_TRUE(kept);
   // The same colour on a candidate a third of the object's height (a swimmer in front of a boat): kept.
-  {
-    const cv::Rect short_box(262, 212, 96, 20);
-    Scene s = mirror_scene(kObjectBox, short_box);
-    const cv::Mat img = paint(kWater, kObjectBox, kWhite, short_box, colour);
-    const auto r = ts::drop_reflections(s.obstacles, p1(), 0.7, plain(img), ts::ReflectionOptions{}, s.boxes);
-    EXPECT_EQ(r.checks[0].object, 1);
-    EXPECT_NEAR(r.checks[0].colour_residual, 0.35, 0.05);
-    EXPECT_FALSE(r.checks[0].reflection);
-    EXPECT_TRUE(s.boxes.kept[0]);
-  }
+  const ts::ReflectionCheck low = check(cv::Rect(262, 212, 96, 20), {}, kept);
+  EXPECT_EQ(low.object, 1);
+  EXPECT_NEAR(low.colour_residual, 0.35, 0.05);
+  EXPECT_FALSE(low.reflection);
+  EXPECT_TRUE(kept);
   // The tall candidate alone, the object painted 12 m away but not detected (the image strip above):
   // the looser limit is for detected objects only, so it is kept.
   {
