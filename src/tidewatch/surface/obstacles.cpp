@@ -191,6 +191,34 @@ struct ComponentGeometry {
   std::vector<RiseMoments> moments;
 };
 
+/// Keeps the members m of component k whose slice (slice_index[m]) slice_fails does not mark, and
+/// recomputes the component's box and bearing interval from them; `point_of(m)` is member m in the
+/// plane frame (read before its slot is overwritten). The slope test's sums are cleared, or gathered
+/// again over the kept members when `refit_moments` and they had been gathered. Returns how many are kept.
+template <class PointOf>
+std::size_t keep_unmarked_slices(std::vector<int>& members, ComponentGeometry& g, std::size_t k,
+                                 const std::vector<std::uint32_t>& slice_index,
+                                 const std::vector<std::uint8_t>& slice_fails, const PointOf& point_of,
+                                 bool refit_moments) {
+  const float finf = std::numeric_limits<float>::infinity();
+  g.lo[k] = Eigen::Vector3f::Constant(finf);
+  g.hi[k] = Eigen::Vector3f::Constant(-finf);
+  g.tan_lo[k] = finf;
+  g.tan_hi[k] = -finf;
+  const bool refit = refit_moments && g.moments[k].n > 0;
+  g.moments[k] = RiseMoments{};
+  std::size_t kept = 0;
+  for (std::size_t m = 0; m < members.size(); ++m) {
+    if (slice_fails[slice_index[m]]) continue;
+    const Eigen::Vector3f q = point_of(m);
+    grow_box(g.lo[k], g.hi[k], g.tan_lo[k], g.tan_hi[k], q);
+    if (refit) g.moments[k].add(q);
+    members[kept++] = members[m];
+  }
+  members.resize(kept);
+  return kept;
+}
+
 /// The slope test (see ObstacleOptions): drops components that are a steady gentle ramp or overhang
 /// wholly below the camera, then removes such vertical slices (rise_slice_m across the bearing) from
 /// the others, updating their box and bearing interval. `plane_point(i)` is member i in the plane frame.
@@ -293,18 +321,8 @@ void apply_slope_test(std::vector<Obstacle>& objects, ComponentGeometry& g, cons
     if (failing == 0) continue;
     result.slope_slices += failing;
     // Keep the members of the other slices, and their box and bearing interval.
-    std::size_t kept = 0;
-    g.lo[k] = Eigen::Vector3f::Constant(finf);
-    g.hi[k] = Eigen::Vector3f::Constant(-finf);
-    g.tan_lo[k] = finf;
-    g.tan_hi[k] = -finf;
-    g.moments[k] = RiseMoments{};
-    for (std::size_t m = 0; m < members.size(); ++m) {
-      if (slice_fails[slice_index[m]]) continue;
-      grow_box(g.lo[k], g.hi[k], g.tan_lo[k], g.tan_hi[k], member_q[m]);
-      members[kept++] = members[m];
-    }
-    members.resize(kept);
+    const std::size_t kept = keep_unmarked_slices(members, g, k, slice_index, slice_fails,
+                                                  [&](std::size_t m) { return member_q[m]; }, false);
     if (static_cast<int>(kept) < options.min_points) {
       members.clear();
       ++result.rejected_slope;
@@ -389,21 +407,9 @@ std::vector<SeeThrough> apply_support_test(std::vector<Obstacle>& objects, Compo
         }
         if (failing > 0 && failing < occupied) {
           // Keep the standing slices' members, then test what is left whole.
-          std::size_t kept = 0;
-          g.lo[k] = Eigen::Vector3f::Constant(finf);
-          g.hi[k] = Eigen::Vector3f::Constant(-finf);
-          g.tan_lo[k] = finf;
-          g.tan_hi[k] = -finf;
-          const bool had_moments = g.moments[k].n > 0;
-          g.moments[k] = RiseMoments{};
-          for (std::size_t m = 0; m < members.size(); ++m) {
-            if (slice_fails[slice_index[m]]) continue;
-            const Eigen::Vector3f q = plane_point(static_cast<std::size_t>(members[m]));
-            grow_box(g.lo[k], g.hi[k], g.tan_lo[k], g.tan_hi[k], q);
-            if (had_moments) g.moments[k].add(q);
-            members[kept++] = members[m];
-          }
-          members.resize(kept);
+          const std::size_t kept = keep_unmarked_slices(
+              members, g, k, slice_index, slice_fails,
+              [&](std::size_t m) { return plane_point(static_cast<std::size_t>(members[m])); }, true);
           if (static_cast<int>(kept) >= options.min_points) {
             support_of[k] = test(g.tan_lo[k], g.tan_hi[k], g.hi[k].y(), g.lo[k].z());
             trimmed = standing(support_of[k]);
