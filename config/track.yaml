@@ -88,6 +88,7 @@ surface:
     overlap_3d_margin_m: 0.5  # ... only when the two obstacles' plane-frame footprints grown by this meet; < 0 = image only [m]; a number in [-1, 100]
     footprint_percentile: 2  # ... footprints from this percentile to 100 minus it of the members' lateral and forward (depth noise stretches far obstacles' min/max); 0 = min/max [%]; a number in [0, 49]
     top_from_members: true  # not in the paper: the box's top at the highest member point's row where that is below the cuboid's top (the cuboid's near top corners stand higher than any point of an oblique or depth-spread obstacle); true or false
+    bottom_at_water_level: true  # not in the paper: with extend_to_water, the bottom at the measured local water level (level.*) under the obstacle's near side instead of the plane; true or false
     extend_to_water: true  # cuboid bottom at the water line (height 0); true or false
   reflections:
     enabled: true  # mirror test (colour left image only): drop a box under a farther obstacle's water line that has that obstacle's colour blended into the water's; true or false
@@ -95,6 +96,7 @@ surface:
     min_column_overlap: 0.5  # share of the candidate's box width under the obstacle's box; a number in [0.01, 1]
     max_top_gap_fraction: 0.3  # candidate top within this many obstacle box heights (plus top_gap_px) of its bottom; a number in [0, 10]
     top_gap_px: 4  # see max_top_gap_fraction [px]; a number in [0, 1000]
+    min_mirror_height_fraction: 0.3  # ... and the candidate's box at least this share of the object's box height (a mirror image is about as tall as its object; shorter ones are swimmers in front of boats); 0 = any height; a number in [0, 10]
     lower_rows_fraction: 0.4  # obstacle colour from its members in this lowest share of its box (near the water line); a number in [0.01, 1]
     water_strip_from: 0.25  # water colour from strips this many candidate box widths off each side ...; a number in [0, 10]
     water_strip_to: 0.75  # ... to this many; a number in [0.01, 10]

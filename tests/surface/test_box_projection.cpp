@@ -240,3 +240,39 @@ TEST(ObstacleBox, TopFromMembersIsTheHighestMemberRow) {
   EXPECT_EQ(ts::obstacle_box(empty, frame, p1, 640, 480, options).y, cuboid.y);
   EXPECT_TRUE(std::isinf(ts::highest_member_row(empty, p1)));
 }
+
+// boxes.bottom_at_water_level: the bottom edge is the row of the near face at the measured local water
+// level (0.1 m above the plane here), by hand: 240 + 500 (0.7 - 0.1) / 8 px; without a level, or with
+// the option off, at the plane (240 + 500 x 0.7 / 8). A lowest member below the level stays the bottom.
+TEST(ObstacleBox, BottomAtTheLocalWaterLevel) {
+  const auto frame = ts::make_plane_frame(Eigen::Vector4d(0, -1, 0, 0.7));
+  Eigen::Matrix<double, 3, 4> p1;
+  p1 << 500, 0, 320, 0, 0, 500, 240, 0, 0, 0, 1, 0;
+  const ts::Obstacle o = make_obstacle({-0.3, 8.0, 0.3}, {0.3, 8.5, 0.6}, 100);
+  ts::WaterLevelResult level;
+  level.applied = true;
+  level.c0 = 0.1;
+  level.forward_hi = 20.0;
+  level.max_level_m = 0.25;
+  ts::BoxOptions options;
+  EXPECT_TRUE(options.bottom_at_water_level) << "on by default";
+  const auto bottom = [&](const ts::Obstacle& ob, const ts::WaterLevelResult* l) {
+    const ts::ImageBox b = ts::obstacle_box(ob, frame, p1, 640, 480, options, l);
+    return b.y + b.height;
+  };
+  EXPECT_NEAR(bottom(o, &level), 240.0 + 500.0 * 0.6 / 8.0, 1e-9);
+  EXPECT_NEAR(bottom(o, nullptr), 240.0 + 500.0 * 0.7 / 8.0, 1e-9);
+  // An object kept over an unseen base (its base set on the water, 0): at the level too.
+  ts::Obstacle unseen = o;
+  unseen.min_plane.z() = unseen.min_view.z() = 0.0;
+  unseen.base_unseen = true;
+  EXPECT_NEAR(bottom(unseen, &level), 240.0 + 500.0 * 0.6 / 8.0, 1e-9);
+  ts::Obstacle low = o;
+  low.min_plane.z() = low.min_view.z() = 0.05;
+  EXPECT_NEAR(bottom(low, &level), 240.0 + 500.0 * 0.65 / 8.0, 1e-9);
+  options.bottom_at_water_level = false;
+  EXPECT_NEAR(bottom(o, &level), 240.0 + 500.0 * 0.7 / 8.0, 1e-9);
+  options.bottom_at_water_level = true;
+  options.extend_to_water = false;
+  EXPECT_NEAR(bottom(o, &level), 240.0 + 500.0 * 0.4 / 8.0, 1e-9) << "the lowest member (0.3 m up)";
+}

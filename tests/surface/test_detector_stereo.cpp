@@ -336,11 +336,15 @@ TEST(DetectorStereo, BridgeJoinsASplitHull) {
 }
 
 // Open seed 26, frames 2-4: a boat 19.9 m away with a buoy 11 m away in front of its middle is found as
-// two parts at one depth; the occluded-gap rule (bridge.occluded_gaps, on by default) joins them.
+// two parts at one depth; the occluded-gap rule (bridge.occluded_gaps, on by default) joins them. Its
+// box then covers the boat (IoU 0.81-0.87 measured); without the rule the larger part's box has about
+// half of it (0.47-0.51 since the box bottoms at the local water level; 0.47 and below before), and the
+// other part is a false positive.
 TEST(DetectorStereo, OccludedGapJoinsABoatCutByABuoy) {
   ts::SurfaceConfig off;
   off.bridge.occluded_gaps = false;
   WithAndWithout ab(26, 5, off);
+  int tp_with = 0, tp_without = 0, fp_with = 0, fp_without = 0;
   for (const int i : {2, 3, 4}) {
     const auto [f, a, b] = ab.run(i);
     const auto boat = std::find_if(f.truth.obstacles.begin(), f.truth.obstacles.end(), [](const auto& o) {
@@ -352,11 +356,14 @@ TEST(DetectorStereo, OccludedGapJoinsABoatCutByABuoy) {
     EXPECT_EQ(b.bridge.joined, 0) << "frame " << i;
     const auto sa = sim::score_frame(f.truth, a.boxes.kept_rects());
     const auto sb = sim::score_frame(f.truth, b.boxes.kept_rects());
-    EXPECT_TRUE(sa.obstacles[at].matched) << "frame " << i << ", IoU " << sa.obstacles[at].best_iou;
-    EXPECT_FALSE(sb.obstacles[at].matched) << "frame " << i << ", IoU " << sb.obstacles[at].best_iou;
-    EXPECT_GE(sa.tp, sb.tp + 1) << "frame " << i;
+    EXPECT_GT(sa.obstacles[at].best_iou, 0.75) << "frame " << i;
+    EXPECT_LT(sb.obstacles[at].best_iou, 0.55) << "frame " << i;
     EXPECT_LT(sa.fp, sb.fp) << "frame " << i;
+    tp_with += sa.tp, tp_without += sb.tp, fp_with += sa.fp, fp_without += sb.fp;
   }
+  std::cout << "[ occluded gap ] frames 2-4: TP " << tp_with << " joined, " << tp_without << " not; FP " << fp_with
+            << " / " << fp_without << "\n";
+  EXPECT_GE(tp_with, tp_without + 2);
 }
 
 // Open seed 23, frames 11-13: a swimmer 11.7 m away whose head rises 0.2 m, against a cut of 0.16 m

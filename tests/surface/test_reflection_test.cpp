@@ -282,6 +282,23 @@ TEST(DropReflections, NeedsTheMirrorGeometry) {
   tall.obstacles[0].max_plane.z() = 0.8;
   EXPECT_EQ(ts::drop_reflections(tall.obstacles, p1(), 0.7, plain(img), options, tall.boxes).dropped, 0);
   EXPECT_FALSE(ts::drop_reflections(tall.obstacles, p1(), 0.7, plain(img), options, tall.boxes).checks[0].checked);
+  // A candidate under a quarter of the object's height (15 of 60 px; min_mirror_height_fraction 0.3) is
+  // not its mirror image, whatever its colour: a swimmer in front of a boat. From 0.3 it is checked.
+  const auto dropped_with_height = [&](int height_px, const ts::ReflectionOptions& o) {
+    const cv::Rect c(262, 212, 96, height_px);
+    Scene s = mirror_scene(kObjectBox, c);
+    const cv::Mat painted = paint(kWater, kObjectBox, kWhite, c, reflection);
+    const auto r = ts::drop_reflections(s.obstacles, p1(), 0.7, plain(painted), o, s.boxes);
+    EXPECT_EQ(r.checks[0].object, r.dropped == 1 ? 1 : -1) << height_px << " px";
+    return r.dropped;
+  };
+  EXPECT_EQ(detected_only.min_mirror_height_fraction, 0.3);
+  EXPECT_EQ(dropped_with_height(15, detected_only), 0);
+  EXPECT_EQ(dropped_with_height(17, detected_only), 0);
+  EXPECT_EQ(dropped_with_height(19, detected_only), 1);
+  ts::ReflectionOptions any_height = detected_only;
+  any_height.min_mirror_height_fraction = 0.0;
+  EXPECT_EQ(dropped_with_height(15, any_height), 1);
   // An object box that was not kept mirrors nothing.
   Scene gone = mirror_scene(kObjectBox, kCandidateBox);
   gone.boxes.kept[1] = false;
@@ -419,6 +436,9 @@ TEST(DropReflections, RejectsBadOptionsAndMismatchedInputs) {
   o = {};
   o.mirror_height_fraction = 0.0;
   expect_throw(o, "mirror_height_fraction");
+  o = {};
+  o.min_mirror_height_fraction = -0.1;
+  expect_throw(o, "min_mirror_height_fraction");
   ts::BoxResult short_boxes;
   short_boxes.boxes = {image_box(kCandidateBox)};
   short_boxes.kept = {true};

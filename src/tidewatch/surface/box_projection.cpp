@@ -94,9 +94,15 @@ double highest_member_row(const Obstacle& obstacle, const Eigen::Matrix<double, 
 }
 
 ImageBox obstacle_box(const Obstacle& obstacle, const PlaneFrame& frame, const Eigen::Matrix<double, 3, 4>& p1,
-                      int image_width, int image_height, const BoxOptions& options) {
+                      int image_width, int image_height, const BoxOptions& options,
+                      const WaterLevelResult* water_level) {
   Eigen::Vector3d lo = obstacle.min_view;
-  if (options.extend_to_water) lo.z() = std::min(0.0, lo.z());
+  if (options.extend_to_water) {
+    const double level = options.bottom_at_water_level && water_level != nullptr
+                             ? water_level->level_at(obstacle.min_plane.y())
+                             : 0.0;
+    lo.z() = obstacle.base_unseen || obstacle.base_hidden ? level : std::min(level, lo.z());
+  }
   ImageBox b = project_cuboid(obstacle.view_cuboid_corners(frame, lo, obstacle.max_view), p1, image_width, image_height,
                               options.min_depth_m);
   if (options.top_from_members && b.area() > 0.0) {
@@ -111,7 +117,7 @@ ImageBox obstacle_box(const Obstacle& obstacle, const PlaneFrame& frame, const E
 
 BoxResult project_obstacles(const std::vector<Obstacle>& obstacles, const PlaneFrame& frame,
                             const Eigen::Matrix<double, 3, 4>& p1, int image_width, int image_height,
-                            const BoxOptions& options) {
+                            const BoxOptions& options, const WaterLevelResult* water_level) {
   if (!(options.max_overlap_fraction > 0.0 && options.max_overlap_fraction <= 1.0)) {
     throw std::invalid_argument("box options: max_overlap_fraction must be in (0, 1]");
   }
@@ -121,7 +127,7 @@ BoxResult project_obstacles(const std::vector<Obstacle>& obstacles, const PlaneF
   if (image_width <= 0 || image_height <= 0) throw std::invalid_argument("project_obstacles: empty image size");
   BoxResult result;
   result.boxes.reserve(obstacles.size());
-  for (const Obstacle& o : obstacles) result.boxes.push_back(obstacle_box(o, frame, p1, image_width, image_height, options));
+  for (const Obstacle& o : obstacles) result.boxes.push_back(obstacle_box(o, frame, p1, image_width, image_height, options, water_level));
   result.kept.assign(obstacles.size(), true);
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
     if (result.boxes[i].area() < options.min_area_px2 || result.boxes[i].area() <= 0.0) {

@@ -2,7 +2,9 @@
 // Obstacle cuboids projected into the left rectified image (paper 002, section 4).
 //
 // The plane-frame box of each obstacle (extended down to the water, height 0, when extend_to_water: the
-// points within epsilon of the water were removed as water, but the obstacle reaches it) gives 8 corners,
+// points within epsilon of the water were removed as water, but the obstacle reaches it; with
+// bottom_at_water_level, not in the paper, down to the measured local water level at its near side,
+// water_level.hpp, which lies up to a few centimetres above the plane ahead) gives 8 corners,
 // projected with the 3x4 rectified projection matrix P1; the box is their bounding rectangle clipped to
 // the image. Corners closer than min_depth_m to the image plane are moved to that depth first.
 //
@@ -28,6 +30,7 @@
 
 #include "tidewatch/surface/obstacles.hpp"
 #include "tidewatch/surface/plane_frame.hpp"
+#include "tidewatch/surface/water_level.hpp"
 
 namespace tidewatch::surface {
 
@@ -60,6 +63,9 @@ struct BoxOptions {
   /// The box's top edge at the highest member's row where that is below the cuboid's top (the cuboid's
   /// near top corners, which stereo depth noise and an oblique hull put nearer than any point that high)
   bool top_from_members = true;
+  /// With extend_to_water: the bottom at the measured local water level under the obstacle's near side
+  /// (water_level.hpp) instead of the plane, where a level is given
+  bool bottom_at_water_level = true;
 };
 
 /// Bounding rectangle of the projections of `corners` (camera frame) with `p1` (3x4), clipped to
@@ -74,7 +80,8 @@ double highest_member_row(const Obstacle& obstacle, const Eigen::Matrix<double, 
 /// through project_cuboid, its top lowered to highest_member_row when options.top_from_members. What
 /// project_obstacles computes for each obstacle before filtering.
 ImageBox obstacle_box(const Obstacle& obstacle, const PlaneFrame& frame, const Eigen::Matrix<double, 3, 4>& p1,
-                      int image_width, int image_height, const BoxOptions& options);
+                      int image_width, int image_height, const BoxOptions& options,
+                      const WaterLevelResult* water_level = nullptr);
 
 /// An obstacle's plane-frame footprint for the overlap filter: lateral (x) and forward (y), m.
 struct Footprint {
@@ -99,6 +106,6 @@ struct BoxResult {
 
 BoxResult project_obstacles(const std::vector<Obstacle>& obstacles, const PlaneFrame& frame,
                             const Eigen::Matrix<double, 3, 4>& p1, int image_width, int image_height,
-                            const BoxOptions& options);
+                            const BoxOptions& options, const WaterLevelResult* water_level = nullptr);
 
 }  // namespace tidewatch::surface

@@ -193,6 +193,9 @@ void SurfaceConfig::describe(ParamList& list) {
     list.add("top_from_members", &boxes.top_from_members,
              "not in the paper: the box's top at the highest member point's row where that is below the cuboid's "
              "top (the cuboid's near top corners stand higher than any point of an oblique or depth-spread obstacle)");
+    list.add("bottom_at_water_level", &boxes.bottom_at_water_level,
+             "not in the paper: with extend_to_water, the bottom at the measured local water level (level.*) "
+             "under the obstacle's near side instead of the plane");
     list.add("extend_to_water", &boxes.extend_to_water, "cuboid bottom at the water line (height 0)");
   }
   {
@@ -207,6 +210,9 @@ void SurfaceConfig::describe(ParamList& list) {
     list.add("max_top_gap_fraction", &reflections.max_top_gap_fraction, 0.0, 10.0, "1",
              "candidate top within this many obstacle box heights (plus top_gap_px) of its bottom");
     list.add("top_gap_px", &reflections.top_gap_px, 0.0, 1000.0, "px", "see max_top_gap_fraction");
+    list.add("min_mirror_height_fraction", &reflections.min_mirror_height_fraction, 0.0, 10.0, "1",
+             "... and the candidate's box at least this share of the object's box height (a mirror image is about "
+             "as tall as its object; shorter ones are swimmers in front of boats); 0 = any height");
     list.add("lower_rows_fraction", &reflections.lower_rows_fraction, 0.01, 1.0, "1",
              "obstacle colour from its members in this lowest share of its box (near the water line)");
     list.add("water_strip_from", &reflections.water_strip_from, 0.0, 10.0, "1",

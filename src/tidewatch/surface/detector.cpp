@@ -320,7 +320,8 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     // Stereo: objects kept over an unmatched window are widened over their unmatched bodies.
     if (matched) {
       result.widened_unseen =
-          grow_unseen_bodies(result.obstacles, result.frame, *matched, config_.objects.max_unseen_growth_m, config_.boxes);
+          grow_unseen_bodies(result.obstacles, result.frame, *matched, config_.objects.max_unseen_growth_m,
+                             config_.boxes, &result.water_level);
       // ... and objects found from their tops are widened over their flanks below the cut (flank_growth.hpp).
       FlankInput flank;
       flank.mask = &*matched;
@@ -339,7 +340,7 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
   t0 = Clock::now();
   if (geometry_) {
     result.boxes = project_obstacles(result.obstacles, result.frame, geometry_->p1, geometry_->image_size.width,
-                                     geometry_->image_size.height, config_.boxes);
+                                     geometry_->image_size.height, config_.boxes, &result.water_level);
     // Not in the paper: boxes that are a farther obstacle's reflection (the mirror test).
     if (left != nullptr) {
       const LeftImage image{*left, geometry_->left_map_x, geometry_->left_map_y,

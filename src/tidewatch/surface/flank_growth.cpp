@@ -34,7 +34,7 @@ int grow_flanks(std::vector<Obstacle>& obstacles, const PlaneFrame& frame, const
   int grown = 0;
   std::vector<cv::Rect> nearer;
   for (Obstacle& o : obstacles) {
-    const ImageBox box = obstacle_box(o, frame, mask.p1, width, height, boxes);
+    const ImageBox box = obstacle_box(o, frame, mask.p1, width, height, boxes, input.water_level);
     const cv::Rect rect = box.area() > 0.0 ? box.pixel_rect() : cv::Rect();
     if (o.base_unseen || rect.area() <= 0) {
       nearer.push_back(rect);
@@ -112,7 +112,7 @@ int grow_flanks(std::vector<Obstacle>& obstacles, const PlaneFrame& frame, const
       o.min_plane.x() = lat_lo, o.max_plane.x() = lat_hi;
       o.min_view.x() = view_lo, o.max_view.x() = view_hi;
     }
-    const ImageBox after = obstacle_box(o, frame, mask.p1, width, height, boxes);
+    const ImageBox after = obstacle_box(o, frame, mask.p1, width, height, boxes, input.water_level);
     nearer.push_back(after.area() > 0.0 ? after.pixel_rect() : cv::Rect());
   }
   return grown;

@@ -118,6 +118,7 @@ double strip_depth(const LeftImage& left, const ImageBox& strip) {
 bool mirror_geometry(const ImageBox& candidate, const ImageBox& object, const ReflectionOptions& o) {
   const double overlap = std::min(candidate.x + candidate.width, object.x + object.width) - std::max(candidate.x, object.x);
   if (candidate.width <= 0.0 || overlap < o.min_column_overlap * candidate.width) return false;
+  if (candidate.height < o.min_mirror_height_fraction * object.height) return false;
   const double gap = std::abs(candidate.y - (object.y + object.height));
   return gap <= o.max_top_gap_fraction * object.height + o.top_gap_px;
 }
@@ -137,6 +138,8 @@ void validate(const ReflectionOptions& o) {
           "0 <= min < max");
   require(o.max_colour_residual >= 0.0, "max_colour_residual", ">= 0");
   require(o.mirror_colour_residual >= 0.0, "mirror_colour_residual", ">= 0");
+  require(o.min_mirror_height_fraction >= 0.0 && o.min_mirror_height_fraction <= 10.0, "min_mirror_height_fraction",
+          "in [0, 10]");
   require(o.mirror_height_fraction > 0.0 && o.mirror_height_fraction <= 10.0, "mirror_height_fraction", "in (0, 10]");
   require(o.above_rows_fraction > 0.0, "above_rows_fraction", "> 0");
 }

@@ -44,7 +44,11 @@
 // is: at least mirror_height_fraction (0.5) of its box height. The reflection patches the looser
 // limit adds were mostly 0.5-2.2 times their object's height; the real obstacles in front of a farther
 // one whose colour came within 0.45 of the line were swimmers in front of boats and ships, 0.12-0.36
-// of it (docs/surface.md, "A reflection is as tall as its object").
+// of it (docs/surface.md, "A reflection is as tall as its object"). Under min_mirror_height_fraction
+// (0.3) of the object's box height a candidate is not in mirror geometry with that object at all: of the
+// boxes the test dropped against a detected object in the sixteenth session's runs, those under 0.3 of
+// its height were 35 swimmers and 12 reflection patches, those from 0.5 up 180 patches and no obstacle
+// (docs/surface.md, "Too short to be its mirror image").
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
@@ -63,6 +67,9 @@ struct ReflectionOptions {
   double min_column_overlap = 0.5;     ///< share of the candidate's box width under the object's box, (0, 1]
   double max_top_gap_fraction = 0.3;   ///< |candidate top - object bottom| <= this x object height + top_gap_px
   double top_gap_px = 4.0;             ///< px
+  /// ... and the candidate's box at least this share of the object's box height (a mirror image is about
+  /// as tall as its object); 0 = any height
+  double min_mirror_height_fraction = 0.3;
   double lower_rows_fraction = 0.4;    ///< object colour from members in this lowest share of its box, (0, 1]
   double water_strip_from = 0.25;      ///< water strips start this many candidate widths off each side
   double water_strip_to = 0.75;        ///< ... and end here

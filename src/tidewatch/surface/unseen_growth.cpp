@@ -7,15 +7,16 @@ namespace tidewatch::surface {
 
 namespace {
 /// The image rectangle of an obstacle's box as project_obstacles computes it (pixels, rounded outwards).
-cv::Rect image_rect(const Obstacle& o, const PlaneFrame& frame, const MatchedMask& mask, const BoxOptions& boxes) {
-  const ImageBox b = obstacle_box(o, frame, mask.p1, mask.matched.cols, mask.matched.rows, boxes);
+cv::Rect image_rect(const Obstacle& o, const PlaneFrame& frame, const MatchedMask& mask, const BoxOptions& boxes,
+                    const WaterLevelResult* water_level) {
+  const ImageBox b = obstacle_box(o, frame, mask.p1, mask.matched.cols, mask.matched.rows, boxes, water_level);
   if (!(b.area() > 0.0)) return {};
   return b.pixel_rect();
 }
 }  // namespace
 
 int grow_unseen_bodies(std::vector<Obstacle>& obstacles, const PlaneFrame& frame, const MatchedMask& mask,
-                       double max_growth_m, const BoxOptions& boxes) {
+                       double max_growth_m, const BoxOptions& boxes, const WaterLevelResult* water_level) {
   if (!(max_growth_m > 0.0) || mask.matched.empty()) return 0;
   int widened = 0;
   std::vector<cv::Rect> nearer;
@@ -49,7 +50,7 @@ int grow_unseen_bodies(std::vector<Obstacle>& obstacles, const PlaneFrame& frame
       }
       widened += grew ? 1 : 0;
     }
-    nearer.push_back(image_rect(o, frame, mask, boxes));
+    nearer.push_back(image_rect(o, frame, mask, boxes, water_level));
   }
   return widened;
 }
