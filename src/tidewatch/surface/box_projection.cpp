@@ -127,7 +127,9 @@ BoxResult project_obstacles(const std::vector<Obstacle>& obstacles, const PlaneF
   if (image_width <= 0 || image_height <= 0) throw std::invalid_argument("project_obstacles: empty image size");
   BoxResult result;
   result.boxes.reserve(obstacles.size());
-  for (const Obstacle& o : obstacles) result.boxes.push_back(obstacle_box(o, frame, p1, image_width, image_height, options, water_level));
+  for (const Obstacle& o : obstacles) {
+    result.boxes.push_back(obstacle_box(o, frame, p1, image_width, image_height, options, water_level));
+  }
   result.kept.assign(obstacles.size(), true);
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
     if (result.boxes[i].area() < options.min_area_px2 || result.boxes[i].area() <= 0.0) {
