@@ -114,8 +114,9 @@ BENCHMARK(BM_StereoBM)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTi
 // local water level (level.enabled) off, 1 the defaults, 2 the defaults before the eleventh session (one
 // epsilon everywhere, no hidden-base rule), 3 the eleventh session's defaults (no enclosure test), 4 the
 // twelfth session's (no thinning of near points), 5 the thirteenth session's (no upright points below the
-// cut, no flank growth), 6 the fifteenth session's (box tops from the cuboid, one mirror residual). 2-4 do
-// not thin; 2-5 have neither of 5's stages; 2-6 have neither of 6's.
+// cut, no flank growth), 6 the fifteenth session's (box tops from the cuboid, one mirror residual), 7 the
+// sixteenth session's (box bottoms at the plane, no mirror height floor). 2-4 do not thin; 2-5 have
+// neither of 5's stages; 2-6 have neither of 6's; 2-7 have neither of 7's.
 void BM_PostStereo_RenderedCloud(benchmark::State& state) {
   const Frames& f = rendered_frames();
   const auto& stereo = stereo_results();
@@ -131,9 +132,13 @@ void BM_PostStereo_RenderedCloud(benchmark::State& state) {
     config.upright.enabled = false;
     config.flanks.enabled = false;
   }
-  if (state.range(0) >= 2) {
+  if (state.range(0) >= 2 && state.range(0) <= 6) {
     config.boxes.top_from_members = false;
     config.reflections.mirror_colour_residual = config.reflections.max_colour_residual;
+  }
+  if (state.range(0) >= 2) {
+    config.boxes.bottom_at_water_level = false;
+    config.reflections.min_mirror_height_fraction = 0.0;
   }
   ts::SurfaceDetector detector(config, f.geometry);
   std::map<std::string, std::vector<double>> t;
@@ -149,7 +154,8 @@ void BM_PostStereo_RenderedCloud(benchmark::State& state) {
   report_stages(state, t);
   state.counters["points"] = static_cast<double>(points);
 }
-BENCHMARK(BM_PostStereo_RenderedCloud)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Arg(4)->Arg(5)->Arg(6)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PostStereo_RenderedCloud)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Arg(4)->Arg(5)->Arg(6)->Arg(7)
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Stages after stereo on a ray-cast cloud with one point per pixel of 1278x958 and obstacles, plus a
 // pier wall that puts a large share of the points above the water (worst case for the density grid).
