@@ -338,8 +338,8 @@ TEST(DetectorStereo, BridgeJoinsASplitHull) {
 // Open seed 26, frames 2-4: a boat 19.9 m away with a buoy 11 m away in front of its middle is found as
 // two parts at one depth; the occluded-gap rule (bridge.occluded_gaps, on by default) joins them. Its
 // box then covers the boat (IoU 0.81-0.87 measured); without the rule the larger part's box has about
-// half of it (0.47-0.51 since the box bottoms at the local water level; 0.47 and below before), and the
-// other part is a false positive.
+// half of it (0.47-0.51 measured since the box bottoms at the local water level, under 0.5 before), and
+// the other part is a false positive.
 TEST(DetectorStereo, OccludedGapJoinsABoatCutByABuoy) {
   ts::SurfaceConfig off;
   off.bridge.occluded_gaps = false;

@@ -282,8 +282,8 @@ TEST(DropReflections, NeedsTheMirrorGeometry) {
   tall.obstacles[0].max_plane.z() = 0.8;
   EXPECT_EQ(ts::drop_reflections(tall.obstacles, p1(), 0.7, plain(img), options, tall.boxes).dropped, 0);
   EXPECT_FALSE(ts::drop_reflections(tall.obstacles, p1(), 0.7, plain(img), options, tall.boxes).checks[0].checked);
-  // A candidate under a quarter of the object's height (15 of 60 px; min_mirror_height_fraction 0.3) is
-  // not its mirror image, whatever its colour: a swimmer in front of a boat. From 0.3 it is checked.
+  // A candidate under 0.3 of the object's height (min_mirror_height_fraction; 15 and 17 of 60 px) is not
+  // its mirror image, whatever its colour: a swimmer in front of a boat. From 0.3 (19 px) it is checked.
   const auto dropped_with_height = [&](int height_px, const ts::ReflectionOptions& o) {
     const cv::Rect c(262, 212, 96, height_px);
     Scene s = mirror_scene(kObjectBox, c);
