@@ -115,8 +115,8 @@ BENCHMARK(BM_StereoBM)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTi
 // epsilon everywhere, no hidden-base rule), 3 the eleventh session's defaults (no enclosure test), 4 the
 // twelfth session's (no thinning of near points), 5 the thirteenth session's (no upright points below the
 // cut, no flank growth), 6 the fifteenth session's (box tops from the cuboid, one mirror residual), 7 the
-// sixteenth session's (box bottoms at the plane, no mirror height floor). 2-4 do not thin; 2-5 have
-// neither of 5's stages; 2-6 have neither of 6's; 2-7 have neither of 7's.
+// sixteenth session's (box bottoms at the plane, no mirror height floor, no colour growth). 2-4 do not
+// thin; 2-5 have neither of 5's stages; 2-6 have neither of 6's; 2-7 have none of 7's.
 void BM_PostStereo_RenderedCloud(benchmark::State& state) {
   const Frames& f = rendered_frames();
   const auto& stereo = stereo_results();
@@ -139,6 +139,7 @@ void BM_PostStereo_RenderedCloud(benchmark::State& state) {
   if (state.range(0) >= 2) {
     config.boxes.bottom_at_water_level = false;
     config.reflections.min_mirror_height_fraction = 0.0;
+    config.colour_growth.enabled = false;
   }
   ts::SurfaceDetector detector(config, f.geometry);
   std::map<std::string, std::vector<double>> t;

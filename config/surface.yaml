@@ -122,6 +122,12 @@ bridge:
   min_unmatched_share: 0.4  # ... and at least this share unmatched (the plain body); a number in [0, 1]
   occluded_gaps: true  # stereo only, whether or not enabled: also join two boxes at one depth across a gap hidden by something nearer (a boat with a buoy in front of its middle); true or false
   min_occluded_share: 0.5  # occluded_gaps: at least this share of the gap's pixels matched nearer than both obstacles (by the support test's margin); a number in [0.01, 1]
+colour_growth:
+  enabled: true  # not in the paper, stereo with a colour image: a kept box is widened sideways over the unmatched pixels of its obstacle's colour (the plain body block matching leaves unmatched); true or false
+  max_growth_widths: 2  # at most this many box widths on each side; a number in [0.01, 100]
+  min_column_share: 0.2  # a column joins when this share of its pixels in the lower half of the box's rows is unmatched and of the obstacle's colour; a number in [0.01, 1]
+  colour_margin: 0.5  # a pixel has the obstacle's colour when closer to it than this many times its contrast with the water; a number in [0.01, 1]
+  min_contrast: 0.08  # obstacle-water colour contrast (0-1 BGR) below which a box is not grown; a number in [0, 2]
 flanks:
   enabled: true  # stereo only: an obstacle's lateral extent grows over the matched pixels beside its box at its depth that stand above the water but below the cut (a swimmer's head found from its top); true or false
   min_height_m: 0.05  # a flank pixel stands at least this above the water level [m]; a number in [0, 10]

@@ -366,6 +366,31 @@ TEST(DetectorStereo, OccludedGapJoinsABoatCutByABuoy) {
   EXPECT_GE(tp_with, tp_without + 2);
 }
 
+// Open seed 52, frames 1, 3 and 4: a dark red buoy 10.8 m away whose shaded half block matching leaves
+// unmatched, so its points and its box cover the other half (IoU 0.39-0.42). The colour growth
+// (colour_growth.*, on by default) widens the box over the unmatched red pixels beside it (0.72-0.74
+// measured).
+TEST(DetectorStereo, ColourGrowthWidensAHalfMatchedBuoy) {
+  ts::SurfaceConfig off;
+  off.colour_growth.enabled = false;
+  WithAndWithout ab(52, 5, off);
+  for (const int i : {1, 3, 4}) {
+    const auto [f, a, b] = ab.run(i);
+    const auto buoy = std::find_if(f.truth.obstacles.begin(), f.truth.obstacles.end(), [](const auto& o) {
+      return o.kind == "buoy" && std::abs(o.distance_m - 10.8) < 0.3;
+    });
+    ASSERT_NE(buoy, f.truth.obstacles.end()) << "frame " << i << ": the scene changed";
+    const auto at = static_cast<std::size_t>(buoy - f.truth.obstacles.begin());
+    EXPECT_GE(a.colour_growth.grown, 1) << "frame " << i;
+    EXPECT_EQ(b.colour_growth.grown, 0) << "frame " << i;
+    const auto sa = sim::score_frame(f.truth, a.boxes.kept_rects());
+    const auto sb = sim::score_frame(f.truth, b.boxes.kept_rects());
+    EXPECT_TRUE(sa.obstacles[at].matched) << "frame " << i << ", IoU " << sa.obstacles[at].best_iou;
+    EXPECT_FALSE(sb.obstacles[at].matched) << "frame " << i << ", IoU " << sb.obstacles[at].best_iou;
+    EXPECT_GT(sa.tp, sb.tp) << "frame " << i;
+  }
+}
+
 // Open seed 23, frames 11-13: a swimmer 11.7 m away whose head rises 0.2 m, against a cut of 0.16 m
 // there. Step 7 keeps only its top, too few points for the density test; the upright points below the
 // cut (upright_points.hpp) bring its lower part, and with the flank growth its box is the head's.

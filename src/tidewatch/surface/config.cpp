@@ -268,6 +268,21 @@ void SurfaceConfig::describe(ParamList& list) {
              "support test's margin)");
   }
   {
+    ScopedPrefix s(list, "colour_growth");
+    list.add("enabled", &colour_growth.enabled,
+             "not in the paper, stereo with a colour image: a kept box is widened sideways over the unmatched pixels "
+             "of its obstacle's colour (the plain body block matching leaves unmatched)");
+    list.add("max_growth_widths", &colour_growth.max_growth_widths, 0.01, 100.0, "1",
+             "at most this many box widths on each side");
+    list.add("min_column_share", &colour_growth.min_column_share, 0.01, 1.0, "1",
+             "a column joins when this share of its pixels in the lower half of the box's rows is unmatched and of "
+             "the obstacle's colour");
+    list.add("colour_margin", &colour_growth.colour_margin, 0.01, 1.0, "1",
+             "a pixel has the obstacle's colour when closer to it than this many times its contrast with the water");
+    list.add("min_contrast", &colour_growth.min_contrast, 0.0, 2.0, "1",
+             "obstacle-water colour contrast (0-1 BGR) below which a box is not grown");
+  }
+  {
     ScopedPrefix s(list, "flanks");
     list.add("enabled", &flanks.enabled,
              "stereo only: an obstacle's lateral extent grows over the matched pixels beside its box at its depth that "
@@ -328,6 +343,7 @@ void SurfaceConfig::validate() const {
   wrap([&] { surface::validate(reflections); });
   wrap([&] { surface::validate(enclosed); });
   wrap([&] { surface::validate(bridge); });
+  wrap([&] { surface::validate(colour_growth); });
   wrap([&] { surface::validate(flanks); });
   wrap([&] { surface::validate(upright); });
   wrap([&] { surface::validate(level); });

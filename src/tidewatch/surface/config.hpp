@@ -4,6 +4,7 @@
 // for YAML / --set / `tidewatch config --dump surface` (config/surface.yaml holds the defaults).
 #include "tidewatch/core/params.hpp"
 #include "tidewatch/surface/box_bridge.hpp"
+#include "tidewatch/surface/colour_growth.hpp"
 #include "tidewatch/surface/box_projection.hpp"
 #include "tidewatch/surface/density_grid.hpp"
 #include "tidewatch/surface/enclosed_test.hpp"
@@ -65,6 +66,7 @@ struct SurfaceConfig {
   ReflectionOptions reflections;  // stereo input with a colour left image only
   EnclosedOptions enclosed;       // stereo input only
   BridgeOptions bridge;           // stereo input only
+  ColourGrowthOptions colour_growth;  // stereo input with a colour left image only
   FlankOptions flanks;            // stereo input only
 
   void describe(ParamList& list);

@@ -358,6 +358,11 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
       result.bridge = bridge_unmatched_gaps(result.obstacles, *matched, support_.depth_spread_per_m2,
                                             config_.objects.see_through_tolerance_m, config_.bridge, result.boxes);
     }
+    // Not in the paper: boxes widened over the unmatched pixels of their obstacle's colour (colour_growth.hpp).
+    if (matched && left != nullptr && config_.colour_growth.enabled) {
+      const LeftImage image{*left, geometry_->left_map_x, geometry_->left_map_y, cv::Mat(), geometry_->q};
+      result.colour_growth = grow_boxes_by_colour(result.obstacles, *matched, image, config_.colour_growth, result.boxes);
+    }
   }
   result.times.boxes_ms = ms_since(t0);
 }

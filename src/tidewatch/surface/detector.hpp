@@ -46,6 +46,7 @@ struct DetectionResult {
   ReflectionResult reflections;    ///< the mirror test per obstacle (stereo with a colour left image only)
   EnclosedResult enclosed;         ///< the enclosure test per obstacle (stereo only; enclosed.*)
   BridgeResult bridge;             ///< boxes joined across unmatched gaps (stereo only; bridge.*)
+  ColourGrowthResult colour_growth;  ///< boxes widened over their obstacle's colour (stereo; colour_growth.*)
   long input_points = 0;           ///< points before the range limits (stereo: valid disparities)
   long cloud_points = 0;           ///< points within the range limits
   long marked_voxels = 0;          ///< thresholded voxels (3Dblobs)

@@ -16,8 +16,9 @@ void require(bool ok, const char* field, const std::string& expected) {
   if (!ok) throw std::invalid_argument(std::string("reflection options: ") + field + " must be " + expected);
 }
 
-/// The BGR (0-1) of the left image at rectified pixel (u, v); false outside the image.
-bool pixel_at(const LeftImage& left, double u, double v, Eigen::Vector3d& bgr) {
+}  // namespace
+
+bool left_pixel(const LeftImage& left, double u, double v, Eigen::Vector3d& bgr) {
   const bool mapped = !left.map_x.empty();
   const int cols = mapped ? left.map_x.cols : left.image.cols;
   const int rows = mapped ? left.map_x.rows : left.image.rows;
@@ -34,12 +35,14 @@ bool pixel_at(const LeftImage& left, double u, double v, Eigen::Vector3d& bgr) {
   return true;
 }
 
+namespace {
+
 /// Pixels read from the left image, for their per-channel median (robust to a stray object or glint).
 struct ColourSamples {
   std::vector<double> channel[3];
   void add(const LeftImage& left, double u, double v) {
     Eigen::Vector3d p;
-    if (!pixel_at(left, u, v, p)) return;
+    if (!left_pixel(left, u, v, p)) return;
     for (int k = 0; k < 3; ++k) channel[k].push_back(p[k]);
   }
   /// False with fewer than 8 pixels.
@@ -156,7 +159,7 @@ bool mean_point_colour(const std::vector<Point3f>& points, const Eigen::Matrix<d
     const double u = h.x() / h.z(), v = h.y() / h.z();
     if (v < min_row_px) continue;
     Eigen::Vector3d p;
-    if (!pixel_at(left, u, v, p)) continue;
+    if (!left_pixel(left, u, v, p)) continue;
     sum += p;
     ++n;
   }

@@ -122,6 +122,10 @@ ReflectionResult drop_reflections(const std::vector<Obstacle>& obstacles,
                                   const Eigen::Matrix<double, 3, 4>& p1, double camera_height_m,
                                   const LeftImage& left, const ReflectionOptions& options, BoxResult& boxes);
 
+/// The BGR (0-1) of the left image at rectified pixel (u, v) (rounded; through the maps when given);
+/// false outside the image.
+bool left_pixel(const LeftImage& left, double u, double v, Eigen::Vector3d& bgr);
+
 /// Mean BGR (0-1) of the left-image pixels of `points` (camera frame; at most max_samples evenly
 /// spaced, those with v >= min_row_px only); false when none falls in the image.
 bool mean_point_colour(const std::vector<Point3f>& points, const Eigen::Matrix<double, 3, 4>& p1,
