@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include "support/expect_error.hpp"
@@ -116,6 +117,16 @@ struct WithAndWithout {
   const sim::MaritimeRenderer renderer;  // first: the detectors take its geometry
   ts::SurfaceDetector with_rule, without_rule;
 };
+
+/// The index in f.truth.obstacles of the obstacle of `kind` within tolerance_m of distance_m, if any.
+std::optional<std::size_t> truth_index(const sim::MaritimeStereoFrame& f, const std::string& kind, double distance_m,
+                                       double tolerance_m) {
+  for (std::size_t k = 0; k < f.truth.obstacles.size(); ++k) {
+    const auto& o = f.truth.obstacles[k];
+    if (o.kind == kind && std::abs(o.distance_m - distance_m) < tolerance_m) return k;
+  }
+  return std::nullopt;
+}
 
 }  // namespace
 
@@ -263,12 +274,10 @@ TEST(DetectorStereo, HiddenBaseKeepsABuoyBehindABoat) {
   int kept_hidden = 0;
   for (int i = 0; i < 2; ++i) {
     const auto [f, a, b] = ab.run(i);
-    const auto buoy = std::find_if(f.truth.obstacles.begin(), f.truth.obstacles.end(), [](const auto& o) {
-      return o.kind == "buoy" && std::abs(o.distance_m - 13.7) < 0.5;
-    });
-    ASSERT_NE(buoy, f.truth.obstacles.end()) << "frame " << i << ": the scene changed";
-    EXPECT_LT(buoy->visible_fraction, 0.8);
-    const auto at = static_cast<std::size_t>(buoy - f.truth.obstacles.begin());
+    const auto found = truth_index(f, "buoy", 13.7, 0.5);
+    ASSERT_TRUE(found) << "frame " << i << ": the scene changed";
+    const std::size_t at = *found;
+    EXPECT_LT(f.truth.obstacles[at].visible_fraction, 0.8);
     EXPECT_GE(sim::score_frame(f.truth, a.boxes.kept_rects()).obstacles[at].best_iou, 0.5) << "frame " << i;
     EXPECT_LT(sim::score_frame(f.truth, b.boxes.kept_rects()).obstacles[at].best_iou, 0.5) << "frame " << i;
     EXPECT_EQ(b.kept_hidden_base, 0);
@@ -326,11 +335,9 @@ TEST(DetectorStereo, BridgeJoinsASplitHull) {
     const auto sb = sim::score_frame(f.truth, b.boxes.kept_rects());
     EXPECT_GE(sa.tp, sb.tp) << "frame " << i;
     EXPECT_LT(sa.fp, sb.fp) << "frame " << i;
-    const auto boat = std::find_if(f.truth.obstacles.begin(), f.truth.obstacles.end(), [](const auto& o) {
-      return o.kind == "boat" && std::abs(o.distance_m - 18.8) < 0.5;
-    });
-    ASSERT_NE(boat, f.truth.obstacles.end()) << "frame " << i << ": the scene changed";
-    const auto at = static_cast<std::size_t>(boat - f.truth.obstacles.begin());
+    const auto found = truth_index(f, "boat", 18.8, 0.5);
+    ASSERT_TRUE(found) << "frame " << i << ": the scene changed";
+    const std::size_t at = *found;
     EXPECT_GT(sa.obstacles[at].best_iou, sb.obstacles[at].best_iou) << "frame " << i;
   }
 }
@@ -347,11 +354,9 @@ TEST(DetectorStereo, OccludedGapJoinsABoatCutByABuoy) {
   int tp_with = 0, tp_without = 0, fp_with = 0, fp_without = 0;
   for (const int i : {2, 3, 4}) {
     const auto [f, a, b] = ab.run(i);
-    const auto boat = std::find_if(f.truth.obstacles.begin(), f.truth.obstacles.end(), [](const auto& o) {
-      return o.kind == "boat" && std::abs(o.distance_m - 19.9) < 0.5;
-    });
-    ASSERT_NE(boat, f.truth.obstacles.end()) << "frame " << i << ": the scene changed";
-    const auto at = static_cast<std::size_t>(boat - f.truth.obstacles.begin());
+    const auto found = truth_index(f, "boat", 19.9, 0.5);
+    ASSERT_TRUE(found) << "frame " << i << ": the scene changed";
+    const std::size_t at = *found;
     EXPECT_GE(a.bridge.joined, 1) << "frame " << i;
     EXPECT_EQ(b.bridge.joined, 0) << "frame " << i;
     const auto sa = sim::score_frame(f.truth, a.boxes.kept_rects());
@@ -376,11 +381,9 @@ TEST(DetectorStereo, ColourGrowthWidensAHalfMatchedBuoy) {
   WithAndWithout ab(52, 5, off);
   for (const int i : {1, 3, 4}) {
     const auto [f, a, b] = ab.run(i);
-    const auto buoy = std::find_if(f.truth.obstacles.begin(), f.truth.obstacles.end(), [](const auto& o) {
-      return o.kind == "buoy" && std::abs(o.distance_m - 10.8) < 0.3;
-    });
-    ASSERT_NE(buoy, f.truth.obstacles.end()) << "frame " << i << ": the scene changed";
-    const auto at = static_cast<std::size_t>(buoy - f.truth.obstacles.begin());
+    const auto found = truth_index(f, "buoy", 10.8, 0.3);
+    ASSERT_TRUE(found) << "frame " << i << ": the scene changed";
+    const std::size_t at = *found;
     EXPECT_GE(a.colour_growth.grown, 1) << "frame " << i;
     EXPECT_EQ(b.colour_growth.grown, 0) << "frame " << i;
     const auto sa = sim::score_frame(f.truth, a.boxes.kept_rects());
