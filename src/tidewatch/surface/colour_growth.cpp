@@ -59,25 +59,17 @@ ColourGrowthResult grow_boxes_by_colour(const std::vector<Obstacle>& obstacles, 
     // The water: matched pixels in those rows beside the box, every 2nd, other kept boxes excluded, out to
     // the walk's reach and a box width more (at most kWaterColumns on each side).
     constexpr int kWaterColumns = 64;
-    std::vector<double> channel[3];
+    ColourSamples samples;
     for (const int side : {-1, 1}) {
       for (int k = 1; k <= std::min(reach + r.width, kWaterColumns); k += 2) {
         const int u = side < 0 ? r.x - k : r.x + r.width - 1 + k;
         if (u < 0 || u >= cols) break;
         for (int v = v0; v < v1; v += 2) {
-          if (!mask.matched.at<std::uint8_t>(v, u) || in_other_box(before, i, u, v)) continue;
-          Eigen::Vector3d c;
-          if (!left_pixel(left, u, v, c)) continue;
-          for (int ch = 0; ch < 3; ++ch) channel[ch].push_back(c[ch]);
+          if (mask.matched.at<std::uint8_t>(v, u) && !in_other_box(before, i, u, v)) samples.add(left, u, v);
         }
       }
     }
-    if (channel[0].size() < 8) continue;
-    for (int ch = 0; ch < 3; ++ch) {
-      auto mid = channel[ch].begin() + static_cast<std::ptrdiff_t>(channel[ch].size() / 2);
-      std::nth_element(channel[ch].begin(), mid, channel[ch].end());
-      water[ch] = *mid;
-    }
+    if (!samples.median(water)) continue;
     const double contrast = (object - water).norm();
     if (contrast < options.min_contrast) continue;
     const double margin = options.colour_margin * contrast;

@@ -35,27 +35,23 @@ bool left_pixel(const LeftImage& left, double u, double v, Eigen::Vector3d& bgr)
   return true;
 }
 
-namespace {
+void ColourSamples::add(const LeftImage& left, double u, double v) {
+  Eigen::Vector3d p;
+  if (!left_pixel(left, u, v, p)) return;
+  for (int k = 0; k < 3; ++k) channel[k].push_back(p[k]);
+}
 
-/// Pixels read from the left image, for their per-channel median (robust to a stray object or glint).
-struct ColourSamples {
-  std::vector<double> channel[3];
-  void add(const LeftImage& left, double u, double v) {
-    Eigen::Vector3d p;
-    if (!left_pixel(left, u, v, p)) return;
-    for (int k = 0; k < 3; ++k) channel[k].push_back(p[k]);
+bool ColourSamples::median(Eigen::Vector3d& bgr) {
+  if (channel[0].size() < 8) return false;
+  for (int k = 0; k < 3; ++k) {
+    auto mid = channel[k].begin() + static_cast<std::ptrdiff_t>(channel[k].size() / 2);
+    std::nth_element(channel[k].begin(), mid, channel[k].end());
+    bgr[k] = *mid;
   }
-  /// False with fewer than 8 pixels.
-  bool median(Eigen::Vector3d& bgr) {
-    if (channel[0].size() < 8) return false;
-    for (int k = 0; k < 3; ++k) {
-      auto mid = channel[k].begin() + static_cast<std::ptrdiff_t>(channel[k].size() / 2);
-      std::nth_element(channel[k].begin(), mid, channel[k].end());
-      bgr[k] = *mid;
-    }
-    return true;
-  }
-};
+  return true;
+}
+
+namespace {
 
 /// Per-channel median of the water beside `box`: a grid of pixels in a strip on each side, from `from`
 /// to `to` box widths off the box, over the box's rows. False with fewer than 8 pixels.

@@ -126,6 +126,15 @@ ReflectionResult drop_reflections(const std::vector<Obstacle>& obstacles,
 /// false outside the image.
 bool left_pixel(const LeftImage& left, double u, double v, Eigen::Vector3d& bgr);
 
+/// Pixels read from the left image, for their per-channel median (robust to a stray object or glint).
+struct ColourSamples {
+  std::vector<double> channel[3];
+  /// Adds the pixel at rectified (u, v) (left_pixel); nothing outside the image.
+  void add(const LeftImage& left, double u, double v);
+  /// The per-channel median; false with fewer than 8 pixels.
+  bool median(Eigen::Vector3d& bgr);
+};
+
 /// Mean BGR (0-1) of the left-image pixels of `points` (camera frame; at most max_samples evenly
 /// spaced, those with v >= min_row_px only); false when none falls in the image.
 bool mean_point_colour(const std::vector<Point3f>& points, const Eigen::Matrix<double, 3, 4>& p1,
