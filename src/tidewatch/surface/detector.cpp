@@ -341,10 +341,13 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
   if (geometry_) {
     result.boxes = project_obstacles(result.obstacles, result.frame, geometry_->p1, geometry_->image_size.width,
                                      geometry_->image_size.height, config_.boxes, &result.water_level);
+    // The colour left image the mirror test and the colour growth read (none: they do nothing).
+    const cv::Mat disparity = disparity16 != nullptr ? *disparity16 : cv::Mat();
+    const LeftImage image = left == nullptr
+                                ? LeftImage{}
+                                : LeftImage{*left, geometry_->left_map_x, geometry_->left_map_y, disparity, geometry_->q};
     // Not in the paper: boxes that are a farther obstacle's reflection (the mirror test).
     if (left != nullptr) {
-      const LeftImage image{*left, geometry_->left_map_x, geometry_->left_map_y,
-                            disparity16 != nullptr ? *disparity16 : cv::Mat(), geometry_->q};
       result.reflections = drop_reflections(result.obstacles, geometry_->p1, result.plane.offset(), image,
                                             config_.reflections, result.boxes);
     }
@@ -360,7 +363,6 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     }
     // Not in the paper: boxes widened over the unmatched pixels of their obstacle's colour (colour_growth.hpp).
     if (matched && left != nullptr && config_.colour_growth.enabled) {
-      const LeftImage image{*left, geometry_->left_map_x, geometry_->left_map_y, cv::Mat(), geometry_->q};
       result.colour_growth = grow_boxes_by_colour(result.obstacles, *matched, image, config_.colour_growth, result.boxes);
     }
   }
