@@ -5,7 +5,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include <stdexcept>
+#include <string>
 
+#include "support/expect_error.hpp"
 #include "tidewatch/surface/colour_growth.hpp"
 
 namespace ts = tidewatch::surface;
@@ -127,12 +129,7 @@ TEST(ColourGrowth, LeavesBoxesWithoutColourEvidenceAlone) {
 
 TEST(ColourGrowth, RejectsBadOptionsAndMismatchedInputs) {
   const auto expect_throw = [](const ts::ColourGrowthOptions& o, const std::string& field) {
-    try {
-      ts::validate(o);
-      ADD_FAILURE() << "no throw for " << field;
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
-    }
+    tidewatch::testing::expect_error_naming<std::invalid_argument>([&] { ts::validate(o); }, field);
   };
   ts::ColourGrowthOptions o;
   o.max_growth_widths = 0.0;
