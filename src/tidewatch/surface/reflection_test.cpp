@@ -55,10 +55,12 @@ namespace {
 
 /// Per-channel median of the water beside `box`: a grid of pixels in a strip on each side, from `from`
 /// to `to` box widths off the box, over the box's rows. False with fewer than 8 pixels.
-bool water_colour(const LeftImage& left, const ImageBox& box, double from, double to, Eigen::Vector3d& bgr) {
+bool water_colour(const LeftImage& left, const ImageBox& box, double from, double to, Eigen::Vector3d& bgr,
+                  WaterSides sides = WaterSides::kBoth) {
   constexpr int kGrid = 8;
   ColourSamples samples;
   for (const double side : {-1.0, 1.0}) {
+    if ((side < 0 && sides == WaterSides::kRight) || (side > 0 && sides == WaterSides::kLeft)) continue;
     const double edge = side < 0 ? box.x : box.x + box.width;
     for (int i = 0; i < kGrid; ++i) {
       const double off = (from + (to - from) * (i + 0.5) / kGrid) * box.width;
@@ -164,6 +166,64 @@ bool mean_point_colour(const std::vector<Point3f>& points, const Eigen::Matrix<d
   return true;
 }
 
+ReflectionCheck check_reflection(const Obstacle& candidate, const ImageBox& b, const std::vector<Obstacle>& obstacles,
+                                 const std::vector<ImageBox>& boxes, const std::vector<bool>& kept, std::size_t self,
+                                 const Eigen::Matrix<double, 3, 4>& p1, const LeftImage& left,
+                                 const ReflectionOptions& options, WaterSides water_sides) {
+  constexpr int kSamples = 256;
+  ReflectionCheck check;
+  if (!options.enabled || left.image.empty() || left.image.type() != CV_8UC3) return check;
+  // The object above it: the nearest (in range) of the farther kept boxes in mirror geometry.
+  for (std::size_t j = 0; j < obstacles.size(); ++j) {
+    if (j == self || !kept[j] || obstacles[j].range_m < candidate.range_m + options.min_range_gap_m) continue;
+    if (!mirror_geometry(b, boxes[j], options)) continue;
+    if (check.object < 0 || obstacles[j].range_m < obstacles[static_cast<std::size_t>(check.object)].range_m) {
+      check.object = static_cast<int>(j);
+    }
+  }
+  if (check.object < 0 && !options.use_image_above) return check;
+  check.checked = true;
+  Eigen::Vector3d A, B, W;
+  bool have_object_colour = false;
+  if (check.object >= 0) {
+    const Obstacle& a = obstacles[static_cast<std::size_t>(check.object)];
+    const ImageBox& ab = boxes[static_cast<std::size_t>(check.object)];
+    const double lower_rows_from = ab.y + ab.height * (1.0 - options.lower_rows_fraction);
+    have_object_colour = mean_point_colour(a.member_points, p1, left, lower_rows_from, kSamples, A);
+  } else {
+    const ImageBox strip = strip_above(b, options.above_rows_fraction);
+    check.strip_depth_m = strip_depth(left, strip);
+    have_object_colour = check.strip_depth_m >= candidate.centre.z() + options.min_range_gap_m &&
+                         strip_colour(left, strip, A);
+    // The strip must be an object, not more water: against the water beside the strip itself (the
+    // water's colour changes with range, so the water beside the candidate is not the reference).
+    Eigen::Vector3d water_above;
+    if (have_object_colour &&
+        water_colour(left, strip, options.water_strip_from, options.water_strip_to, water_above, water_sides)) {
+      check.strip_contrast = (A - water_above).norm();
+      have_object_colour = check.strip_contrast >= options.min_contrast;
+    } else {
+      have_object_colour = false;
+    }
+  }
+  if (!have_object_colour || !mean_point_colour(candidate.member_points, p1, left, -1e300, kSamples, B) ||
+      !water_colour(left, b, options.water_strip_from, options.water_strip_to, W, water_sides)) {
+    return check;
+  }
+  const Eigen::Vector3d object = A - W, seen = B - W;
+  check.contrast = object.norm();
+  if (check.contrast < options.min_contrast) return check;
+  check.colour_share = seen.dot(object) / object.squaredNorm();
+  check.colour_residual = (seen - check.colour_share * object).norm() / check.contrast;
+  double max_residual = options.max_colour_residual;
+  if (check.object >= 0 && b.height >= options.mirror_height_fraction * boxes[static_cast<std::size_t>(check.object)].height) {
+    max_residual = std::max(max_residual, options.mirror_colour_residual);
+  }
+  check.reflection = check.colour_share >= options.min_colour_share && check.colour_share <= options.max_colour_share &&
+                     check.colour_residual <= max_residual;
+  return check;
+}
+
 ReflectionResult drop_reflections(const std::vector<Obstacle>& obstacles,
                                   const Eigen::Matrix<double, 3, 4>& p1, double camera_height_m,
                                   const LeftImage& left, const ReflectionOptions& options, BoxResult& boxes) {
@@ -179,61 +239,12 @@ ReflectionResult drop_reflections(const std::vector<Obstacle>& obstacles,
                               left.map_x.size() != left.map_y.size())) {
     throw std::invalid_argument("drop_reflections: rectification maps must be two CV_32F maps of one size");
   }
-  constexpr int kSamples = 256;
   // Judged against the boxes kept before this test, so that the order of the obstacles does not matter.
   const std::vector<bool> kept = boxes.kept;
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
     if (!kept[i] || !(obstacles[i].max_plane.z() < camera_height_m)) continue;
-    const ImageBox& b = boxes.boxes[i];
     ReflectionCheck& check = result.checks[i];
-    // The object above it: the nearest (in range) of the farther kept boxes in mirror geometry.
-    for (std::size_t j = 0; j < obstacles.size(); ++j) {
-      if (j == i || !kept[j] || obstacles[j].range_m < obstacles[i].range_m + options.min_range_gap_m) continue;
-      if (!mirror_geometry(b, boxes.boxes[j], options)) continue;
-      if (check.object < 0 || obstacles[j].range_m < obstacles[static_cast<std::size_t>(check.object)].range_m) {
-        check.object = static_cast<int>(j);
-      }
-    }
-    if (check.object < 0 && !options.use_image_above) continue;
-    check.checked = true;
-    Eigen::Vector3d A, B, W;
-    bool have_object_colour = false;
-    if (check.object >= 0) {
-      const Obstacle& a = obstacles[static_cast<std::size_t>(check.object)];
-      const ImageBox& ab = boxes.boxes[static_cast<std::size_t>(check.object)];
-      const double lower_rows_from = ab.y + ab.height * (1.0 - options.lower_rows_fraction);
-      have_object_colour = mean_point_colour(a.member_points, p1, left, lower_rows_from, kSamples, A);
-    } else {
-      const ImageBox strip = strip_above(b, options.above_rows_fraction);
-      check.strip_depth_m = strip_depth(left, strip);
-      have_object_colour = check.strip_depth_m >= obstacles[i].centre.z() + options.min_range_gap_m &&
-                           strip_colour(left, strip, A);
-      // The strip must be an object, not more water: against the water beside the strip itself (the
-      // water's colour changes with range, so the water beside the candidate is not the reference).
-      Eigen::Vector3d water_above;
-      if (have_object_colour && water_colour(left, strip, options.water_strip_from, options.water_strip_to, water_above)) {
-        check.strip_contrast = (A - water_above).norm();
-        have_object_colour = check.strip_contrast >= options.min_contrast;
-      } else {
-        have_object_colour = false;
-      }
-    }
-    if (!have_object_colour || !mean_point_colour(obstacles[i].member_points, p1, left, -1e300, kSamples, B) ||
-        !water_colour(left, b, options.water_strip_from, options.water_strip_to, W)) {
-      continue;
-    }
-    const Eigen::Vector3d object = A - W, candidate = B - W;
-    check.contrast = object.norm();
-    if (check.contrast < options.min_contrast) continue;
-    check.colour_share = candidate.dot(object) / object.squaredNorm();
-    check.colour_residual = (candidate - check.colour_share * object).norm() / check.contrast;
-    double max_residual = options.max_colour_residual;
-    if (check.object >= 0 &&
-        b.height >= options.mirror_height_fraction * boxes.boxes[static_cast<std::size_t>(check.object)].height) {
-      max_residual = std::max(max_residual, options.mirror_colour_residual);
-    }
-    check.reflection = check.colour_share >= options.min_colour_share && check.colour_share <= options.max_colour_share &&
-                       check.colour_residual <= max_residual;
+    check = check_reflection(obstacles[i], boxes.boxes[i], obstacles, boxes.boxes, kept, i, p1, left, options);
     if (check.reflection) {
       boxes.kept[i] = false;
       ++result.dropped;

@@ -115,6 +115,19 @@ struct LeftImage {
   cv::Matx44d q = cv::Matx44d::zeros();  ///< disparity-to-depth matrix for disparity16
 };
 
+/// Which strips beside a candidate's box give the water's colour: both (the test's), or only the left or
+/// the right one (a candidate with its own object on the other side, skirt_test.hpp).
+enum class WaterSides { kBoth, kLeft, kRight };
+
+/// The test of one candidate (its members and image box) against the objects `obstacles` with their boxes
+/// (those with `kept` set can be the object it mirrors; `self`, its own index there or any larger number,
+/// is never its object). What drop_reflections does for each kept box below the camera; `checked` false
+/// when disabled or without a colour image.
+ReflectionCheck check_reflection(const Obstacle& candidate, const ImageBox& box, const std::vector<Obstacle>& obstacles,
+                                 const std::vector<ImageBox>& boxes, const std::vector<bool>& kept, std::size_t self,
+                                 const Eigen::Matrix<double, 3, 4>& p1, const LeftImage& left,
+                                 const ReflectionOptions& options, WaterSides water_sides = WaterSides::kBoth);
+
 /// Runs the test on the kept boxes of `boxes` (which it updates: reflections are no longer kept) and
 /// returns the per-obstacle checks. `camera_height_m`: the camera's height above the plane. Obstacles
 /// and boxes must have the same size. A grey or empty image gives no checks and drops nothing.
