@@ -115,8 +115,9 @@ BENCHMARK(BM_StereoBM)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTi
 // epsilon everywhere, no hidden-base rule), 3 the eleventh session's defaults (no enclosure test), 4 the
 // twelfth session's (no thinning of near points), 5 the thirteenth session's (no upright points below the
 // cut, no flank growth), 6 the fifteenth session's (box tops from the cuboid, one mirror residual), 7 the
-// sixteenth session's (box bottoms at the plane, no mirror height floor, no colour growth). 2-4 do not
-// thin; 2-5 have neither of 5's stages; 2-6 have neither of 6's; 2-7 have none of 7's.
+// sixteenth session's (box bottoms at the plane, no mirror height floor, no colour growth), 8 the
+// seventeenth session's (no skirt test). 2-4 do not thin; 2-5 have neither of 5's stages; 2-6 have
+// neither of 6's; 2-7 have none of 7's; 2-8 have no skirt test.
 void BM_PostStereo_RenderedCloud(benchmark::State& state) {
   const Frames& f = rendered_frames();
   const auto& stereo = stereo_results();
@@ -136,7 +137,8 @@ void BM_PostStereo_RenderedCloud(benchmark::State& state) {
     config.boxes.top_from_members = false;
     config.reflections.mirror_colour_residual = config.reflections.max_colour_residual;
   }
-  if (state.range(0) >= 2) {
+  if (state.range(0) >= 2) config.skirts.enabled = false;
+  if (state.range(0) >= 2 && state.range(0) <= 7) {
     config.boxes.bottom_at_water_level = false;
     config.reflections.min_mirror_height_fraction = 0.0;
     config.colour_growth.enabled = false;
@@ -155,7 +157,7 @@ void BM_PostStereo_RenderedCloud(benchmark::State& state) {
   report_stages(state, t);
   state.counters["points"] = static_cast<double>(points);
 }
-BENCHMARK(BM_PostStereo_RenderedCloud)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Arg(4)->Arg(5)->Arg(6)->Arg(7)
+BENCHMARK(BM_PostStereo_RenderedCloud)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Arg(4)->Arg(5)->Arg(6)->Arg(7)->Arg(8)
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Stages after stereo on a ray-cast cloud with one point per pixel of 1278x958 and obstacles, plus a

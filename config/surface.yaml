@@ -122,6 +122,14 @@ bridge:
   min_unmatched_share: 0.4  # ... and at least this share unmatched (the plain body); a number in [0, 1]
   occluded_gaps: true  # stereo only, whether or not enabled: also join two boxes at one depth across a gap hidden by something nearer (a boat with a buoy in front of its middle); true or false
   min_occluded_share: 0.5  # occluded_gaps: at least this share of the gap's pixels matched nearer than both obstacles (by the support test's margin); a number in [0.01, 1]
+skirts:
+  enabled: true  # not in the paper, stereo with a colour image and the mirror test on: the low ends of a tall object (a reflection patch the flood fill joined to its side) are put to the mirror test on their own and cut off when judged reflections; true or false
+  min_object_height_m: 0.6  # only objects at least this tall above the local water level have skirts [m]; a number in [0, 100]
+  slice_m: 0.1  # slice width across the viewing direction [m]; a number in [0.001, 10]
+  max_skirt_height_m: 0.4  # a low slice's highest member is at most this above the water ... [m]; a number in [0.001, 100]
+  max_height_fraction: 0.4  # ... and at most this share of the object's height; a number in [0.001, 1]
+  min_skirt_width_m: 0.15  # the run of low slices at an end of the object is a skirt when at least this wide ... [m]; a number in [0, 100]
+  min_skirt_points: 10  # ... and holding at least this many members; an integer in [1, 10000000]
 colour_growth:
   enabled: true  # not in the paper, stereo with a colour image: a kept box is widened sideways over the unmatched pixels of its obstacle's colour (the plain body block matching leaves unmatched); true or false
   max_growth_widths: 2  # at most this many box widths on each side; a number in [0.01, 100]

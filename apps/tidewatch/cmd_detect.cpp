@@ -105,6 +105,7 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
   j["unseen_base"] = {{"kept", r.kept_unseen_base}, {"widened", r.widened_unseen}};
   j["flanks"] = {{"widened", r.widened_flanks}};
   j["colour_growth"] = {{"grown", r.colour_growth.grown}};
+  j["skirts"] = {{"found", r.skirts.found}, {"dropped", r.skirts.dropped}};
   j["upright_points"] = r.upright_points;
   j["hidden_base"] = {{"kept", r.kept_hidden_base}};
   json obs = json::array();

@@ -394,6 +394,29 @@ TEST(DetectorStereo, ColourGrowthWidensAHalfMatchedBuoy) {
   }
 }
 
+// Open seed 73, frames 5 and 9: a spar buoy 4.6 m away stands in the reflection of a boat 15 m away,
+// a low patch of false matches that the flood fill joins to the buoy's sides; its box is 2.5-2.8 times
+// the buoy's width (IoU 0.35 and 0.38). The skirt test (skirt_test.hpp, skirts.*, on by default) cuts the
+// reflected patches off (IoU 0.53 and 0.69 measured).
+TEST(DetectorStereo, SkirtTestCutsAReflectionOffASparBuoy) {
+  ts::SurfaceConfig off;
+  off.skirts.enabled = false;
+  WithAndWithout ab(73, 10, off);
+  for (const int i : {5, 9}) {
+    const auto [f, a, b] = ab.run(i);
+    const auto found = truth_index(f, "buoy", 4.6, 0.3);
+    ASSERT_TRUE(found) << "frame " << i << ": the scene changed";
+    const std::size_t at = *found;
+    EXPECT_GE(a.skirts.dropped, 1) << "frame " << i;
+    EXPECT_EQ(b.skirts.found, 0) << "frame " << i;
+    const auto sa = sim::score_frame(f.truth, a.boxes.kept_rects());
+    const auto sb = sim::score_frame(f.truth, b.boxes.kept_rects());
+    EXPECT_TRUE(sa.obstacles[at].matched) << "frame " << i << ", IoU " << sa.obstacles[at].best_iou;
+    EXPECT_FALSE(sb.obstacles[at].matched) << "frame " << i << ", IoU " << sb.obstacles[at].best_iou;
+    EXPECT_GT(sa.tp, sb.tp) << "frame " << i;
+  }
+}
+
 // Open seed 23, frames 11-13: a swimmer 11.7 m away whose head rises 0.2 m, against a cut of 0.16 m
 // there. Step 7 keeps only its top, too few points for the density test; the upright points below the
 // cut (upright_points.hpp) bring its lower part, and with the flank growth its box is the head's.

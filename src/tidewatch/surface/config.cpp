@@ -268,6 +268,22 @@ void SurfaceConfig::describe(ParamList& list) {
              "support test's margin)");
   }
   {
+    ScopedPrefix s(list, "skirts");
+    list.add("enabled", &skirts.enabled,
+             "not in the paper, stereo with a colour image and the mirror test on: the low ends of a tall object (a "
+             "reflection patch the flood fill joined to its side) are put to the mirror test on their own and cut off "
+             "when judged reflections");
+    list.add("min_object_height_m", &skirts.min_object_height_m, 0.0, 100.0, "m",
+             "only objects at least this tall above the local water level have skirts");
+    list.add("slice_m", &skirts.slice_m, 1e-3, 10.0, "m", "slice width across the viewing direction");
+    list.add("max_skirt_height_m", &skirts.max_skirt_height_m, 1e-3, 100.0, "m",
+             "a low slice's highest member is at most this above the water ...");
+    list.add("max_height_fraction", &skirts.max_height_fraction, 1e-3, 1.0, "1", "... and at most this share of the object's height");
+    list.add("min_skirt_width_m", &skirts.min_skirt_width_m, 0.0, 100.0, "m",
+             "the run of low slices at an end of the object is a skirt when at least this wide ...");
+    list.add("min_skirt_points", &skirts.min_skirt_points, 1, 10000000, "1", "... and holding at least this many members");
+  }
+  {
     ScopedPrefix s(list, "colour_growth");
     list.add("enabled", &colour_growth.enabled,
              "not in the paper, stereo with a colour image: a kept box is widened sideways over the unmatched pixels "
@@ -344,6 +360,7 @@ void SurfaceConfig::validate() const {
   wrap([&] { surface::validate(enclosed); });
   wrap([&] { surface::validate(bridge); });
   wrap([&] { surface::validate(colour_growth); });
+  wrap([&] { surface::validate(skirts); });
   wrap([&] { surface::validate(flanks); });
   wrap([&] { surface::validate(upright); });
   wrap([&] { surface::validate(level); });

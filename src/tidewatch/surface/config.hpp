@@ -5,6 +5,7 @@
 #include "tidewatch/core/params.hpp"
 #include "tidewatch/surface/box_bridge.hpp"
 #include "tidewatch/surface/colour_growth.hpp"
+#include "tidewatch/surface/skirt_test.hpp"
 #include "tidewatch/surface/box_projection.hpp"
 #include "tidewatch/surface/density_grid.hpp"
 #include "tidewatch/surface/enclosed_test.hpp"
@@ -64,6 +65,7 @@ struct SurfaceConfig {
   ObstacleOptions objects;
   BoxOptions boxes;
   ReflectionOptions reflections;  // stereo input with a colour left image only
+  SkirtOptions skirts;            // stereo input with a colour left image only
   EnclosedOptions enclosed;       // stereo input only
   BridgeOptions bridge;           // stereo input only
   ColourGrowthOptions colour_growth;  // stereo input with a colour left image only

@@ -317,6 +317,21 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     result.kept_unseen_base = objects.kept_unseen_base;
     result.kept_hidden_base = objects.kept_hidden_base;
     result.obstacles = std::move(objects.obstacles);
+    // Not in the paper: reflection patches the flood fill joined to an object's side (skirt_test.hpp).
+    if (geometry_ && left != nullptr && config_.skirts.enabled && config_.reflections.enabled) {
+      const LeftImage image = left_image(*left, disparity16);
+      SkirtInput skirt;
+      skirt.frame = &result.frame;
+      skirt.p1 = geometry_->p1;
+      skirt.image_width = geometry_->image_size.width;
+      skirt.image_height = geometry_->image_size.height;
+      skirt.camera_height_m = result.plane.offset();
+      skirt.water_level = &result.water_level;
+      skirt.left = &image;
+      skirt.boxes = config_.boxes;
+      skirt.reflections = config_.reflections;
+      result.skirts = cut_reflected_skirts(result.obstacles, skirt, config_.skirts);
+    }
     // Stereo: objects kept over an unmatched window are widened over their unmatched bodies.
     if (matched) {
       result.widened_unseen =
@@ -342,10 +357,7 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     result.boxes = project_obstacles(result.obstacles, result.frame, geometry_->p1, geometry_->image_size.width,
                                      geometry_->image_size.height, config_.boxes, &result.water_level);
     // The colour left image the mirror test and the colour growth read (none: they do nothing).
-    const cv::Mat disparity = disparity16 != nullptr ? *disparity16 : cv::Mat();
-    const LeftImage image = left == nullptr
-                                ? LeftImage{}
-                                : LeftImage{*left, geometry_->left_map_x, geometry_->left_map_y, disparity, geometry_->q};
+    const LeftImage image = left == nullptr ? LeftImage{} : left_image(*left, disparity16);
     // Not in the paper: boxes that are a farther obstacle's reflection (the mirror test).
     if (left != nullptr) {
       result.reflections = drop_reflections(result.obstacles, geometry_->p1, result.plane.offset(), image,

@@ -44,6 +44,7 @@ struct DetectionResult {
   std::vector<Obstacle> obstacles; ///< Obstacles (MeanMinMax), nearest first
   BoxResult boxes;                 ///< per obstacle; empty when no camera projection is known
   ReflectionResult reflections;    ///< the mirror test per obstacle (stereo with a colour left image only)
+  SkirtResult skirts;              ///< reflection patches cut off the objects' sides (stereo, colour; skirts.*)
   EnclosedResult enclosed;         ///< the enclosure test per obstacle (stereo only; enclosed.*)
   BridgeResult bridge;             ///< boxes joined across unmatched gaps (stereo only; bridge.*)
   ColourGrowthResult colour_growth;  ///< boxes widened over their obstacle's colour (stereo; colour_growth.*)
@@ -96,6 +97,12 @@ class SurfaceDetector {
   /// `left`: the colour left image for the mirror test, else null.
   void detect_from_cloud(const std::vector<Point3f>& cloud, bool apply_range, const std::optional<ImuAttitude>& imu,
                          const cv::Mat* disparity16, const cv::Mat* left, DetectionResult& result);
+  /// The colour left image as the mirror test reads it (through the rectification maps; with the
+  /// disparities, when given, for its depth lookups). Stereo input only.
+  LeftImage left_image(const cv::Mat& left, const cv::Mat* disparity16) const {
+    return LeftImage{left, geometry_->left_map_x, geometry_->left_map_y,
+                     disparity16 != nullptr ? *disparity16 : cv::Mat(), geometry_->q};
+  }
 
   SurfaceConfig config_;
   DensityOptions density_options_;
