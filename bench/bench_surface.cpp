@@ -116,8 +116,8 @@ BENCHMARK(BM_StereoBM)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTi
 // twelfth session's (no thinning of near points), 5 the thirteenth session's (no upright points below the
 // cut, no flank growth), 6 the fifteenth session's (box tops from the cuboid, one mirror residual), 7 the
 // sixteenth session's (box bottoms at the plane, no mirror height floor, no colour growth), 8 the
-// seventeenth session's (no skirt test). 2-4 do not thin; 2-5 have neither of 5's stages; 2-6 have
-// neither of 6's; 2-7 have none of 7's; 2-8 have no skirt test.
+// seventeenth session's (no skirt test, no occluder boxes in the bridging). 2-4 do not thin; 2-5 have
+// neither of 5's stages; 2-6 have neither of 6's; 2-7 have none of 7's; 2-8 none of 8's.
 void BM_PostStereo_RenderedCloud(benchmark::State& state) {
   const Frames& f = rendered_frames();
   const auto& stereo = stereo_results();
@@ -137,7 +137,10 @@ void BM_PostStereo_RenderedCloud(benchmark::State& state) {
     config.boxes.top_from_members = false;
     config.reflections.mirror_colour_residual = config.reflections.max_colour_residual;
   }
-  if (state.range(0) >= 2) config.skirts.enabled = false;
+  if (state.range(0) >= 2) {
+    config.skirts.enabled = false;
+    config.bridge.occluder_boxes = false;
+  }
   if (state.range(0) >= 2 && state.range(0) <= 7) {
     config.boxes.bottom_at_water_level = false;
     config.reflections.min_mirror_height_fraction = 0.0;

@@ -123,6 +123,8 @@ surface:
     min_unmatched_share: 0.4  # ... and at least this share unmatched (the plain body); a number in [0, 1]
     occluded_gaps: true  # stereo only, whether or not enabled: also join two boxes at one depth across a gap hidden by something nearer (a boat with a buoy in front of its middle); true or false
     min_occluded_share: 0.5  # occluded_gaps: at least this share of the gap's pixels matched nearer than both obstacles (by the support test's margin); a number in [0.01, 1]
+    occluder_boxes: true  # occluded_gaps: an unmatched gap pixel inside the box of a kept obstacle nearer than both counts as hidden (the plain body of a buoy in front); true or false
+    min_occluder_cover: 0.8  # occluder_boxes: ... when those boxes cover at least this share of the gap's pixels; a number in [0.01, 1]
   skirts:
     enabled: true  # not in the paper, stereo with a colour image and the mirror test on: the low ends of a tall object (a reflection patch the flood fill joined to its side) are put to the mirror test on their own and cut off when judged reflections; true or false
     min_object_height_m: 0.6  # only objects at least this tall above the local water level have skirts [m]; a number in [0, 100]

@@ -244,6 +244,67 @@ TEST(BoxBridge, GapPartlyInFrontOrSeenThroughKeepsTwoBoxes) {
   EXPECT_EQ(run(f, t, defaults).joined, 0);
 }
 
+// Obstacle 2: a buoy at 9 m in front of the gap, box `buoy_box` (rows of the whole gap). The matcher
+// left the gap unmatched where the buoy's plain body is (`unmatched` of its columns, from the left), the
+// rest matched on the boat.
+Case with_buoy(const cv::Rect& buoy_box) {
+  Case c = body_and_sliver(kBody, kSliver);
+  c.obstacles.push_back(obstacle(9.0, 9.4, 2000));
+  c.boxes.boxes.push_back(box_of(buoy_box));
+  c.boxes.kept.push_back(true);
+  return c;
+}
+
+TEST(BoxBridge, AnUnmatchedGapInsideANearerObstaclesBoxIsHidden) {
+  const ts::BridgeOptions defaults;
+  ASSERT_TRUE(defaults.occluder_boxes);
+  // The whole gap unmatched: no pixel is matched nearer, but all lie in the buoy's box.
+  const Scene s = split_hull(1.0, 0.0);
+  const cv::Rect buoy(kGap.x - 5, kGap.y - 60, kGap.width + 10, kGap.height + 80);
+  Case c = with_buoy(buoy);
+  const auto r = run(c, s, defaults);
+  EXPECT_EQ(r.joined, 1);
+  EXPECT_EQ(r.joined_into[1], 0);
+  EXPECT_NEAR(r.gap_nearer[1], 1.0, 1e-9);
+  EXPECT_TRUE(c.boxes.kept[2]);  // the buoy keeps its own box
+  // Without the rule, or with the buoy dropped (not kept), or farther than both: two boxes.
+  ts::BridgeOptions off = defaults;
+  off.occluder_boxes = false;
+  Case d = with_buoy(buoy);
+  EXPECT_EQ(run(d, s, off).joined, 0);
+  Case e = with_buoy(buoy);
+  e.boxes.kept[2] = false;
+  EXPECT_EQ(run(e, s, defaults).joined, 0);
+  Case f = with_buoy(buoy);
+  f.obstacles[2] = obstacle(25.0, 25.5, 2000);
+  EXPECT_EQ(run(f, s, defaults).joined, 0);
+}
+
+TEST(BoxBridge, AnOccluderCoveringHalfTheGapDoesNotHideIt) {
+  // The buoy's box covers the gap's first 36 of 71 columns (half); the rest of the gap is unmatched
+  // too, and not inside any box: under min_occluder_cover (0.8), nothing is counted as hidden.
+  const Scene s = split_hull(1.0, 0.0);
+  const cv::Rect half(kGap.x, kGap.y - 60, 36, kGap.height + 80);
+  Case c = with_buoy(half);
+  const auto r = run(c, s, ts::BridgeOptions{});
+  EXPECT_EQ(r.joined, 0);
+  ts::BridgeOptions loose;
+  loose.min_occluder_cover = 0.5;
+  Case d = with_buoy(half);
+  EXPECT_EQ(run(d, s, loose).joined, 1);  // 36 / 71 hidden: at least min_occluded_share
+}
+
+TEST(BoxBridge, AnOccluderBoxedBeyondTheTwoIsNotBetweenThem) {
+  // A nearer obstacle boxed across the image (a pier's near end) covers the gap but reaches beyond the
+  // columns the two boxes span (270-505): not counted as standing between them.
+  const Scene s = split_hull(1.0, 0.0);
+  Case c = with_buoy(cv::Rect(200, kGap.y - 60, 400, kGap.height + 80));
+  EXPECT_EQ(run(c, s, ts::BridgeOptions{}).joined, 0);
+  // Within the span: counted.
+  Case d = with_buoy(cv::Rect(kSliver.x, kGap.y - 60, kBody.x + kBody.width - kSliver.x, kGap.height + 80));
+  EXPECT_EQ(run(d, s, ts::BridgeOptions{}).joined, 1);
+}
+
 TEST(BoxBridge, OffByDefault) {
   EXPECT_FALSE(ts::BridgeOptions{}.enabled);
   const Scene s = split_hull(0.5, 0.0);
@@ -257,6 +318,9 @@ TEST(BoxBridge, BadOptionsAndSizesAreErrors) {
   ts::BridgeOptions o;
   o.max_gap_m = 0.0;
   expect_error_naming<std::invalid_argument>([&] { ts::validate(o); }, "bridge.max_gap_m");
+  o = {};
+  o.min_occluder_cover = 0.0;
+  expect_error_naming<std::invalid_argument>([&] { ts::validate(o); }, "bridge.min_occluder_cover");
   o = {};
   o.max_farther_share = 1.0;
   expect_error_naming<std::invalid_argument>([&] { ts::validate(o); }, "bridge.max_farther_share");

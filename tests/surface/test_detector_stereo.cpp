@@ -320,13 +320,16 @@ TEST(DetectorStereo, EnclosureTestDropsAPatchOnABoat) {
   }
 }
 
-// Open seed 24, frames 0 and 16: a boat 18.8 m away is found as its body and a sliver of its far end,
-// with its plain hull unmatched between them; the sliver was a false positive. Bridging the gap gives
-// one box: fewer false positives, the same true positives.
-TEST(DetectorStereo, BridgeJoinsASplitHull) {
-  ts::SurfaceConfig on;
-  on.bridge.enabled = true;  // off by default
-  WithAndWithout ab(24, 20, ts::SurfaceConfig{}, on);
+// Open seed 24, frames 0 and 16: a boat 18.8 m away behind a red spar buoy 8.1 m away is found as its
+// body and a sliver of its bow, with the buoy between them; the matcher left the buoy's plain body
+// unmatched, so few of the gap's pixels are matched nearer. With bridge.occluder_boxes (on by default)
+// the gap's unmatched pixels inside the buoy's box count as hidden and the occluded-gap rule joins the
+// two: the sliver was a false positive. (The unmatched-body rule, bridge.enabled, off by default, joins
+// them too; this scene was its example.)
+TEST(DetectorStereo, BridgeJoinsAHullSplitByAPlainBuoy) {
+  ts::SurfaceConfig off;
+  off.bridge.occluder_boxes = false;
+  WithAndWithout ab(24, 20, off);
   for (const int i : {0, 16}) {
     const auto [f, a, b] = ab.run(i);
     EXPECT_GE(a.bridge.joined, 1) << "frame " << i;

@@ -21,6 +21,8 @@ void validate(const BridgeOptions& o) {
     bad("min_unmatched_share", o.min_unmatched_share, "[0, 1]");
   if (!(o.min_occluded_share > 0.0 && o.min_occluded_share <= 1.0))
     bad("min_occluded_share", o.min_occluded_share, "(0, 1]");
+  if (!(o.min_occluder_cover > 0.0 && o.min_occluder_cover <= 1.0))
+    bad("min_occluder_cover", o.min_occluder_cover, "(0, 1]");
 }
 
 BridgeResult bridge_unmatched_gaps(const std::vector<Obstacle>& obstacles, const MatchedMask& mask,
@@ -85,7 +87,37 @@ BridgeResult bridge_unmatched_gaps(const std::vector<Obstacle>& obstacles, const
           options.enabled && static_cast<double>(gap.area() - matched) >= options.min_unmatched_share * area;
       const double near_z = std::min(a.range_m, b.range_m);
       const double nearer_than_m = near_z - tolerance_m - 3.0 * near_z * near_z * depth_spread_per_m2;
-      const long nearer = nearer_than_m > 0.0 ? nearer_pixels(window, mask, nearer_than_m) : 0;
+      long nearer = nearer_than_m > 0.0 ? nearer_pixels(window, mask, nearer_than_m) : 0;
+      // ... and, with occluder_boxes, the unmatched pixels inside the box of a kept obstacle nearer than
+      // both (the plain body of a buoy in front, which the matcher left).
+      if (options.occluded_gaps && options.occluder_boxes && nearer_than_m > 0.0) {
+        // Only obstacles standing between the two: their boxes within the columns the two span (a pier's
+        // near end boxed across the whole image is in front of everything).
+        const double span_lo = std::min(ba.x, bb.x), span_hi = std::max(ba.x + ba.width, bb.x + bb.width);
+        std::vector<cv::Rect> occluders;
+        for (std::size_t k = 0; k < obstacles.size(); ++k) {
+          if (k == ai || k == bi || !boxes.kept[k] || !(obstacles[k].range_m < nearer_than_m)) continue;
+          const ImageBox& ok = boxes.boxes[k];
+          if (ok.x < span_lo || ok.x + ok.width > span_hi) continue;
+          const cv::Rect r = boxes.boxes[k].pixel_rect() & gap;
+          if (r.area() > 0) occluders.push_back(r);
+        }
+        long inside = 0, unmatched_inside = 0;
+        for (int v = gap.y; v < gap.y + gap.height && !occluders.empty(); ++v) {
+          const std::uint8_t* row = mask.matched.ptr<std::uint8_t>(v);
+          for (int u = gap.x; u < gap.x + gap.width; ++u) {
+            for (const cv::Rect& r : occluders) {
+              if (r.contains({u, v})) {
+                ++inside;
+                if (!row[u]) ++unmatched_inside;
+                break;
+              }
+            }
+          }
+        }
+        // Only where those boxes cover the gap: a gap half water and half buoy is not hidden.
+        if (static_cast<double>(inside) >= options.min_occluder_cover * area) nearer += unmatched_inside;
+      }
       const bool occluded = options.occluded_gaps && static_cast<double>(nearer) >= options.min_occluded_share * area;
       if (!unmatched_body && !occluded) continue;
       ImageBox& grown = boxes.boxes[ai];

@@ -266,6 +266,11 @@ void SurfaceConfig::describe(ParamList& list) {
     list.add("min_occluded_share", &bridge.min_occluded_share, 0.01, 1.0, "1",
              "occluded_gaps: at least this share of the gap's pixels matched nearer than both obstacles (by the "
              "support test's margin)");
+    list.add("occluder_boxes", &bridge.occluder_boxes,
+             "occluded_gaps: an unmatched gap pixel inside the box of a kept obstacle nearer than both counts as hidden "
+             "(the plain body of a buoy in front)");
+    list.add("min_occluder_cover", &bridge.min_occluder_cover, 0.01, 1.0, "1",
+             "occluder_boxes: ... when those boxes cover at least this share of the gap's pixels");
   }
   {
     ScopedPrefix s(list, "skirts");
