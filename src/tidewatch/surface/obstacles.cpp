@@ -672,11 +672,7 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     for (int idx : o.members) {
       const Eigen::Vector3d q = have_plane_points ? grid.plane_points[static_cast<std::size_t>(idx)].cast<double>()
                                                   : frame.to_plane(points[static_cast<std::size_t>(idx)].cast<double>());
-      const double vx = cb * q.x() - sb * q.y(), vy = sb * q.x() + cb * q.y();
-      min_view.x() = std::min(min_view.x(), vx);
-      max_view.x() = std::max(max_view.x(), vx);
-      min_view.y() = std::min(min_view.y(), vy);
-      max_view.y() = std::max(max_view.y(), vy);
+      grow_view_extents(q, cb, sb, min_view, max_view);
     }
     o.min_view = min_view;
     o.max_view = max_view;

@@ -113,12 +113,7 @@ void summarise_members(Obstacle& o, const PlaneFrame& frame) {
   const double cb = std::cos(o.view_bearing_rad), sb = std::sin(o.view_bearing_rad);
   Eigen::Vector3d min_view(inf, inf, min_plane.z()), max_view(-inf, -inf, max_plane.z());
   for (const Point3f& pf : o.member_points) {
-    const Eigen::Vector3d q = frame.to_plane(pf.cast<double>());
-    const double vx = cb * q.x() - sb * q.y(), vy = sb * q.x() + cb * q.y();
-    min_view.x() = std::min(min_view.x(), vx);
-    max_view.x() = std::max(max_view.x(), vx);
-    min_view.y() = std::min(min_view.y(), vy);
-    max_view.y() = std::max(max_view.y(), vy);
+    grow_view_extents(frame.to_plane(pf.cast<double>()), cb, sb, min_view, max_view);
   }
   o.min_view = min_view;
   o.max_view = max_view;
