@@ -97,9 +97,9 @@ BridgeResult bridge_unmatched_gaps(const std::vector<Obstacle>& obstacles, const
         std::vector<cv::Rect> occluders;
         for (std::size_t k = 0; k < obstacles.size(); ++k) {
           if (k == ai || k == bi || !boxes.kept[k] || !(obstacles[k].range_m < nearer_than_m)) continue;
-          const ImageBox& ok = boxes.boxes[k];
-          if (ok.x < span_lo || ok.x + ok.width > span_hi) continue;
-          const cv::Rect r = boxes.boxes[k].pixel_rect() & gap;
+          const ImageBox& occluder = boxes.boxes[k];
+          if (occluder.x < span_lo || occluder.x + occluder.width > span_hi) continue;
+          const cv::Rect r = occluder.pixel_rect() & gap;
           if (r.area() > 0) occluders.push_back(r);
         }
         long inside = 0, unmatched_inside = 0;
