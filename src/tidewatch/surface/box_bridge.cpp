@@ -94,27 +94,16 @@ BridgeResult bridge_unmatched_gaps(const std::vector<Obstacle>& obstacles, const
         // Only obstacles standing between the two: their boxes within the columns the two span (a pier's
         // near end boxed across the whole image is in front of everything).
         const double span_lo = std::min(ba.x, bb.x), span_hi = std::max(ba.x + ba.width, bb.x + bb.width);
-        std::vector<cv::Rect> occluders;
+        cv::Mat covered(gap.size(), CV_8U, cv::Scalar(0));
         for (std::size_t k = 0; k < obstacles.size(); ++k) {
           if (k == ai || k == bi || !boxes.kept[k] || !(obstacles[k].range_m < nearer_than_m)) continue;
           const ImageBox& occluder = boxes.boxes[k];
           if (occluder.x < span_lo || occluder.x + occluder.width > span_hi) continue;
           const cv::Rect r = occluder.pixel_rect() & gap;
-          if (r.area() > 0) occluders.push_back(r);
+          if (r.area() > 0) covered(r - gap.tl()).setTo(255);
         }
-        long inside = 0, unmatched_inside = 0;
-        for (int v = gap.y; v < gap.y + gap.height && !occluders.empty(); ++v) {
-          const std::uint8_t* row = mask.matched.ptr<std::uint8_t>(v);
-          for (int u = gap.x; u < gap.x + gap.width; ++u) {
-            for (const cv::Rect& r : occluders) {
-              if (r.contains({u, v})) {
-                ++inside;
-                if (!row[u]) ++unmatched_inside;
-                break;
-              }
-            }
-          }
-        }
+        const long inside = cv::countNonZero(covered);
+        const long unmatched_inside = inside > 0 ? cv::countNonZero(covered & (mask.matched(gap) == 0)) : 0;
         // Only where those boxes cover the gap: a gap half water and half buoy is not hidden.
         if (static_cast<double>(inside) >= options.min_occluder_cover * area) nearer += unmatched_inside;
       }

@@ -30,11 +30,11 @@
 // and not an unmatched body. With occluder_boxes (on by default), an unmatched gap pixel inside the box
 // of a kept obstacle nearer than both, standing between them (its box within the columns the two boxes
 // span: not a pier's near end boxed across the image, pier seed 3), counts as hidden too, when such
-// boxes cover at least min_occluder_cover (0.8) of the gap: the matcher leaves the plain body of a buoy in front unmatched
-// (open seed 24: a boat 18.8 m away cut by a red spar buoy 8.1 m away, its bow a false positive beside
-// the buoy), and a gap half buoy, half water is not hidden (open seed 41: a boat and a buoy 12 m away
-// with a spar buoy between them over half the gap). A pier cut by a boat moored in front of it is joined the same way; the
-// boat keeps its own box. The obstacles themselves are left as
+// boxes cover at least min_occluder_cover (0.8) of the gap: the matcher leaves the plain body of a buoy
+// in front unmatched (open seed 24: a boat 18.8 m away cut by a red spar buoy 8.1 m away, its bow a
+// false positive beside the buoy), and a gap half buoy, half water is not hidden (open seed 41: a boat
+// and a buoy 12 m away with a spar buoy between them over half the gap). A pier cut by a boat moored in
+// front of it is joined the same way; the boat keeps its own box. The obstacles themselves are left as
 // they are (B stays in the list, its box not kept). Boxes are visited from the fewest member points up,
 // each joined into the first A found in order of decreasing points.
 #include <vector>

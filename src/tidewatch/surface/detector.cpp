@@ -286,6 +286,12 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
 
   // 10-11: Objects <- FloodFill(3Dblobs); Obstacles <- MeanMinMax(Objects).
   t0 = Clock::now();
+  // Stereo: the colour left image the skirt test, the mirror test and the colour growth read, through the
+  // rectification maps, with the disparities for the mirror test's depth lookups (none: they do nothing).
+  const LeftImage image = geometry_ && left != nullptr
+                              ? LeftImage{*left, geometry_->left_map_x, geometry_->left_map_y,
+                                          disparity16 != nullptr ? *disparity16 : cv::Mat(), geometry_->q}
+                              : LeftImage{};
   // Stereo: where the matcher found a disparity, for the unseen- and hidden-base rules and the enclosure test.
   std::optional<MatchedMask> matched;
   {
@@ -319,7 +325,6 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     result.obstacles = std::move(objects.obstacles);
     // Not in the paper: reflection patches the flood fill joined to an object's side (skirt_test.hpp).
     if (geometry_ && left != nullptr && config_.skirts.enabled && config_.reflections.enabled) {
-      const LeftImage image = left_image(*left, disparity16);
       SkirtInput skirt;
       skirt.frame = &result.frame;
       skirt.p1 = geometry_->p1;
@@ -356,8 +361,6 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
   if (geometry_) {
     result.boxes = project_obstacles(result.obstacles, result.frame, geometry_->p1, geometry_->image_size.width,
                                      geometry_->image_size.height, config_.boxes, &result.water_level);
-    // The colour left image the mirror test and the colour growth read (none: they do nothing).
-    const LeftImage image = left == nullptr ? LeftImage{} : left_image(*left, disparity16);
     // Not in the paper: boxes that are a farther obstacle's reflection (the mirror test).
     if (left != nullptr) {
       result.reflections = drop_reflections(result.obstacles, geometry_->p1, result.plane.offset(), image,

@@ -97,12 +97,6 @@ class SurfaceDetector {
   /// `left`: the colour left image for the mirror test, else null.
   void detect_from_cloud(const std::vector<Point3f>& cloud, bool apply_range, const std::optional<ImuAttitude>& imu,
                          const cv::Mat* disparity16, const cv::Mat* left, DetectionResult& result);
-  /// The colour left image as the mirror test reads it (through the rectification maps; with the
-  /// disparities, when given, for its depth lookups). Stereo input only.
-  LeftImage left_image(const cv::Mat& left, const cv::Mat* disparity16) const {
-    return LeftImage{left, geometry_->left_map_x, geometry_->left_map_y,
-                     disparity16 != nullptr ? *disparity16 : cv::Mat(), geometry_->q};
-  }
 
   SurfaceConfig config_;
   DensityOptions density_options_;
