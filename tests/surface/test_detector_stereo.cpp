@@ -128,6 +128,17 @@ std::optional<std::size_t> truth_index(const sim::MaritimeStereoFrame& f, const 
   return std::nullopt;
 }
 
+// Truth `at` of frame `f` (number `i`) is matched with the rule (`with`) and not without it, and the
+// frame has more true positives with it.
+void expect_matched_only_with_the_rule(const sim::MaritimeStereoFrame& f, const ts::DetectionResult& with,
+                                       const ts::DetectionResult& without, std::size_t at, int i) {
+  const auto sa = sim::score_frame(f.truth, with.boxes.kept_rects());
+  const auto sb = sim::score_frame(f.truth, without.boxes.kept_rects());
+  EXPECT_TRUE(sa.obstacles[at].matched) << "frame " << i << ", IoU " << sa.obstacles[at].best_iou;
+  EXPECT_FALSE(sb.obstacles[at].matched) << "frame " << i << ", IoU " << sb.obstacles[at].best_iou;
+  EXPECT_GT(sa.tp, sb.tp) << "frame " << i;
+}
+
 }  // namespace
 
 // The goal is F >= 0.9; it is not reached on the rendered stream (docs/surface.md, measured with
@@ -389,11 +400,7 @@ TEST(DetectorStereo, ColourGrowthWidensAHalfMatchedBuoy) {
     const std::size_t at = *found;
     EXPECT_GE(a.colour_growth.grown, 1) << "frame " << i;
     EXPECT_EQ(b.colour_growth.grown, 0) << "frame " << i;
-    const auto sa = sim::score_frame(f.truth, a.boxes.kept_rects());
-    const auto sb = sim::score_frame(f.truth, b.boxes.kept_rects());
-    EXPECT_TRUE(sa.obstacles[at].matched) << "frame " << i << ", IoU " << sa.obstacles[at].best_iou;
-    EXPECT_FALSE(sb.obstacles[at].matched) << "frame " << i << ", IoU " << sb.obstacles[at].best_iou;
-    EXPECT_GT(sa.tp, sb.tp) << "frame " << i;
+    expect_matched_only_with_the_rule(f, a, b, at, i);
   }
 }
 
@@ -412,11 +419,7 @@ TEST(DetectorStereo, SkirtTestCutsAReflectionOffASparBuoy) {
     const std::size_t at = *found;
     EXPECT_GE(a.skirts.dropped, 1) << "frame " << i;
     EXPECT_EQ(b.skirts.found, 0) << "frame " << i;
-    const auto sa = sim::score_frame(f.truth, a.boxes.kept_rects());
-    const auto sb = sim::score_frame(f.truth, b.boxes.kept_rects());
-    EXPECT_TRUE(sa.obstacles[at].matched) << "frame " << i << ", IoU " << sa.obstacles[at].best_iou;
-    EXPECT_FALSE(sb.obstacles[at].matched) << "frame " << i << ", IoU " << sb.obstacles[at].best_iou;
-    EXPECT_GT(sa.tp, sb.tp) << "frame " << i;
+    expect_matched_only_with_the_rule(f, a, b, at, i);
   }
 }
 
