@@ -108,6 +108,13 @@ surface:
     mirror_height_fraction: 0.5  # see mirror_colour_residual (swimmers in front of boats: 0.12-0.36 of their height); a number in [0.01, 10]
     use_image_above: true  # no detected obstacle in mirror geometry: take the obstacle colour from the image strip above the box; true or false
     above_rows_fraction: 0.3  # that strip's height as a share of the box height (at least 3 rows); a number in [0.01, 10]
+    mix_test: true  # not in the paper: also a reflection when the candidate's colour is the two-source mix a x obstacle + b x water (least squares) with a and b in the ranges below and a small residual (an obstacle in front of a same-coloured one carries no water share); true or false
+    mix_min_object_share: 0.6  # a at least this ...; a number in [0, 10]
+    mix_max_object_share: 2  # ... and at most this (the obstacle's colour is read near its water line, often in shade); a number in [0, 10]
+    mix_min_water_share: 0.12  # b at least this ...; a number in [0, 10]
+    mix_max_water_share: 0.5  # ... and at most this; a number in [0, 10]
+    mix_max_residual: 0.05  # |candidate - a x obstacle - b x water| / |obstacle - water| at most this; a number in [0, 10]
+    mix_min_sine: 0.1  # obstacle and water colours at least this far apart in direction (sine of the angle), else no mix fit; a number in [0.001, 1]
   enclosed:
     enabled: true  # enclosure test (stereo only): drop a box inside a nearer obstacle's box whose surrounding pixels are that nearer surface (a patch of wrong disparities on it); true or false
     min_cover: 0.9  # share of the box inside the nearer obstacle's box; a number in [0.01, 1]

@@ -137,6 +137,17 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
       if (std::isfinite(c.colour_residual)) jr["colour_residual"] = c.colour_residual;
       if (std::isfinite(c.strip_depth_m)) jr["strip_depth_m"] = c.strip_depth_m;
       if (std::isfinite(c.strip_contrast)) jr["strip_contrast"] = c.strip_contrast;
+      if (std::isfinite(c.mix_residual)) {
+        jr["mix_object_share"] = c.mix_object_share;
+        jr["mix_water_share"] = c.mix_water_share;
+        jr["mix_residual"] = c.mix_residual;
+      }
+      if (c.object_bgr.allFinite() && c.water_bgr.allFinite() && c.candidate_bgr.allFinite()) {
+        const auto bgr = [](const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); };
+        jr["object_bgr"] = bgr(c.object_bgr);
+        jr["water_bgr"] = bgr(c.water_bgr);
+        jr["candidate_bgr"] = bgr(c.candidate_bgr);
+      }
       jo["reflection"] = jr;
     }
     if (i < r.enclosed.checks.size() && r.enclosed.checks[i].checked) {

@@ -252,6 +252,83 @@ TEST(DropReflections, ACandidateAsTallAsItsObjectHasTheLooserResidualLimit) {
   }
 }
 
+namespace {
+
+// a x `object` + b x the water: the two-source mix.
+cv::Vec3d mix(const cv::Vec3d& object, double a, double b) { return a * object + b * kWater; }
+
+// Reference for the mix fit: the least-squares (a, b) of candidate ~ a A + b W by OpenCV's SVD solver.
+cv::Vec2d reference_mix(const Eigen::Vector3d& A, const Eigen::Vector3d& W, const Eigen::Vector3d& B) {
+  const cv::Matx32d m(A.x(), W.x(), A.y(), W.y(), A.z(), W.z());
+  cv::Vec2d ab;
+  cv::solve(m, cv::Vec3d(B.x(), B.y(), B.z()), ab, cv::DECOMP_SVD);
+  return ab;
+}
+
+}  // namespace
+
+// A white hull read in shade near its water line (0.5 of its lit colour, the object colour A) over a
+// reflection of the lit hull that carries 0.15 of the water's colour: B = 1.3 A + 0.15 W, brighter than
+// A and so off the line from W to A (its colour share t is above 0.9). The two-source mix finds a and b
+// (checked against an SVD solve of the measured colours) and drops it; without the mix test it is kept.
+TEST(DropReflections, TheTwoSourceMixDropsAReflectionBrighterThanItsObject) {
+  const cv::Vec3d shaded = 0.5 * kWhite;
+  const cv::Mat img = paint(kWater, kObjectBox, shaded, kCandidateBox, mix(shaded, 1.3, 0.15));
+  Scene s = mirror_scene(kObjectBox, kCandidateBox);
+  const auto r = ts::drop_reflections(s.obstacles, p1(), 0.7, plain(img), ts::ReflectionOptions{}, s.boxes);
+  const ts::ReflectionCheck& c = r.checks[0];
+  ASSERT_EQ(c.object, 1);
+  EXPECT_GT(c.colour_share, 0.9) << "off the line test's range";
+  const cv::Vec2d ab = reference_mix(c.object_bgr, c.water_bgr, c.candidate_bgr);
+  EXPECT_NEAR(c.mix_object_share, ab[0], 1e-9);
+  EXPECT_NEAR(c.mix_water_share, ab[1], 1e-9);
+  EXPECT_NEAR(c.mix_object_share, 1.3, 0.05) << "the painted mix, up to the +-3 grey levels of noise";
+  EXPECT_NEAR(c.mix_water_share, 0.15, 0.05);
+  EXPECT_LT(c.mix_residual, 0.05);
+  EXPECT_TRUE(c.reflection);
+  EXPECT_FALSE(s.boxes.kept[0]);
+  ts::ReflectionOptions line_only;
+  line_only.mix_test = false;
+  Scene t = mirror_scene(kObjectBox, kCandidateBox);
+  const auto rl = ts::drop_reflections(t.obstacles, p1(), 0.7, plain(img), line_only, t.boxes);
+  EXPECT_FALSE(rl.checks[0].reflection);
+  EXPECT_TRUE(std::isnan(rl.checks[0].mix_residual));
+  EXPECT_TRUE(t.boxes.kept[0]);
+}
+
+// What the mix test keeps: a red buoy in front of a red one in mirror geometry (B = 0.85 A, no water
+// share), a mix with too much water (b = 0.7) or too little of the object (a = 0.4), a colour of its own
+// (the residual), and any candidate under an object whose colour points the water's way (A = 1.8 W: a and
+// b are not determined, no fit).
+TEST(DropReflections, TheTwoSourceMixNeedsAShareOfWaterAndAFitThatHolds) {
+  const auto check = [&](const cv::Vec3d& object, const cv::Vec3d& candidate) {
+    Scene s = mirror_scene(kObjectBox, kCandidateBox);
+    const cv::Mat img = paint(kWater, kObjectBox, object, kCandidateBox, candidate);
+    ts::ReflectionOptions options;
+    options.max_colour_residual = options.mirror_colour_residual = 0.0;  // the line test off: the mix alone
+    const auto r = ts::drop_reflections(s.obstacles, p1(), 0.7, plain(img), options, s.boxes);
+    EXPECT_EQ(r.checks[0].reflection, !s.boxes.kept[0]);
+    return r.checks[0];
+  };
+  const ts::ReflectionCheck same = check(kRed, mix(kRed, 0.85, 0.0));
+  EXPECT_NEAR(same.mix_water_share, 0.0, 0.05);
+  EXPECT_FALSE(same.reflection);
+  const ts::ReflectionCheck watery = check(kRed, mix(kRed, 0.8, 0.7));
+  EXPECT_NEAR(watery.mix_water_share, 0.7, 0.05);
+  EXPECT_FALSE(watery.reflection);
+  const ts::ReflectionCheck faint = check(kRed, mix(kRed, 0.4, 0.3));
+  EXPECT_NEAR(faint.mix_object_share, 0.4, 0.05);
+  EXPECT_FALSE(faint.reflection);
+  const ts::ReflectionCheck own = check(kRed, mix(kRed, 1.0, 0.2) + cv::Vec3d(0.0, 0.12, 0.0));
+  EXPECT_GT(own.mix_residual, 0.1);
+  EXPECT_FALSE(own.reflection);
+  const ts::ReflectionCheck greyish = check(1.8 * kWater, mix(1.8 * kWater, 0.9, 0.2));
+  EXPECT_TRUE(std::isnan(greyish.mix_residual));
+  EXPECT_FALSE(greyish.reflection);
+  // ... and the first of these with b = 0.2 is a reflection (the check itself is not what keeps them).
+  EXPECT_TRUE(check(kRed, mix(kRed, 0.85, 0.2)).reflection);
+}
+
 TEST(DropReflections, NeedsTheMirrorGeometry) {
   const cv::Vec3d reflection = blend(kWater, kWhite, 0.6);
   const ts::ReflectionOptions options;
@@ -439,6 +516,18 @@ TEST(DropReflections, RejectsBadOptionsAndMismatchedInputs) {
   o = {};
   o.min_mirror_height_fraction = -0.1;
   expect_throw(o, "min_mirror_height_fraction");
+  o = {};
+  o.mix_min_object_share = 2.5;
+  expect_throw(o, "mix_min_object_share");
+  o = {};
+  o.mix_max_water_share = 0.1;
+  expect_throw(o, "mix_min_water_share");
+  o = {};
+  o.mix_max_residual = -0.01;
+  expect_throw(o, "mix_max_residual");
+  o = {};
+  o.mix_min_sine = 0.0;
+  expect_throw(o, "mix_min_sine");
   ts::BoxResult short_boxes;
   short_boxes.boxes = {image_box(kCandidateBox)};
   short_boxes.kept = {true};

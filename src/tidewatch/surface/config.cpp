@@ -234,6 +234,19 @@ void SurfaceConfig::describe(ParamList& list) {
              "no detected obstacle in mirror geometry: take the obstacle colour from the image strip above the box");
     list.add("above_rows_fraction", &reflections.above_rows_fraction, 0.01, 10.0, "1",
              "that strip's height as a share of the box height (at least 3 rows)");
+    list.add("mix_test", &reflections.mix_test,
+             "not in the paper: also a reflection when the candidate's colour is the two-source mix a x obstacle + "
+             "b x water (least squares) with a and b in the ranges below and a small residual (an obstacle in front "
+             "of a same-coloured one carries no water share)");
+    list.add("mix_min_object_share", &reflections.mix_min_object_share, 0.0, 10.0, "1", "a at least this ...");
+    list.add("mix_max_object_share", &reflections.mix_max_object_share, 0.0, 10.0, "1",
+             "... and at most this (the obstacle's colour is read near its water line, often in shade)");
+    list.add("mix_min_water_share", &reflections.mix_min_water_share, 0.0, 10.0, "1", "b at least this ...");
+    list.add("mix_max_water_share", &reflections.mix_max_water_share, 0.0, 10.0, "1", "... and at most this");
+    list.add("mix_max_residual", &reflections.mix_max_residual, 0.0, 10.0, "1",
+             "|candidate - a x obstacle - b x water| / |obstacle - water| at most this");
+    list.add("mix_min_sine", &reflections.mix_min_sine, 0.001, 1.0, "1",
+             "obstacle and water colours at least this far apart in direction (sine of the angle), else no mix fit");
   }
   {
     ScopedPrefix s(list, "enclosed");

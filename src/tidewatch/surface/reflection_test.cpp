@@ -143,6 +143,12 @@ void validate(const ReflectionOptions& o) {
           "in [0, 10]");
   require(o.mirror_height_fraction > 0.0 && o.mirror_height_fraction <= 10.0, "mirror_height_fraction", "in (0, 10]");
   require(o.above_rows_fraction > 0.0, "above_rows_fraction", "> 0");
+  require(o.mix_min_object_share >= 0.0 && o.mix_min_object_share <= o.mix_max_object_share,
+          "mix_min_object_share / mix_max_object_share", "0 <= min <= max");
+  require(o.mix_min_water_share >= 0.0 && o.mix_min_water_share <= o.mix_max_water_share,
+          "mix_min_water_share / mix_max_water_share", "0 <= min <= max");
+  require(o.mix_max_residual >= 0.0, "mix_max_residual", ">= 0");
+  require(o.mix_min_sine > 0.0 && o.mix_min_sine <= 1.0, "mix_min_sine", "in (0, 1]");
 }
 
 bool mean_point_colour(const std::vector<Point3f>& points, const Eigen::Matrix<double, 3, 4>& p1, const LeftImage& left,
@@ -210,6 +216,9 @@ ReflectionCheck check_reflection(const Obstacle& candidate, const ImageBox& b, c
       !water_colour(left, b, options.water_strip_from, options.water_strip_to, W, water_sides)) {
     return check;
   }
+  check.object_bgr = A;
+  check.water_bgr = W;
+  check.candidate_bgr = B;
   const Eigen::Vector3d object = A - W, seen = B - W;
   check.contrast = object.norm();
   if (check.contrast < options.min_contrast) return check;
@@ -221,6 +230,18 @@ ReflectionCheck check_reflection(const Obstacle& candidate, const ImageBox& b, c
   }
   check.reflection = check.colour_share >= options.min_colour_share && check.colour_share <= options.max_colour_share &&
                      check.colour_residual <= max_residual;
+  if (options.mix_test && A.cross(W).norm() >= options.mix_min_sine * A.norm() * W.norm()) {
+    Eigen::Matrix<double, 3, 2> sources;
+    sources << A, W;
+    const Eigen::Vector2d share = (sources.transpose() * sources).ldlt().solve(sources.transpose() * B);
+    check.mix_object_share = share.x();
+    check.mix_water_share = share.y();
+    check.mix_residual = (B - sources * share).norm() / check.contrast;
+    check.reflection = check.reflection ||
+                       (share.x() >= options.mix_min_object_share && share.x() <= options.mix_max_object_share &&
+                        share.y() >= options.mix_min_water_share && share.y() <= options.mix_max_water_share &&
+                        check.mix_residual <= options.mix_max_residual);
+  }
   return check;
 }
 

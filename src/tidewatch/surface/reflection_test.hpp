@@ -12,6 +12,16 @@
 //    candidate, A the object's colour just above its water line and B the candidate's colour, a
 //    reflection gives B - W = t (A - W) with 0 < t <= 1 (t = reflectance x opacity); a buoy in front of
 //    a boat has its own colour, off that line.
+//   That line is one case of a wider model, the two-source mix B = a A + b W: the reflected object's
+//   light scaled by the water's reflectance, plus a share of the water's own look (the part that is not
+//   the sky's reflection the object replaces). On the line, a = t and b = 1 - t; off it, a may exceed 1
+//   (A is read from the object's lowest rows, often in shade, while its mirror image shows the lit parts
+//   too) and b is less than 1 - t. With mix_test, a candidate is also a reflection when the least-squares
+//   a and b lie in [mix_min_object_share, mix_max_object_share] and [mix_min_water_share,
+//   mix_max_water_share] and the fit leaves at most mix_max_residual of |A - W|. The water share is what
+//   separates it from an obstacle in front of a farther one of the same colour (a red buoy before a red
+//   buoy: B = 0.85 A + 0.05-0.1 W in the nineteenth session's runs), which carries no water; A and W must be at
+//   least mix_min_sine apart in direction, or a and b are not determined.
 // Geometry alone does not separate them (the geometry of a false match at k times the water's disparity
 // under an object's water line is that of a real object at 1/k of its range; docs/surface.md, "a mirror
 // rule"), so both must hold. A candidate whose object has too little contrast with the water, or where
@@ -83,6 +93,15 @@ struct ReflectionOptions {
   double mirror_height_fraction = 0.5;  ///< see mirror_colour_residual, (0, 10]
   bool use_image_above = true;         ///< no detected object above: the image strip above the candidate
   double above_rows_fraction = 0.3;    ///< that strip's height, share of the candidate's box height
+  /// The two-source mix (see the header): also a reflection when B = a A + b W (least squares over the
+  /// three channels) with a and b in these ranges and a small residual
+  bool mix_test = true;
+  double mix_min_object_share = 0.6;   ///< a at least this ...
+  double mix_max_object_share = 2.0;   ///< ... and at most this (A, read near the water line, may be in shade)
+  double mix_min_water_share = 0.12;   ///< b at least this (an opaque obstacle in front carries no water) ...
+  double mix_max_water_share = 0.5;    ///< ... and at most this
+  double mix_max_residual = 0.05;      ///< |B - a A - b W| / |A - W| at most this
+  double mix_min_sine = 0.1;           ///< A and W at least this far apart in direction (|A x W| / |A| |W|), else no mix fit
 };
 
 void validate(const ReflectionOptions& options);  ///< throws std::invalid_argument naming the field
@@ -98,6 +117,14 @@ struct ReflectionCheck {
   double contrast = std::numeric_limits<double>::quiet_NaN();         ///< |A - W|
   double strip_depth_m = std::numeric_limits<double>::quiet_NaN();    ///< image-strip path: its median depth
   double strip_contrast = std::numeric_limits<double>::quiet_NaN();   ///< ... its colour against the water beside it
+  double mix_object_share = std::numeric_limits<double>::quiet_NaN();  ///< a of the two-source mix
+  double mix_water_share = std::numeric_limits<double>::quiet_NaN();   ///< b
+  double mix_residual = std::numeric_limits<double>::quiet_NaN();      ///< |B - a A - b W| / |A - W|
+  /// The three colours compared (BGR, 0-1): A, the object's; W, the water's; B, the candidate's; NaN
+  /// until computed.
+  Eigen::Vector3d object_bgr = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  Eigen::Vector3d water_bgr = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  Eigen::Vector3d candidate_bgr = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   bool reflection = false;         ///< judged a reflection: its box was dropped
 };
 
