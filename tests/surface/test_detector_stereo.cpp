@@ -274,6 +274,51 @@ TEST(DetectorStereo, MirrorTestDropsReflectionsOnly) {
   EXPECT_EQ(with.fp, without.fp - dropped);
 }
 
+// The mirror test's two-source mix (reflections.mix_test) on open seed 29, frames 9-11 of 20: a white
+// boat 2-3 m away casts a reflection patch reconstructed 1.6 m away, brighter than the boat's shaded lower
+// rows (colour share 1.3-1.4, residual 1.8-2.1 off the line test's line) and B = 1.25 A + 0.2 W by the mix
+// (measured). Against the same detector without the mix, every box it drops lies on a reflection of the
+// renderer's ground truth and on no obstacle that counts, and no true positive is lost.
+TEST(DetectorStereo, MixTestDropsAReflectionBrighterThanItsBoat) {
+  ts::SurfaceConfig off;
+  off.reflections.mix_test = false;
+  WithAndWithout ab(29, 20, off);
+  int dropped = 0;
+  Score with, without;
+  for (const int i : {9, 10, 11}) {
+    const auto [f, a, b] = ab.run(i);
+    with.add(sim::score_frame(f.truth, a.boxes.kept_rects()));
+    without.add(sim::score_frame(f.truth, b.boxes.kept_rects()));
+    ASSERT_EQ(a.obstacles.size(), b.obstacles.size()) << "frame " << i << ": the mix must act on the boxes only here";
+    for (std::size_t k = 0; k < a.obstacles.size(); ++k) {
+      if (a.boxes.kept[k] || !b.boxes.kept[k]) continue;
+      ++dropped;
+      const ts::ReflectionCheck& c = a.reflections.checks[k];
+      EXPECT_TRUE(c.reflection) << "frame " << i << ": only the mirror test drops differently";
+      EXPECT_FALSE(b.reflections.checks[k].reflection);
+      EXPECT_GE(c.mix_water_share, 0.12) << "frame " << i;
+      const auto& box = a.boxes.boxes[k];
+      const cv::Rect2d r(box.x, box.y, box.width, box.height);
+      double on_reflection = 0.0;
+      for (std::size_t d = 0; d < f.truth.distractor_boxes.size(); ++d) {
+        if (f.truth.distractor_kinds[d] == "reflection") {
+          on_reflection = std::max(on_reflection, (r & f.truth.distractor_boxes[d]).area() / r.area());
+        }
+      }
+      EXPECT_GT(on_reflection, 0.5) << "frame " << i << ": dropped box " << r << " is not on a reflection";
+      for (const auto& o : f.truth.obstacles) {
+        if (sim::truth_status(o, {}) != sim::TruthStatus::kCounts) continue;
+        EXPECT_LT(sim::box_iou(r, o.box_px), 0.5) << "frame " << i << ": dropped box " << r << " is obstacle " << o.id;
+      }
+    }
+  }
+  std::cout << "[ mirror test's mix, open seed 29 ] dropped " << dropped << "; with it TP " << with.tp << " FP "
+            << with.fp << ", without TP " << without.tp << " FP " << without.fp << "\n";
+  EXPECT_GE(dropped, 3);  // one a frame, measured
+  EXPECT_EQ(with.tp, without.tp);
+  EXPECT_EQ(with.fp, without.fp - dropped);
+}
+
 // The hidden-base rule (objects.min_hidden_below, unseen_base.hpp) on seed 21 of the open scenario,
 // whose buoy 13.7 m away stands behind a boat 4.9 m away that hides its lower 40 % (docs/surface.md):
 // without the rule the buoy's visible part floats over the boat and is dropped as a false match; with
