@@ -89,6 +89,7 @@ surface:
     footprint_percentile: 2  # ... footprints from this percentile to 100 minus it of the members' lateral and forward (depth noise stretches far obstacles' min/max); 0 = min/max [%]; a number in [0, 49]
     top_from_members: true  # not in the paper: the box's top at the highest member point's row where that is below the cuboid's top (the cuboid's near top corners stand higher than any point of an oblique or depth-spread obstacle); true or false
     bottom_at_water_level: true  # not in the paper: with extend_to_water, the bottom at the measured local water level (level.*) under the obstacle's near side instead of the plane; true or false
+    crest_min_aspect: 3  # not in the paper: a box whose obstacle's top is less than above.epsilon_m above the water and that is more than this many times wider than tall is dropped as a wave crest (swimmers' heads the lowered near cut finds are about as wide as tall); 0 = off; a number in [0, 1000]
     extend_to_water: true  # cuboid bottom at the water line (height 0); true or false
   reflections:
     enabled: true  # mirror test (colour left image only): drop a box under a farther obstacle's water line that has that obstacle's colour blended into the water's; true or false

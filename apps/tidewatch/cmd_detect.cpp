@@ -101,7 +101,8 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
                    {"see_through_slices", r.see_through_slices},
                    {"reflection", r.reflections.dropped},
                    {"enclosed", r.enclosed.dropped},
-                   {"bridged", r.bridge.joined}};
+                   {"bridged", r.bridge.joined},
+                   {"crest", r.boxes.dropped_crest}};
   j["unseen_base"] = {{"kept", r.kept_unseen_base}, {"widened", r.widened_unseen}};
   j["flanks"] = {{"widened", r.widened_flanks}};
   j["colour_growth"] = {{"grown", r.colour_growth.grown}};

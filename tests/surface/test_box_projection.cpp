@@ -276,3 +276,55 @@ TEST(ObstacleBox, BottomAtTheLocalWaterLevel) {
   options.extend_to_water = false;
   EXPECT_NEAR(bottom(o, &level), 240.0 + 500.0 * 0.4 / 8.0, 1e-9) << "the lowest member (0.3 m up)";
 }
+
+// Wave crests: a kept box is dropped when its obstacle's top is under epsilon (0.2 m) and the box is more
+// than crest_min_aspect (3) times wider than tall; by hand for each case below.
+TEST(DropWaveCrests, DropsLowWideBoxesOnly) {
+  struct Case {
+    double top_m, width_px, height_px;
+    bool kept_before, dropped;
+  };
+  const std::vector<Case> cases = {
+      {0.15, 100, 20, true, true},    // a crest: low and 5 times wider than tall
+      {0.15, 61, 20, true, true},     // just over 3
+      {0.15, 60, 20, true, false},    // exactly 3: kept
+      {0.15, 30, 22, true, false},    // a swimmer's head: low but compact
+      {0.25, 100, 20, true, false},   // as wide, but standing above epsilon
+      {0.199, 200, 20, false, false}, // already dropped: untouched, not counted
+  };
+  std::vector<ts::Obstacle> obstacles;
+  ts::BoxResult boxes;
+  for (const Case& c : cases) {
+    obstacles.push_back(make_obstacle({-0.5, 9.0, 0.05}, {0.5, 9.3, c.top_m}, 50));
+    ts::ImageBox b;
+    b.x = 100;
+    b.y = 300;
+    b.width = c.width_px;
+    b.height = c.height_px;
+    boxes.boxes.push_back(b);
+    boxes.kept.push_back(c.kept_before);
+  }
+  ts::BoxOptions options;
+  EXPECT_EQ(options.crest_min_aspect, 3.0) << "the default";
+  ts::BoxResult off = boxes;
+  ts::BoxOptions no_crests;
+  no_crests.crest_min_aspect = 0.0;
+  EXPECT_EQ(ts::drop_wave_crests(obstacles, 0.2, no_crests, off), 0);
+  EXPECT_EQ(off.kept, boxes.kept);
+  EXPECT_EQ(ts::drop_wave_crests(obstacles, 0.2, options, boxes), 2);
+  EXPECT_EQ(boxes.dropped_crest, 2);
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    EXPECT_EQ(boxes.kept[i], cases[i].kept_before && !cases[i].dropped) << "case " << i;
+  }
+  // The height test is against the epsilon given: with 0.3 m the fifth box is low too.
+  ts::BoxResult again = off;
+  EXPECT_EQ(ts::drop_wave_crests(obstacles, 0.3, options, again), 3);
+  EXPECT_FALSE(again.kept[4]);
+  // Bad input.
+  ts::BoxOptions bad;
+  bad.crest_min_aspect = -1.0;
+  EXPECT_THROW(ts::drop_wave_crests(obstacles, 0.2, bad, off), std::invalid_argument);
+  ts::BoxResult short_boxes = off;
+  short_boxes.boxes.pop_back();
+  EXPECT_THROW(ts::drop_wave_crests(obstacles, 0.2, options, short_boxes), std::invalid_argument);
+}

@@ -319,6 +319,42 @@ TEST(DetectorStereo, MixTestDropsAReflectionBrighterThanItsBoat) {
   EXPECT_EQ(with.fp, without.fp - dropped);
 }
 
+// Wave crests (boxes.crest_min_aspect, box_projection.hpp) on open seed 18, frames 1-3 of 20: a patch of
+// false matches along the water 7.8-8.4 m away, 0.15 m high (under the paper's 0.2 m epsilon, let through
+// by the lowered near cut) and boxed 3-5 times wider than tall. Against the same detector without the
+// rule, every box it drops is low and wide and on no obstacle that counts, and no true positive is lost.
+TEST(DetectorStereo, WaveCrestRuleDropsALowWidePatch) {
+  ts::SurfaceConfig off;
+  off.boxes.crest_min_aspect = 0.0;
+  WithAndWithout ab(18, 20, off);
+  int dropped = 0;
+  Score with, without;
+  for (const int i : {1, 2, 3}) {
+    const auto [f, a, b] = ab.run(i);
+    with.add(sim::score_frame(f.truth, a.boxes.kept_rects()));
+    without.add(sim::score_frame(f.truth, b.boxes.kept_rects()));
+    ASSERT_EQ(a.obstacles.size(), b.obstacles.size()) << "frame " << i << ": the rule acts on the boxes only";
+    EXPECT_EQ(b.boxes.dropped_crest, 0);
+    dropped += a.boxes.dropped_crest;
+    for (std::size_t k = 0; k < a.obstacles.size(); ++k) {
+      if (a.boxes.kept[k] || !b.boxes.kept[k]) continue;
+      const auto& box = a.boxes.boxes[k];
+      EXPECT_LT(a.obstacles[k].max_plane.z(), off.above.epsilon_m) << "frame " << i;
+      EXPECT_GT(box.width, 3.0 * box.height) << "frame " << i;
+      const cv::Rect2d r(box.x, box.y, box.width, box.height);
+      for (const auto& o : f.truth.obstacles) {
+        if (sim::truth_status(o, {}) != sim::TruthStatus::kCounts) continue;
+        EXPECT_LT(sim::box_iou(r, o.box_px), 0.5) << "frame " << i << ": dropped box " << r << " is obstacle " << o.id;
+      }
+    }
+  }
+  std::cout << "[ wave crests, open seed 18 ] dropped " << dropped << "; with the rule TP " << with.tp << " FP "
+            << with.fp << ", without TP " << without.tp << " FP " << without.fp << "\n";
+  EXPECT_GE(dropped, 3);  // one a frame, measured
+  EXPECT_EQ(with.tp, without.tp);
+  EXPECT_EQ(with.fp, without.fp - dropped);
+}
+
 // The hidden-base rule (objects.min_hidden_below, unseen_base.hpp) on seed 21 of the open scenario,
 // whose buoy 13.7 m away stands behind a boat 4.9 m away that hides its lower 40 % (docs/surface.md):
 // without the rule the buoy's visible part floats over the boat and is dropped as a false match; with

@@ -7,6 +7,7 @@
 #include <limits>
 #include <numeric>
 #include <stdexcept>
+#include <string>
 
 namespace tidewatch::surface {
 
@@ -167,6 +168,29 @@ BoxResult project_obstacles(const std::vector<Obstacle>& obstacles, const PlaneF
     }
   }
   return result;
+}
+
+int drop_wave_crests(const std::vector<Obstacle>& obstacles, double epsilon_m, const BoxOptions& options,
+                     BoxResult& boxes) {
+  if (!(options.crest_min_aspect >= 0.0)) {
+    throw std::invalid_argument("box options: crest_min_aspect must be >= 0");
+  }
+  if (boxes.boxes.size() != obstacles.size() || boxes.kept.size() != obstacles.size()) {
+    throw std::invalid_argument("drop_wave_crests: " + std::to_string(obstacles.size()) + " obstacles but " +
+                                std::to_string(boxes.boxes.size()) + " boxes");
+  }
+  if (options.crest_min_aspect <= 0.0) return 0;
+  int dropped = 0;
+  for (std::size_t i = 0; i < obstacles.size(); ++i) {
+    const ImageBox& b = boxes.boxes[i];
+    if (!boxes.kept[i] || !(obstacles[i].max_plane.z() < epsilon_m)) continue;
+    if (b.width > options.crest_min_aspect * b.height) {
+      boxes.kept[i] = false;
+      ++dropped;
+    }
+  }
+  boxes.dropped_crest += dropped;
+  return dropped;
 }
 
 }  // namespace tidewatch::surface

@@ -66,6 +66,10 @@ struct BoxOptions {
   /// With extend_to_water: the bottom at the measured local water level under the obstacle's near side
   /// (water_level.hpp) instead of the plane, where a level is given
   bool bottom_at_water_level = true;
+  /// Not in the paper: a kept box whose obstacle's top stands less than the paper's epsilon above the
+  /// plane (above.epsilon_m, given to drop_wave_crests) and whose box is more than this many times wider
+  /// than tall is dropped as a wave crest (see drop_wave_crests); 0 = off
+  double crest_min_aspect = 3.0;
 };
 
 /// Bounding rectangle of the projections of `corners` (camera frame) with `p1` (3x4), clipped to
@@ -99,6 +103,7 @@ struct BoxResult {
   std::vector<bool> kept;           ///< after the section-4 filter
   int dropped_small = 0;
   int dropped_overlap = 0;
+  int dropped_crest = 0;  ///< by drop_wave_crests
 
   /// The kept boxes, in order, as rectangles (what a scorer or a drawing takes).
   std::vector<cv::Rect2d> kept_rects() const;
@@ -107,5 +112,16 @@ struct BoxResult {
 BoxResult project_obstacles(const std::vector<Obstacle>& obstacles, const PlaneFrame& frame,
                             const Eigen::Matrix<double, 3, 4>& p1, int image_width, int image_height,
                             const BoxOptions& options, const WaterLevelResult* water_level = nullptr);
+
+/// Wave crests (not in the paper): drops each kept box whose obstacle's highest point is less than
+/// `epsilon_m` above the plane (max_plane.z) and whose box is more than options.crest_min_aspect times
+/// as wide as it is tall; returns how many (also added to boxes.dropped_crest). Such an object exists only
+/// because the cut was lowered below the paper's epsilon near the camera (above.near_epsilon_m) or
+/// because upright points below the cut joined it, both for swimmers' heads, which are about as wide as
+/// they are tall (box aspect up to 2.3 in the nineteenth session's runs); a swell crest or a run of false
+/// matches along the water is wide and low. An obstacle that stands as high as epsilon_m is never
+/// dropped, so this removes nothing the paper's detector would have found. Off when crest_min_aspect is 0.
+int drop_wave_crests(const std::vector<Obstacle>& obstacles, double epsilon_m, const BoxOptions& options,
+                     BoxResult& boxes);
 
 }  // namespace tidewatch::surface

@@ -196,6 +196,10 @@ void SurfaceConfig::describe(ParamList& list) {
     list.add("bottom_at_water_level", &boxes.bottom_at_water_level,
              "not in the paper: with extend_to_water, the bottom at the measured local water level (level.*) "
              "under the obstacle's near side instead of the plane");
+    list.add("crest_min_aspect", &boxes.crest_min_aspect, 0.0, 1000.0, "1",
+             "not in the paper: a box whose obstacle's top is less than above.epsilon_m above the water and that is "
+             "more than this many times wider than tall is dropped as a wave crest (swimmers' heads the lowered "
+             "near cut finds are about as wide as tall); 0 = off");
     list.add("extend_to_water", &boxes.extend_to_water, "cuboid bottom at the water line (height 0)");
   }
   {

@@ -380,6 +380,8 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     if (matched && left != nullptr && config_.colour_growth.enabled) {
       result.colour_growth = grow_boxes_by_colour(result.obstacles, *matched, image, config_.colour_growth, result.boxes);
     }
+    // Not in the paper: low, wide boxes under the paper's epsilon are wave crests (box_projection.hpp).
+    drop_wave_crests(result.obstacles, config_.above.epsilon_m, config_.boxes, result.boxes);
   }
   result.times.boxes_ms = ms_since(t0);
 }
