@@ -116,8 +116,9 @@ BENCHMARK(BM_StereoBM)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTi
 // twelfth session's (no thinning of near points), 5 the thirteenth session's (no upright points below the
 // cut, no flank growth), 6 the fifteenth session's (box tops from the cuboid, one mirror residual), 7 the
 // sixteenth session's (box bottoms at the plane, no mirror height floor, no colour growth), 8 the
-// seventeenth session's (no skirt test, no occluder boxes in the bridging). 2-4 do not thin; 2-5 have
-// neither of 5's stages; 2-6 have neither of 6's; 2-7 have none of 7's; 2-8 none of 8's.
+// seventeenth session's (no skirt test, no occluder boxes in the bridging), 9 the eighteenth session's
+// (no two-source mix in the mirror test, no wave-crest rule). 2-4 do not thin; 2-5 have neither of 5's
+// stages; 2-6 have neither of 6's; 2-7 have none of 7's; 2-8 none of 8's; 2-9 not 9's.
 void BM_PostStereo_RenderedCloud(benchmark::State& state) {
   const Frames& f = rendered_frames();
   const auto& stereo = stereo_results();
@@ -138,6 +139,10 @@ void BM_PostStereo_RenderedCloud(benchmark::State& state) {
     config.reflections.mirror_colour_residual = config.reflections.max_colour_residual;
   }
   if (state.range(0) >= 2) {
+    config.reflections.mix_test = false;
+    config.boxes.crest_min_aspect = 0.0;
+  }
+  if (state.range(0) >= 2 && state.range(0) <= 8) {
     config.skirts.enabled = false;
     config.bridge.occluder_boxes = false;
   }
@@ -160,7 +165,7 @@ void BM_PostStereo_RenderedCloud(benchmark::State& state) {
   report_stages(state, t);
   state.counters["points"] = static_cast<double>(points);
 }
-BENCHMARK(BM_PostStereo_RenderedCloud)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Arg(4)->Arg(5)->Arg(6)->Arg(7)->Arg(8)
+BENCHMARK(BM_PostStereo_RenderedCloud)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Arg(4)->Arg(5)->Arg(6)->Arg(7)->Arg(8)->Arg(9)
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Stages after stereo on a ray-cast cloud with one point per pixel of 1278x958 and obstacles, plus a
