@@ -141,8 +141,10 @@ void expect_matched_only_with_the_rule(const sim::MaritimeStereoFrame& f, const 
 
 }  // namespace
 
-// The goal is F >= 0.9; it is not reached on the rendered stream (docs/surface.md, measured with
-// `tidewatch detect synthetic:SEED --scenario S --frames N --score`). Obstacles mostly hidden behind
+// The goal is F >= 0.9. Over the 96 open seeds of 20 frames it is reached since the nineteenth
+// session (0.904), though not on every group of 24 seeds (docs/surface.md, measured with
+// `tidewatch detect synthetic:SEED --scenario S --frames N --score`); these few frames are regression
+// floors, not that measurement. Obstacles mostly hidden behind
 // nearer ones no longer count (MaritimeObstacleTruth::visible_fraction). The remaining misses are
 // (a) swimmers: the head's top is 1.6 r = 0.18-0.21 m above the water, at epsilon (0.2 m, the issue's
 // default; 0.12-0.2 m with the ramp), so few of its points are above the surface (the upright points
@@ -169,9 +171,10 @@ TEST(DetectorStereo, ReflectionsScenario) {
   const Score s = run_scenario("reflections", 23, 3);
   std::cout << "[ synthetic stereo, reflections ] frames " << s.frames << ": TP " << s.tp << ", FP " << s.fp
             << ", FN " << s.fn << ", F = " << s.f_score() << ", aFP = " << s.afp() << "\n";
-  // Measured 0.80 (TP 10, FP 3, FN 2; 0.69 with TP 9, FP 5, FN 3 before the sixteenth session).
+  // Measured 0.83 (TP 10, FP 2, FN 2; 0.80 with FP 3 before the nineteenth session's two-source mix,
+  // 0.69 with TP 9, FP 5, FN 3 before the sixteenth session).
   EXPECT_GE(s.f_score(), 0.65);
-  // Measured 1.0 (3 FP in 3 frames; one FP moves it by 0.33). Reflections and glints are the paper's
+  // Measured 0.67 (2 FP in 3 frames; one FP moves it by 0.33). Reflections and glints are the paper's
   // Fig. 2 false positives; over 60 frames (3 seeds x 20) aFP is 1.17 (docs/surface.md).
   EXPECT_LE(s.afp(), 2.0);
 }
