@@ -139,6 +139,22 @@ void expect_matched_only_with_the_rule(const sim::MaritimeStereoFrame& f, const 
   EXPECT_GT(sa.tp, sb.tp) << "frame " << i;
 }
 
+// Box r, which a rule dropped on frame f (number i), is no obstacle that counts: IoU under 0.5 with each.
+void expect_on_no_counting_obstacle(const sim::MaritimeStereoFrame& f, const cv::Rect2d& r, int i) {
+  for (const auto& o : f.truth.obstacles) {
+    if (sim::truth_status(o, {}) != sim::TruthStatus::kCounts) continue;
+    EXPECT_LT(sim::box_iou(r, o.box_px), 0.5) << "frame " << i << ": dropped box " << r << " is obstacle " << o.id;
+  }
+}
+
+// A rule that drops `dropped` boxes (at least `at_least`) and only false positives: the same true
+// positives with it as without, and that many fewer false ones.
+void expect_only_false_positives_dropped(const Score& with, const Score& without, int dropped, int at_least) {
+  EXPECT_GE(dropped, at_least);
+  EXPECT_EQ(with.tp, without.tp);
+  EXPECT_EQ(with.fp, without.fp - dropped);
+}
+
 }  // namespace
 
 // The goal is F >= 0.9. Over the 96 open seeds of 20 frames it is reached since the nineteenth
@@ -264,17 +280,12 @@ TEST(DetectorStereo, MirrorTestDropsReflectionsOnly) {
       double on_distractor = 0.0;
       for (const auto& d : f.truth.distractor_boxes) on_distractor = std::max(on_distractor, (r & d).area() / r.area());
       EXPECT_GT(on_distractor, 0.5) << "frame " << i << ": dropped box " << r << " is not on a reflection or glint";
-      for (const auto& o : f.truth.obstacles) {
-        if (sim::truth_status(o, {}) != sim::TruthStatus::kCounts) continue;
-        EXPECT_LT(sim::box_iou(r, o.box_px), 0.5) << "frame " << i << ": dropped box " << r << " is obstacle " << o.id;
-      }
+      expect_on_no_counting_obstacle(f, r, i);
     }
   }
   std::cout << "[ mirror test, open seed 40 ] dropped " << dropped << "; with the test TP " << with.tp << " FP " << with.fp
             << ", without TP " << without.tp << " FP " << without.fp << "\n";
-  EXPECT_GE(dropped, 2);  // 3 (one per frame)
-  EXPECT_EQ(with.tp, without.tp);
-  EXPECT_EQ(with.fp, without.fp - dropped);
+  expect_only_false_positives_dropped(with, without, dropped, 2);  // 3 (one per frame)
 }
 
 // The mirror test's two-source mix (reflections.mix_test) on open seed 29, frames 9-11 of 20: a white
@@ -309,17 +320,12 @@ TEST(DetectorStereo, MixTestDropsAReflectionBrighterThanItsBoat) {
         }
       }
       EXPECT_GT(on_reflection, 0.5) << "frame " << i << ": dropped box " << r << " is not on a reflection";
-      for (const auto& o : f.truth.obstacles) {
-        if (sim::truth_status(o, {}) != sim::TruthStatus::kCounts) continue;
-        EXPECT_LT(sim::box_iou(r, o.box_px), 0.5) << "frame " << i << ": dropped box " << r << " is obstacle " << o.id;
-      }
+      expect_on_no_counting_obstacle(f, r, i);
     }
   }
   std::cout << "[ mirror test's mix, open seed 29 ] dropped " << dropped << "; with it TP " << with.tp << " FP "
             << with.fp << ", without TP " << without.tp << " FP " << without.fp << "\n";
-  EXPECT_GE(dropped, 3);  // one a frame, measured
-  EXPECT_EQ(with.tp, without.tp);
-  EXPECT_EQ(with.fp, without.fp - dropped);
+  expect_only_false_positives_dropped(with, without, dropped, 3);  // one a frame, measured
 }
 
 // Wave crests (boxes.crest_min_aspect, box_projection.hpp) on open seed 18, frames 1-3 of 20: a patch of
@@ -345,17 +351,12 @@ TEST(DetectorStereo, WaveCrestRuleDropsALowWidePatch) {
       EXPECT_LT(a.obstacles[k].max_plane.z(), off.above.epsilon_m) << "frame " << i;
       EXPECT_GT(box.width, 3.0 * box.height) << "frame " << i;
       const cv::Rect2d r(box.x, box.y, box.width, box.height);
-      for (const auto& o : f.truth.obstacles) {
-        if (sim::truth_status(o, {}) != sim::TruthStatus::kCounts) continue;
-        EXPECT_LT(sim::box_iou(r, o.box_px), 0.5) << "frame " << i << ": dropped box " << r << " is obstacle " << o.id;
-      }
+      expect_on_no_counting_obstacle(f, r, i);
     }
   }
   std::cout << "[ wave crests, open seed 18 ] dropped " << dropped << "; with the rule TP " << with.tp << " FP "
             << with.fp << ", without TP " << without.tp << " FP " << without.fp << "\n";
-  EXPECT_GE(dropped, 3);  // one a frame, measured
-  EXPECT_EQ(with.tp, without.tp);
-  EXPECT_EQ(with.fp, without.fp - dropped);
+  expect_only_false_positives_dropped(with, without, dropped, 3);  // one a frame, measured
 }
 
 // The hidden-base rule (objects.min_hidden_below, unseen_base.hpp) on seed 21 of the open scenario,

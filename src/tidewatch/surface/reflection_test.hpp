@@ -16,12 +16,13 @@
 //   light scaled by the water's reflectance, plus a share of the water's own look (the part that is not
 //   the sky's reflection the object replaces). On the line, a = t and b = 1 - t; off it, a may exceed 1
 //   (A is read from the object's lowest rows, often in shade, while its mirror image shows the lit parts
-//   too) and b is less than 1 - t. With mix_test, a candidate is also a reflection when the least-squares
-//   a and b lie in [mix_min_object_share, mix_max_object_share] and [mix_min_water_share,
-//   mix_max_water_share] and the fit leaves at most mix_max_residual of |A - W|. The water share is what
-//   separates it from an obstacle in front of a farther one of the same colour (a red buoy before a red
-//   buoy: B = 0.85 A + 0.05-0.1 W in the nineteenth session's runs), which carries no water; A and W must be at
-//   least mix_min_sine apart in direction, or a and b are not determined.
+//   too) and b need not be 1 - t. With mix_test, a candidate is also a reflection when the
+//   least-squares a and b lie in [mix_min_object_share, mix_max_object_share] and
+//   [mix_min_water_share, mix_max_water_share] and the fit leaves at most mix_max_residual of |A - W|.
+//   The water share is what separates it from an obstacle in front of a farther one of the same colour
+//   (a red buoy before a red buoy: B = 0.85 A + 0.05-0.1 W in the nineteenth session's runs), which
+//   carries no water; A and W must be at least mix_min_sine apart in direction, or a and b are not
+//   determined.
 // Geometry alone does not separate them (the geometry of a false match at k times the water's disparity
 // under an object's water line is that of a real object at 1/k of its range; docs/surface.md, "a mirror
 // rule"), so both must hold. A candidate whose object has too little contrast with the water, or where
