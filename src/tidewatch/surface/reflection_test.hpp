@@ -102,7 +102,8 @@ struct ReflectionOptions {
   double mix_min_water_share = 0.12;   ///< b at least this (an opaque obstacle in front carries no water) ...
   double mix_max_water_share = 0.5;    ///< ... and at most this
   double mix_max_residual = 0.05;      ///< |B - a A - b W| / |A - W| at most this
-  double mix_min_sine = 0.1;           ///< A and W at least this far apart in direction (|A x W| / |A| |W|), else no mix fit
+  /// A and W at least this far apart in direction (|A x W| / |A| |W|), else no mix fit, (0, 1]
+  double mix_min_sine = 0.1;
 };
 
 void validate(const ReflectionOptions& options);  ///< throws std::invalid_argument naming the field
