@@ -256,7 +256,7 @@ void apply_slope_test(std::vector<Obstacle>& objects, ComponentGeometry& g, cons
     float lat_min = finf, lat_max = -finf;
     for (std::size_t m = 0; m < members.size(); ++m) {
       const Eigen::Vector3f q = member_q[m] = plane_point(static_cast<std::size_t>(members[m]));
-      lateral[m] = cb * q.x() - sb * q.y();  // view-frame lateral (view_from_plane)
+      lateral[m] = view_lateral(q.x(), q.y(), cb, sb);
       lat_min = std::min(lat_min, lateral[m]);
       lat_max = std::max(lat_max, lateral[m]);
     }

@@ -181,10 +181,17 @@ SeeThrough see_through(double tan_lo, double tan_hi, double far_m, double low_m,
 /// height (z) is the same in both.
 Eigen::Matrix3d view_from_plane(double bearing_rad);
 
+/// The view-frame lateral of plane-frame (x, y) for a bearing with cosine cb and sine sb (the first row
+/// of view_from_plane), in float or double.
+template <typename T>
+inline T view_lateral(T x, T y, T cb, T sb) {
+  return cb * x - sb * y;
+}
+
 /// Grows the view-frame lateral and forward extents [lo, hi] to plane-frame point q turned by the bearing
 /// whose cosine and sine are cb, sb (what view_from_plane does to lateral and forward); heights untouched.
 inline void grow_view_extents(const Eigen::Vector3d& q, double cb, double sb, Eigen::Vector3d& lo, Eigen::Vector3d& hi) {
-  const double vx = cb * q.x() - sb * q.y(), vy = sb * q.x() + cb * q.y();
+  const double vx = view_lateral(q.x(), q.y(), cb, sb), vy = sb * q.x() + cb * q.y();
   lo.x() = std::min(lo.x(), vx);
   hi.x() = std::max(hi.x(), vx);
   lo.y() = std::min(lo.y(), vy);

@@ -60,7 +60,7 @@ SkirtMembers find_skirts(const Obstacle& o, const PlaneFrame& frame, const Water
   std::vector<double> top(static_cast<std::size_t>(n), -std::numeric_limits<double>::infinity());
   for (std::size_t m = 0; m < o.member_points.size(); ++m) {
     const Eigen::Vector3d q = frame.to_plane(o.member_points[m].cast<double>());
-    const double lateral = cb * q.x() - sb * q.y();
+    const double lateral = view_lateral(q.x(), q.y(), cb, sb);
     const int s = std::clamp(static_cast<int>(std::floor((lateral - x0) / options.slice_m)), 0, n - 1);
     slice_of[m] = s;
     top[static_cast<std::size_t>(s)] = std::max(top[static_cast<std::size_t>(s)], q.z() - level);
