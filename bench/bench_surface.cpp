@@ -189,7 +189,7 @@ void BM_PostStereo_RayCloud(benchmark::State& state) {
   o.max_range_m = 60;  // everything the rays hit, the detector applies its own 20 m limit
   // Sky pixels give no points; add the remaining pixels as far background so the input has ~1.2 M points.
   const auto rc = tt::ray_cast(scene, cam, o);
-  ts::PointCloud cloud;
+  tidewatch::PointCloud cloud;
   cloud.points = rc.points;
   while (cloud.points.size() < static_cast<std::size_t>(cam.width) * cam.height) {
     cloud.points.emplace_back(0.0f, -5.0f, 80.0f);

@@ -95,9 +95,9 @@ int run_avoid(const AvoidOptions& o) {
     const auto result = method->process(frame.bgr, frame.index, frame.time_s, !o.no_video);
     ++done;
     processed += result.processed;
-    valid += result.control.source == underwater::EscapeSource::kRoi;
-    neutral += result.control.source == underwater::EscapeSource::kNeutral;
-    fallback += result.control.source == underwater::EscapeSource::kUpwardFallback;
+    valid += result.control.source == EscapeSource::kRoi;
+    neutral += result.control.source == EscapeSource::kNeutral;
+    fallback += result.control.source == EscapeSource::kUpwardFallback;
     total_ms.push_back(result.total_ms);
     for (const auto& [k, v] : result.json["times_ms"].items()) {
       if (v.is_number()) stage_ms[k].push_back(v.get<double>());

@@ -251,7 +251,7 @@ int run_compare(const CompareOptions& o) {
         for (Stats* st : {s, fold_stats}) {
           ++st->frames;
           st->ms.push_back(r->total_ms);
-          st->no_escape += r->control.source != underwater::EscapeSource::kRoi;
+          st->no_escape += r->control.source != EscapeSource::kRoi;
           if (!f.truth.empty() && r->processed) {
             const auto score = baseline::score_frame(r->frame, f.truth);
             ++st->scored;

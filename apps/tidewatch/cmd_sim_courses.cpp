@@ -413,7 +413,7 @@ const bool kRegistered = register_command(
             for (std::size_t m = 0; m < fl.size(); ++m) {
               for (const auto& s : fl[m]->trajectory) {
                 csv << methods[m].name << ',' << s.time_s << ',' << s.position_m.z() << ',' << s.position_m.x() << ','
-                    << s.position_m.y() << ',' << s.setpoints.heave << ',' << underwater::to_string(s.source) << '\n';
+                    << s.position_m.y() << ',' << s.setpoints.heave << ',' << to_string(s.source) << '\n';
               }
             }
             panels.push_back(pool);

@@ -73,7 +73,7 @@ class SuperpixelMethod : public AvoidMethod {
       cv::resize(bgr, input, pipeline_.detector().working_size(), 0, 0, cv::INTER_AREA);
       cv::Mat drawn = r.processed ? baseline::draw_superpixel_result(input, r) : input.clone();
       viz::draw_control_overlay(drawn, r.control, r.frame.radius_px, cv::Rect(0, 0, drawn.cols, drawn.rows));
-      cv::putText(drawn, "superpixel [12]  " + std::string(underwater::to_string(r.control.source)), {8, 18},
+      cv::putText(drawn, "superpixel [12]  " + std::string(to_string(r.control.source)), {8, 18},
                   cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
       m.view = drawn;
     }

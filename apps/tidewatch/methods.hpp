@@ -18,7 +18,7 @@ namespace tidewatch::cli {
 struct MethodResult {
   bool processed = false;
   baseline::AvoidanceFrame frame;       ///< free mask at the working size, escape, stage times (for scoring)
-  underwater::ControlOutput control;    ///< what is sent to the thrusters
+  ControlOutput control;    ///< what is sent to the thrusters
   double total_ms = 0.0;
   nlohmann::json json;                  ///< one line of frames.jsonl
   cv::Mat view;                         ///< annotated picture (when asked)

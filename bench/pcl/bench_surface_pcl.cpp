@@ -41,7 +41,7 @@ namespace sim = tidewatch::sim;
 namespace {
 
 struct Frame {
-  ts::PointCloud cloud;  // stereo cloud, camera frame, before range limits
+  tidewatch::PointCloud cloud;  // stereo cloud, camera frame, before range limits
   ts::ImuAttitude imu;
   sim::MaritimeFrameTruth truth;
 };
@@ -83,7 +83,7 @@ struct PclOptions {
 };
 
 // The PCL pipeline on one cloud; returns image boxes.
-std::vector<cv::Rect2d> pcl_detect(const ts::PointCloud& cloud, const ts::ImuAttitude& imu, const ts::SurfaceDetector& ours,
+std::vector<cv::Rect2d> pcl_detect(const tidewatch::PointCloud& cloud, const ts::ImuAttitude& imu, const ts::SurfaceDetector& ours,
                                    const PclOptions& o) {
   const ts::SurfaceConfig& config = ours.config();
   pcl::PointCloud<pcl::PointXYZ>::Ptr in(new pcl::PointCloud<pcl::PointXYZ>);

@@ -223,9 +223,9 @@ TEST(Detector, EscapeIsTheCentroidOfItsOwnFreeMaskAndSteersLikeTheController) {
     EXPECT_FALSE(r.frame.times.empty());
     EXPECT_GE(r.frame.total_ms(), 0.0);
 
-    const underwater::ControlOutput a = steer(via_steer, r.frame);
-    const underwater::ControlOutput b = direct.update_roi(r.frame.escape_px, config.escape.surge_error, r.frame.size);
-    EXPECT_EQ(a.source, underwater::EscapeSource::kRoi);
+    const ControlOutput a = steer(via_steer, r.frame);
+    const ControlOutput b = direct.update_roi(r.frame.escape_px, config.escape.surge_error, r.frame.size);
+    EXPECT_EQ(a.source, EscapeSource::kRoi);
     EXPECT_EQ(a.escape_px, b.escape_px);
     EXPECT_EQ(a.thrusters.pwm_us, b.thrusters.pwm_us);
   }
@@ -233,11 +233,11 @@ TEST(Detector, EscapeIsTheCentroidOfItsOwnFreeMaskAndSteersLikeTheController) {
   const SuperpixelFrameResult none = detector.process(cv::Mat(120, 160, CV_8UC3, cv::Scalar(60, 140, 200)));
   EXPECT_FALSE(none.frame.escape_found);
   EXPECT_EQ(cv::countNonZero(none.frame.free_mask), 0);
-  const underwater::ControlOutput up = steer(via_steer, none.frame);
-  const underwater::ControlOutput up_ref = direct.update_no_roi(none.frame.size);
-  EXPECT_EQ(up.source, underwater::EscapeSource::kUpwardFallback);
+  const ControlOutput up = steer(via_steer, none.frame);
+  const ControlOutput up_ref = direct.update_no_roi(none.frame.size);
+  EXPECT_EQ(up.source, EscapeSource::kUpwardFallback);
   EXPECT_EQ(up.thrusters.pwm_us, up_ref.thrusters.pwm_us);
-  EXPECT_EQ(steer(via_steer, AvoidanceFrame{}).source, underwater::EscapeSource::kNeutral);
+  EXPECT_EQ(steer(via_steer, AvoidanceFrame{}).source, EscapeSource::kNeutral);
   EXPECT_THROW(detector.process(cv::Mat()), std::invalid_argument);
 }
 
@@ -267,7 +267,7 @@ TEST(Pipeline, ControlEqualsSteeringTheDetectorResultAndBadFramesAreNeutral) {
   for (const cv::Mat* f : {&img, &shifted, &img}) {
     const SuperpixelFrameResult r = pipeline.process(*f, index, index / 30.0);
     const SuperpixelFrameResult d = detector.process(*f);
-    const underwater::ControlOutput want = steer(reference, d.frame);
+    const ControlOutput want = steer(reference, d.frame);
     EXPECT_TRUE(r.processed);
     EXPECT_EQ(r.index, index);
     EXPECT_TRUE(r.valid_escape());
@@ -280,7 +280,7 @@ TEST(Pipeline, ControlEqualsSteeringTheDetectorResultAndBadFramesAreNeutral) {
     const SuperpixelFrameResult r = pipeline.process(bad, 9);
     EXPECT_FALSE(r.processed);
     EXPECT_FALSE(r.failure.empty());
-    EXPECT_EQ(r.control.source, underwater::EscapeSource::kNeutral);
+    EXPECT_EQ(r.control.source, EscapeSource::kNeutral);
     EXPECT_EQ(r.control.thrusters.pwm_us, std::vector<int>(3, uw.thrusters.pwm_neutral_us));
   }
 }

@@ -15,7 +15,7 @@
 
 namespace fs = std::filesystem;
 namespace tio = tidewatch::io;
-using tidewatch::surface::PointCloud;
+using tidewatch::PointCloud;
 
 namespace {
 
@@ -123,8 +123,8 @@ TEST(Pcd, HandWrittenAsciiWithExtraFieldsAndNan) {
   EXPECT_EQ(stats.points_in_file, 4);
   EXPECT_EQ(stats.dropped_nonfinite, 2);
   ASSERT_EQ(c.size(), 2u);
-  EXPECT_EQ(c.points[0], tidewatch::surface::Point3f(1.5f, 2.5f, 3.5f));
-  EXPECT_EQ(c.points[1], tidewatch::surface::Point3f(4, 5, 6));
+  EXPECT_EQ(c.points[0], tidewatch::Point3f(1.5f, 2.5f, 3.5f));
+  EXPECT_EQ(c.points[1], tidewatch::Point3f(4, 5, 6));
   ASSERT_TRUE(c.has_intensity());
   EXPECT_FLOAT_EQ(c.intensity[1], 9.0f);
 }
@@ -148,7 +148,7 @@ TEST(Pcd, HandWrittenBinaryMixedTypes) {
   EXPECT_EQ(stats.format, "pcd-binary");
   EXPECT_EQ(stats.dropped_nonfinite, 1);
   ASSERT_EQ(c.size(), 3u);
-  EXPECT_EQ(c.points[2], tidewatch::surface::Point3f(4, -4, 13));
+  EXPECT_EQ(c.points[2], tidewatch::Point3f(4, -4, 13));
   EXPECT_FALSE(c.has_intensity());
   // Truncated by one byte.
   write_text(path, s.substr(0, s.size() - 1));
@@ -207,7 +207,7 @@ TEST(Ply, HandWrittenBinaryWithFaceElementFirstAndDoubles) {
   EXPECT_EQ(stats.format, "ply-binary");
   EXPECT_EQ(stats.dropped_nonfinite, 1);
   ASSERT_EQ(c.size(), 2u);
-  EXPECT_EQ(c.points[1], tidewatch::surface::Point3f(7, 8, 9));
+  EXPECT_EQ(c.points[1], tidewatch::Point3f(7, 8, 9));
   ASSERT_TRUE(c.has_intensity());
   EXPECT_FLOAT_EQ(c.intensity[1], 1.0f);
   for (std::size_t cut : {s.size() - 1, s.size() - 20}) {
@@ -263,7 +263,7 @@ TEST(CloudAxes, FluToCamera) {
   PointCloud c;
   c.points.emplace_back(10.0f, 2.0f, -0.5f);  // 10 m ahead, 2 m to the left, 0.5 m below the sensor
   tio::to_camera_axes(c, tio::parse_cloud_axes("flu"));
-  EXPECT_EQ(c.points[0], tidewatch::surface::Point3f(-2.0f, 0.5f, 10.0f));
+  EXPECT_EQ(c.points[0], tidewatch::Point3f(-2.0f, 0.5f, 10.0f));
   EXPECT_THROW(tio::parse_cloud_axes("enu"), tio::PointCloudError);
 }
 

@@ -134,7 +134,7 @@ TEST_F(NodeMavlink, DecodesTheFramesWeProduce) {
   add(neutral_manual_control());
   add(neutral_rc_override());
   for (int i = 0; i < 40; ++i) {
-    const underwater::Setpoints u{unit(rng) / 1000.0, unit(rng) / 1000.0, unit(rng) / 1000.0};
+    const Setpoints u{unit(rng) / 1000.0, unit(rng) / 1000.0, unit(rng) / 1000.0};
     ManualControl m = manual_control_from_setpoints(u);
     if (coin(rng) == 0) {
       m.buttons = static_cast<std::uint16_t>(pulse(rng));

@@ -164,7 +164,7 @@ TEST(VehicleLink, UntrustedCommandsAreNeutral) {
   VehicleLinkOptions o;
   o.rc_override = true;
   VehicleLink link(o, std::make_unique<Recorder>(&sent));
-  const underwater::Setpoints u{0.9, 0.9, 0.9};
+  const Setpoints u{0.9, 0.9, 0.9};
   const double nan = std::numeric_limits<double>::quiet_NaN();
   EXPECT_FALSE(link.send_setpoints(0.0, u).neutral);
   for (CommandTrust t : {CommandTrust::kNoFrame, CommandTrust::kPipelineFailure, CommandTrust::kNoEscape}) {
@@ -177,11 +177,11 @@ TEST(VehicleLink, UntrustedCommandsAreNeutral) {
   const LinkCommand bad = link.send_setpoints(0.2, {nan, 0.1, 0.1});
   EXPECT_TRUE(bad.neutral);
   EXPECT_EQ(bad.trust, CommandTrust::kPipelineFailure);
-  underwater::ControlOutput failed;  // EscapeSource::kNeutral
+  ControlOutput failed;  // EscapeSource::kNeutral
   failed.setpoints = u;
   EXPECT_TRUE(link.send_control(0.3, failed).neutral);
-  underwater::ControlOutput upward;
-  upward.source = underwater::EscapeSource::kUpwardFallback;
+  ControlOutput upward;
+  upward.source = EscapeSource::kUpwardFallback;
   upward.setpoints = {0.0, 0.0, 0.6};
   const LinkCommand up = link.send_control(0.4, upward);
   EXPECT_FALSE(up.neutral);

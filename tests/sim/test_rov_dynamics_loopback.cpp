@@ -95,7 +95,7 @@ std::vector<std::vector<double>> read_csv(const fs::path& p) {
 }
 
 /// Flies one run: for each frame received, sends `setpoints` while `frame < stop_after_frames`.
-FlightResult fly(const std::vector<std::string>& scene, const underwater::Setpoints& u, int stop_after_frames,
+FlightResult fly(const std::vector<std::string>& scene, const Setpoints& u, int stop_after_frames,
                  double duration_s, double wait_s, const fs::path& out) {
   const std::uint16_t udp = free_udp_port();
   const std::uint16_t tcp = free_tcp_port();

@@ -49,7 +49,7 @@ class CmdDetect : public ::testing::Test {
     tt::RayScene scene;
     scene.boxes.push_back({{-1.0, 6, -0.2}, {-0.4, 6.5, 0.9}});
     scene.boxes.push_back({{2.0, 11, -0.2}, {3.5, 13, 1.2}});
-    tidewatch::surface::PointCloud cloud;
+    tidewatch::PointCloud cloud;
     cloud.points = tt::ray_cast(scene, cam, {}).points;
     tidewatch::io::write_pcd((dir_ / "clouds" / "000000.pcd").string(), cloud, true);
     tidewatch::io::write_ply((dir_ / "clouds" / "000001.ply").string(), cloud, true);

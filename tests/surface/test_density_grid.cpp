@@ -241,7 +241,7 @@ TEST_P(DensityPoints, MatchesPairwiseCounts) {
   Eigen::Vector4d plane;
   plane << n, 0.7;
   const ts::PlaneFrame frame = ts::make_plane_frame(plane);
-  std::vector<ts::Point3f> pts;
+  std::vector<tidewatch::Point3f> pts;
   std::uniform_real_distribution<double> lat(-3, 3), fwd(2, 9), up(0.2, 1.5);
   std::normal_distribution<double> g(0, 0.15);
   for (int c = 0; c < 6; ++c) {
@@ -321,7 +321,7 @@ TEST(DensityReuse, ReusedGridAndResultEqualFreshOnes) {
     const double extent = 2.0 + 3.0 * (frame_no % 3);
     std::uniform_real_distribution<double> lat(-extent, extent), fwd(2, 2 + 2 * extent), up(0.25, 1.2);
     std::normal_distribution<double> g(0, 0.1);
-    std::vector<ts::Point3f> pts;
+    std::vector<tidewatch::Point3f> pts;
     for (int c = 0; c < 5; ++c) {
       const Eigen::Vector3d centre(lat(rng), fwd(rng), up(rng));
       for (int i = 0; i < 80; ++i) pts.push_back(frame.to_camera(centre + Eigen::Vector3d(g(rng), g(rng), g(rng))).cast<float>());
@@ -354,7 +354,7 @@ TEST(Voxelise, HeightAndRangeLimits) {
   ts::DensityOptions o;
   o.max_height_m = 2.0;
   o.max_range_m = 10.0;
-  std::vector<ts::Point3f> pts = {frame.to_camera({0, 5, 1}).cast<float>(), frame.to_camera({0, 5, 2.5}).cast<float>(),
+  std::vector<tidewatch::Point3f> pts = {frame.to_camera({0, 5, 1}).cast<float>(), frame.to_camera({0, 5, 2.5}).cast<float>(),
                                   frame.to_camera({0, 15, 1}).cast<float>(), frame.to_camera({1, 6, 1.2}).cast<float>()};
   ts::VoxelGrid grid;
   ts::voxelise(pts, frame, o, grid);
@@ -392,7 +392,7 @@ TEST(Voxelise, CountsAndRowSpansMatchADirectCount) {
   const auto frame = ts::make_plane_frame(Eigen::Vector4d(up.x(), up.y(), up.z(), 0.7));
   std::mt19937 rng(21);
   std::uniform_real_distribution<double> lat(-3, 3), fwd(2, 9), high(0.2, 1.5);
-  std::vector<ts::Point3f> pts;
+  std::vector<tidewatch::Point3f> pts;
   for (int i = 0; i < 70000; ++i) pts.push_back(frame.to_camera({0.51, 4.03, 0.62}).cast<float>());
   for (int i = 0; i < 20000; ++i) {
     const Eigen::Vector3d c(lat(rng), fwd(rng), high(rng));
@@ -470,12 +470,12 @@ TEST(VoxeliseAbove, EqualsVoxeliseOfWhatAPlainLoopKeeps) {
   for (int frame_no = 0; frame_no < 3; ++frame_no) {
     const double extent = frame_no == 0 ? 8.0 : 3.0;
     std::uniform_real_distribution<double> lat(-extent, extent), fwd(0.5, 24.0), high(0.1, 0.5);
-    std::vector<ts::Point3f> pts, plain;
+    std::vector<tidewatch::Point3f> pts, plain;
     for (int i = 0; i < 30000; ++i) {
       const Eigen::Vector3d q(lat(rng), fwd(rng), high(rng));
       const double at = eps + level.level_at(q.y());
       if (std::abs(q.z() - at) < 1e-4) continue;
-      const ts::Point3f p = frame.to_camera(q).cast<float>();
+      const tidewatch::Point3f p = frame.to_camera(q).cast<float>();
       for (int run = 0; run < 1 + i % 3; ++run) {
         pts.push_back(p);
         if (q.z() > at) plain.push_back(p);
@@ -496,18 +496,18 @@ TEST(VoxeliseAbove, EqualsVoxeliseOfWhatAPlainLoopKeeps) {
   // Points from uncut_from on are kept whatever the cut (upright points added below it): the same as
   // voxelise of what the cut keeps of the first ones followed by all of the rest.
   std::uniform_real_distribution<double> lat(-3.0, 3.0), fwd(0.5, 24.0), high(0.0, 0.5);
-  std::vector<ts::Point3f> pts, plain, tail;
+  std::vector<tidewatch::Point3f> pts, plain, tail;
   for (int i = 0; i < 4000; ++i) {
     const Eigen::Vector3d q(lat(rng), fwd(rng), high(rng));
     const double at = eps + level.level_at(q.y());
     if (std::abs(q.z() - at) < 1e-4) continue;
-    const ts::Point3f p = frame.to_camera(q).cast<float>();
+    const tidewatch::Point3f p = frame.to_camera(q).cast<float>();
     pts.push_back(p);
     if (q.z() > at) plain.push_back(p);
   }
   const std::size_t uncut_from = pts.size();
   for (int i = 0; i < 1000; ++i) {
-    const ts::Point3f p = frame.to_camera(Eigen::Vector3d(lat(rng), fwd(rng), high(rng))).cast<float>();
+    const tidewatch::Point3f p = frame.to_camera(Eigen::Vector3d(lat(rng), fwd(rng), high(rng))).cast<float>();
     pts.push_back(p);
     tail.push_back(p);
   }

@@ -76,10 +76,10 @@ ts::SurfaceDetector make_detector(const tt::RayCamera& cam, ts::SurfaceConfig co
 }
 
 // The scene ray cast with 0.25 px of depth noise, as a point cloud.
-ts::PointCloud ray_cloud(const tt::RayScene& scene, const tt::RayCamera& cam) {
+tidewatch::PointCloud ray_cloud(const tt::RayScene& scene, const tt::RayCamera& cam) {
   tt::RayCloudOptions o;
   o.depth_noise_px = 0.25;
-  ts::PointCloud cloud;
+  tidewatch::PointCloud cloud;
   cloud.points = tt::ray_cast(scene, cam, o).points;
   return cloud;
 }
@@ -107,7 +107,7 @@ TEST(DetectorCloud, FScoreOnRandomScenes) {
     o.seed = seed;
     o.depth_noise_px = 0.25;
     const tt::RayCloud rc = tt::ray_cast(scene, cam, o);
-    ts::PointCloud cloud;
+    tidewatch::PointCloud cloud;
     cloud.points = rc.points;
     const auto r = detector.detect_cloud(cloud, ts::ImuAttitude{scene.roll_rad, scene.pitch_rad, 0.0});
     EXPECT_FALSE(r.plane.used_imu_fallback) << r.plane.reason;
@@ -147,7 +147,7 @@ TEST(DetectorCloud, ThinningKeepsTheDetectionsOfTheFullCloud) {
     tt::RayCloudOptions o;
     o.seed = seed;
     o.depth_noise_px = 0.25;
-    ts::PointCloud cloud;
+    tidewatch::PointCloud cloud;
     cloud.points = tt::ray_cast(scene, cam, o).points;
     const ts::ImuAttitude imu{scene.roll_rad, scene.pitch_rad, 0.0};
     const auto a = thinned.detect_cloud(cloud, imu);
@@ -182,7 +182,7 @@ TEST(DetectorCloud, ThinningKeepsTheDetectionsOfTheFullCloud) {
   extreme.above.thin_face_points = 1e-6;
   auto sparse = make_detector(cam, extreme);
   const tt::RayScene scene = random_scene(1, cam);
-  ts::PointCloud cloud;
+  tidewatch::PointCloud cloud;
   cloud.points = tt::ray_cast(scene, cam, {}).points;
   const auto r = sparse.detect_cloud(cloud, ts::ImuAttitude{scene.roll_rad, scene.pitch_rad, 0.0});
   EXPECT_LT(r.above_water.size(), 50u);
@@ -197,7 +197,7 @@ TEST(DetectorCloud, PierWallDoesNotBecomeTheWater) {
   scene.boxes.push_back({{0.8, 4, -0.2}, {1.4, 4.5, 0.8}});
   tt::RayCloudOptions o;
   const auto rc = tt::ray_cast(scene, cam, o);
-  ts::PointCloud cloud;
+  tidewatch::PointCloud cloud;
   cloud.points = rc.points;
   ts::SurfaceConfig config;
   config.plane.min_inlier_ratio = 0.15;
@@ -217,7 +217,7 @@ TEST(DetectorCloud, WaterHiddenUsesImuFallback) {
   scene.water_visible = false;
   scene.boxes.push_back({{-12, 5, -1}, {12, 6, 3}});
   const auto rc = tt::ray_cast(scene, cam, {});
-  ts::PointCloud cloud;
+  tidewatch::PointCloud cloud;
   cloud.points = rc.points;
   auto detector = make_detector(cam);
   const auto r = detector.detect_cloud(cloud, ts::ImuAttitude{0.02, -0.01, 0.0});
@@ -231,7 +231,7 @@ TEST(DetectorCloud, EmptyAndRangeLimitedClouds) {
   const auto r = detector.detect_cloud({}, std::nullopt);
   EXPECT_TRUE(r.plane.used_level_fallback);
   EXPECT_TRUE(r.obstacles.empty());
-  ts::PointCloud far;
+  tidewatch::PointCloud far;
   for (int i = 0; i < 1000; ++i) far.points.emplace_back(0.0f, 0.0f, 30.0f + static_cast<float>(i) * 0.01f);
   const auto r2 = detector.detect_cloud(far, std::nullopt);
   EXPECT_EQ(r2.cloud_points, 0);
@@ -267,7 +267,7 @@ TEST(DetectorCloud, SupportTestDropsHoveringPatch) {
   tt::RayCloudOptions o;
   o.depth_noise_px = 0.25;
   const auto rc = tt::ray_cast(scene, cam, o);
-  ts::PointCloud cloud;
+  tidewatch::PointCloud cloud;
   cloud.points = rc.points;
   for (double max_see_through : {1.0, 0.15}) {
     ts::SurfaceConfig config;
@@ -295,7 +295,7 @@ TEST(DetectorCloud, SupportTestSlicesKeepABuoyJoinedToAHoveringPatch) {
   tt::RayScene scene;
   scene.boxes.push_back({{-1.8, 6.0, 0.15}, {-0.3, 6.2, 0.5}});  // hovering, wide
   scene.boxes.push_back({{-0.3, 6.0, -0.2}, {0.3, 6.4, 0.9}});   // the buoy beside it, touching
-  const ts::PointCloud cloud = ray_cloud(scene, cam);
+  const tidewatch::PointCloud cloud = ray_cloud(scene, cam);
   const tt::Rect buoy_truth = tt::ground_truth_box(scene, cam, scene.boxes[1]);
   for (double slice : {0.0, 0.2}) {
     ts::SurfaceConfig config;
@@ -341,7 +341,7 @@ TEST(DetectorCloud, SlopeTestDropsFalseMatchRampsAndOverhangs) {
   tt::RayCloudOptions o;
   o.depth_noise_px = 0.25;
   const auto rc = tt::ray_cast(scene, cam, o);
-  ts::PointCloud cloud;
+  tidewatch::PointCloud cloud;
   cloud.points = rc.points;
   int false_points = 0;
   for (int w : rc.box_of_point) false_points += w == -2;
@@ -405,7 +405,7 @@ TEST(DetectorCloud, SlopeTestSlicesPeelAFalsePatchOffAnObstacle) {
   scene.boxes.push_back({{1.0, 15.0, -0.3}, {5.0, 15.5, 2.0}});  // far boat
   scene.boxes.push_back({{1.4, 5.2, -0.3}, {2.0, 5.6, 0.8}});    // buoy beside where its patch lands
   scene.false_patches.push_back(tt::reflection_patch(scene, cam, 0));
-  const ts::PointCloud cloud = ray_cloud(scene, cam);
+  const tidewatch::PointCloud cloud = ray_cloud(scene, cam);
   const tt::Rect buoy_truth = tt::ground_truth_box(scene, cam, scene.boxes[1]);
   for (double slice : {0.0, 0.2}) {
     ts::SurfaceConfig config;
@@ -514,7 +514,7 @@ TEST(DetectorCloud, SupportBinsHoldEveryPointOfATangentWindow) {
 TEST(DetectorCloud, AboveSurfaceMatchesPlainFilter) {
   const auto cam = tt::vga_camera();
   const tt::RayScene scene = random_scene(21, cam);
-  ts::PointCloud cloud;
+  tidewatch::PointCloud cloud;
   cloud.points = tt::ray_cast(scene, cam, {}).points;
   // Add scattered points (near, far, high) so that every test of the pass is exercised, over many blocks.
   std::mt19937 rng(4);
@@ -532,11 +532,11 @@ TEST(DetectorCloud, AboveSurfaceMatchesPlainFilter) {
     const double d = r.plane.offset(), eps = ts::SurfaceConfig{}.above.epsilon_m;
     const double rmin = ts::SurfaceConfig{}.range.min_range_m, rmax = ts::SurfaceConfig{}.range.max_range_m;
     const double z0 = face_points > 0.0 ? cam.f * config.density.min_obstacle_size_m / std::sqrt(face_points) : 0.0;
-    std::vector<ts::Point3f> expected, ambiguous;
+    std::vector<tidewatch::Point3f> expected, ambiguous;
     long in_range = 0, ambiguous_range = 0;
     std::size_t thinned_out = 0;
     for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-      const ts::Point3f& p = cloud.points[i];
+      const tidewatch::Point3f& p = cloud.points[i];
       const Eigen::Vector3d q = p.cast<double>();
       const double range = q.norm(), h = n.dot(q) + d;
       const bool range_edge = std::abs(range - rmin) < 1e-4 || std::abs(range - rmax) < 1e-4;
@@ -565,7 +565,7 @@ TEST(DetectorCloud, AboveSurfaceMatchesPlainFilter) {
     }
     EXPECT_NEAR(static_cast<double>(r.cloud_points), static_cast<double>(in_range), static_cast<double>(ambiguous_range));
     // Remove the ambiguous points from the result, then it must equal the expected list, in order.
-    std::vector<ts::Point3f> got;
+    std::vector<tidewatch::Point3f> got;
     for (const auto& p : r.above_water.points) {
       bool amb = false;
       for (const auto& a : ambiguous) amb |= a == p;

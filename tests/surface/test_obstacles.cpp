@@ -106,7 +106,7 @@ TEST(FloodFill, RejectsBadConnectivity) {
 namespace {
 // Voxel grid (0.1 m) and thresholded density of `pts`, with a modest requirement (focal 60 px, at least 5
 // points) so that clumps of a few hundred points pass and isolated points do not.
-std::pair<ts::VoxelGrid, ts::DensityResult> dense_cells(const std::vector<ts::Point3f>& pts, const ts::PlaneFrame& frame) {
+std::pair<ts::VoxelGrid, ts::DensityResult> dense_cells(const std::vector<tidewatch::Point3f>& pts, const ts::PlaneFrame& frame) {
   ts::DensityOptions d;
   d.voxel_size_m = 0.1;
   d.focal_px = 60;
@@ -128,7 +128,7 @@ TEST(ExtractObstacles, StatisticsMatchDirectComputation) {
   const ts::PlaneFrame frame = ts::make_plane_frame(plane);
   // Three separated clumps (plane frame) plus isolated points.
   const std::vector<Eigen::Vector3d> centres = {{-2, 5, 0.6}, {1.5, 8, 0.5}, {0, 12, 1.0}};
-  std::vector<ts::Point3f> pts;
+  std::vector<tidewatch::Point3f> pts;
   std::vector<int> truth;
   std::uniform_real_distribution<double> box(-0.25, 0.25);
   for (std::size_t c = 0; c < centres.size(); ++c) {
@@ -222,7 +222,7 @@ TEST(ExtractObstacles, StatisticsMatchDirectComputation) {
 TEST(ExtractObstacles, MembersAreThePointsOfTheLabelledCellsWhateverTheCounts) {
   std::mt19937 rng(8);
   const ts::PlaneFrame frame = ts::make_plane_frame(Eigen::Vector4d(0, -1, 0, 0.7));
-  std::vector<ts::Point3f> pts;
+  std::vector<tidewatch::Point3f> pts;
   std::uniform_real_distribution<double> box(-0.3, 0.3);
   for (const Eigen::Vector3d& centre : {Eigen::Vector3d(-2, 6, 0.6), Eigen::Vector3d(2, 9, 0.8)}) {
     for (int i = 0; i < 600; ++i) {

@@ -155,7 +155,7 @@ TEST(MeanPointColour, ReadsTheProjectedPixelsDirectlyOrThroughTheMaps) {
   ASSERT_TRUE(ts::mean_point_colour(o.member_points, p1(), plain(img, map_x, map_y), -1e9, 100000, c));
   EXPECT_LT((c - reference(rectified, 0)).norm(), 1e-9);
   // Points behind the camera or off the image: none read.
-  std::vector<ts::Point3f> off = {{0.f, 0.f, -1.f}, {100.f, 0.f, 1.f}};
+  std::vector<tidewatch::Point3f> off = {{0.f, 0.f, -1.f}, {100.f, 0.f, 1.f}};
   EXPECT_FALSE(ts::mean_point_colour(off, p1(), plain(img), -1e9, 10, c));
 }
 

@@ -30,12 +30,12 @@ Eigen::Matrix<double, 3, 4> p1() {
 ts::PlaneFrame level_frame() { return ts::make_plane_frame(Eigen::Vector4d(0, -1, 0, kCameraHeight)); }
 
 /// Camera-frame point at plane-frame (lateral, forward, height) of level_frame().
-ts::Point3f at(double lateral, double forward, double height) {
+tidewatch::Point3f at(double lateral, double forward, double height) {
   return {static_cast<float>(lateral), static_cast<float>(kCameraHeight - height), static_cast<float>(forward)};
 }
 
 /// Points on a grid over a box in (lateral, forward, height), 2 cm apart laterally and in height.
-void fill(std::vector<ts::Point3f>& points, double x0, double x1, double f0, double f1, double h0, double h1) {
+void fill(std::vector<tidewatch::Point3f>& points, double x0, double x1, double f0, double f1, double h0, double h1) {
   for (double x = x0; x <= x1 + 1e-9; x += 0.02) {
     for (double h = h0; h <= h1 + 1e-9; h += 0.02) {
       for (double f = f0; f <= f1 + 1e-9; f += 0.05) points.push_back(at(x, f, h));
@@ -44,7 +44,7 @@ void fill(std::vector<ts::Point3f>& points, double x0, double x1, double f0, dou
 }
 
 /// An object of `points` (members 0..n-1) summarised as extract_obstacles would.
-ts::Obstacle object_of(const std::vector<ts::Point3f>& points) {
+ts::Obstacle object_of(const std::vector<tidewatch::Point3f>& points) {
   ts::Obstacle o;
   o.member_points = points;
   for (std::size_t i = 0; i < points.size(); ++i) o.members.push_back(static_cast<int>(i));
@@ -57,9 +57,9 @@ ts::Obstacle object_of(const std::vector<ts::Point3f>& points) {
 // the right over 0.35 m. Between each patch and the core lies an empty gap of 0.13 m, more than a slice,
 // so that no slice holds points of both.
 struct Buoy {
-  std::vector<ts::Point3f> core, left, right;
-  std::vector<ts::Point3f> all() const {
-    std::vector<ts::Point3f> p = core;
+  std::vector<tidewatch::Point3f> core, left, right;
+  std::vector<tidewatch::Point3f> all() const {
+    std::vector<tidewatch::Point3f> p = core;
     p.insert(p.end(), left.begin(), left.end());
     p.insert(p.end(), right.begin(), right.end());
     return p;
@@ -75,7 +75,7 @@ Buoy spar_buoy(double left_width_m = 0.42) {
 }
 
 /// The image rectangle of `points` (their projections, rounded outwards).
-cv::Rect image_rect(const std::vector<ts::Point3f>& points) {
+cv::Rect image_rect(const std::vector<tidewatch::Point3f>& points) {
   double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
   for (const auto& p : points) {
     const double u = kCx + kF * p.x() / p.z(), v = kCy + kF * p.y() / p.z();
@@ -109,7 +109,7 @@ struct Scene {
 Scene scene(const cv::Vec3d& left_colour, const cv::Vec3d& right_colour) {
   Scene s;
   s.buoy = spar_buoy();
-  std::vector<ts::Point3f> boat;
+  std::vector<tidewatch::Point3f> boat;
   fill(boat, -4.0, -1.2, 12.0, 12.0, 0.0, 2.2);
   s.obstacles = {object_of(s.buoy.all()), object_of(boat)};
   s.image = cv::Mat(kSize, CV_8UC3, bgr(kWater));
@@ -131,7 +131,7 @@ Scene scene(const cv::Vec3d& left_colour, const cv::Vec3d& right_colour) {
 }
 
 /// min / max over `points` of their plane-frame coordinates (lateral, forward, height).
-std::pair<Eigen::Vector3d, Eigen::Vector3d> plane_extents(const std::vector<ts::Point3f>& points) {
+std::pair<Eigen::Vector3d, Eigen::Vector3d> plane_extents(const std::vector<tidewatch::Point3f>& points) {
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = Eigen::Vector3d::Constant(-1e9);
   for (const auto& p : points) {
     const Eigen::Vector3d q(p.x(), p.z(), kCameraHeight - p.y());
@@ -141,14 +141,14 @@ std::pair<Eigen::Vector3d, Eigen::Vector3d> plane_extents(const std::vector<ts::
   return {lo, hi};
 }
 
-std::vector<ts::Point3f> points_of(const ts::Obstacle& o, const std::vector<int>& indices) {
-  std::vector<ts::Point3f> p;
+std::vector<tidewatch::Point3f> points_of(const ts::Obstacle& o, const std::vector<int>& indices) {
+  std::vector<tidewatch::Point3f> p;
   for (int i : indices) p.push_back(o.member_points[static_cast<std::size_t>(i)]);
   return p;
 }
 
-bool same_points(std::vector<ts::Point3f> a, std::vector<ts::Point3f> b) {
-  const auto less = [](const ts::Point3f& p, const ts::Point3f& q) {
+bool same_points(std::vector<tidewatch::Point3f> a, std::vector<tidewatch::Point3f> b) {
+  const auto less = [](const tidewatch::Point3f& p, const tidewatch::Point3f& q) {
     return std::lexicographical_compare(p.data(), p.data() + 3, q.data(), q.data() + 3);
   };
   std::sort(a.begin(), a.end(), less);
@@ -224,13 +224,13 @@ TEST(FindSkirts, NoneOnALowObjectANarrowPatchOrABaseSetOnTheWater) {
   const ts::PlaneFrame frame = level_frame();
   // Low all across (a swimmer, a low hull): no core, no skirt.
   {
-    std::vector<ts::Point3f> low;
+    std::vector<tidewatch::Point3f> low;
     fill(low, -0.8, 0.8, 4.0, 4.2, 0.05, 0.35);
     EXPECT_TRUE(ts::find_skirts(object_of(low), frame, nullptr, ts::SkirtOptions{}).side[0].empty());
   }
   // Tall enough only with a lower min_object_height_m: the core is 0.5 m tall.
   {
-    std::vector<ts::Point3f> p;
+    std::vector<tidewatch::Point3f> p;
     fill(p, -0.2, 0.2, 3.95, 4.05, 0.05, 0.5);
     fill(p, -0.75, -0.33, 4.1, 4.3, 0.05, 0.15);
     const ts::Obstacle o = object_of(p);
@@ -267,7 +267,7 @@ TEST(CutReflectedSkirts, CutsTheReflectedPatchAndKeepsAPatchOfItsOwnColour) {
   EXPECT_EQ(r.dropped, 1);
   ASSERT_EQ(s.obstacles.size(), 2u);
   // The buoy is its core and its right patch now, summarised from those points alone.
-  std::vector<ts::Point3f> kept = s.buoy.core;
+  std::vector<tidewatch::Point3f> kept = s.buoy.core;
   kept.insert(kept.end(), s.buoy.right.begin(), s.buoy.right.end());
   const ts::Obstacle& buoy = s.obstacles[0];
   EXPECT_TRUE(same_points(buoy.member_points, kept));

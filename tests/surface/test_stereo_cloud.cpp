@@ -25,7 +25,7 @@ TEST_P(Reprojection, MatchesReprojectImageTo3D) {
   o.point_stride_px = stride;
   o.min_range_m = 1.0;
   o.max_range_m = 12.0;
-  ts::PointCloud cloud;
+  tidewatch::PointCloud cloud;
   long valid = 0;
   ts::reproject_disparity(disp, q, o, cloud, &valid);
   cv::Mat dispf;

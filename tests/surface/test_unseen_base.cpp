@@ -247,7 +247,7 @@ namespace {
 // cabin over a hull it could not match.
 struct Scene {
   ts::PlaneFrame frame = water_frame();
-  std::vector<ts::Point3f> points;
+  std::vector<tidewatch::Point3f> points;
   ts::VoxelGrid grid;
   ts::DensityResult density;
 };

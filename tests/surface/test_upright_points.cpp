@@ -69,7 +69,7 @@ std::vector<Eigen::Vector3d> reference(const cv::Mat& d16, const ts::UprightInpu
   return out;
 }
 
-void expect_same_points(std::vector<Eigen::Vector3d> expected, const std::vector<ts::Point3f>& got) {
+void expect_same_points(std::vector<Eigen::Vector3d> expected, const std::vector<tidewatch::Point3f>& got) {
   ASSERT_EQ(got.size(), expected.size());
   std::vector<Eigen::Vector3d> g;
   for (const auto& p : got) g.push_back(p.cast<double>());
@@ -91,10 +91,10 @@ TEST(UprightPoints, TheLowerPartOfAnUprightFaceOnly) {
   const cv::Mat d16 = draw_disparity(faces);
   const ts::UprightInput in = input_for(0.2, 0.12, 15.0);
   const ts::UprightOptions options;
-  std::vector<ts::Point3f> out{ts::Point3f(9, 9, 9)};  // appended to, not replaced
+  std::vector<tidewatch::Point3f> out{tidewatch::Point3f(9, 9, 9)};  // appended to, not replaced
   const std::size_t n = ts::upright_points_below_cut(d16, in, options, out);
   ASSERT_EQ(out.size(), n + 1);
-  EXPECT_EQ(out.front(), ts::Point3f(9, 9, 9));
+  EXPECT_EQ(out.front(), tidewatch::Point3f(9, 9, 9));
   out.erase(out.begin());
   // At 6 m the face is 25 px wide, and heights 0.05 to 0.2 - 0.096 m are 4 rows (83 rows per metre):
   // 100 points by the same rule computed outside the code.
@@ -130,7 +130,7 @@ TEST(UprightPoints, MatchesThePerPixelReference) {
       ts::UprightOptions options;
       options.rows_px = 5;
       options.max_disparity_change_px = 0.3;
-      std::vector<ts::Point3f> out;
+      std::vector<tidewatch::Point3f> out;
       ts::upright_points_below_cut(d16, in, options, out);
       SCOPED_TRACE(testing::Message() << "stride " << stride << " thin " << thin);
       EXPECT_FALSE(out.empty());
@@ -143,14 +143,14 @@ TEST(UprightPoints, MatchesThePerPixelReference) {
   no_floor.clearance.min_height_m = 0.0;
   no_floor.clearance.height_noise_sigmas = 0.0;
   const cv::Mat water16 = draw_disparity({});
-  std::vector<ts::Point3f> water;
+  std::vector<tidewatch::Point3f> water;
   EXPECT_EQ(ts::upright_points_below_cut(water16, input_for(0.2, 0.12, 15.0), no_floor, water), 0u);
   no_floor.max_disparity_change_px = 3.0;
   EXPECT_GT(ts::upright_points_below_cut(water16, input_for(0.2, 0.12, 15.0), no_floor, water), 1000u);
 }
 
 TEST(UprightPoints, BadInput) {
-  std::vector<ts::Point3f> out;
+  std::vector<tidewatch::Point3f> out;
   const ts::UprightInput in = input_for(0.2, 0.12, 15.0);
   EXPECT_EQ(ts::upright_points_below_cut(cv::Mat(), in, ts::UprightOptions{}, out), 0u);
   tidewatch::testing::expect_error_naming<std::invalid_argument>(

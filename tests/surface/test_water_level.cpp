@@ -34,10 +34,10 @@ struct RisingWater {
   double at(double y) const { return b * y + c * std::max(0.0, y - y0) * std::max(0.0, y - y0); }
 };
 
-ts::Point3f to_camera(double x, double y, double z) { return kLevelCamera.to_camera({x, y, z}).cast<float>(); }
+tidewatch::Point3f to_camera(double x, double y, double z) { return kLevelCamera.to_camera({x, y, z}).cast<float>(); }
 
 // The same points in the plane frame of the water z = 0 (lateral, forward, height), as the stage takes them.
-std::vector<Eigen::Vector3f> in_plane_frame(const std::vector<ts::Point3f>& camera_points) {
+std::vector<Eigen::Vector3f> in_plane_frame(const std::vector<tidewatch::Point3f>& camera_points) {
   const ts::PlaneFrame frame = ts::make_plane_frame(kLevelCamera.camera_plane());
   std::vector<Eigen::Vector3f> out;
   for (const auto& p : camera_points) out.push_back(frame.to_plane(p.cast<double>()).cast<float>());
@@ -45,11 +45,11 @@ std::vector<Eigen::Vector3f> in_plane_frame(const std::vector<ts::Point3f>& came
 }
 
 // Points on the rising water (noise sigma 2 cm) plus 5 % points of obstacle bodies 0.5-1.5 m up.
-std::vector<ts::Point3f> water_sample(const RisingWater& w, unsigned seed, int n) {
+std::vector<tidewatch::Point3f> water_sample(const RisingWater& w, unsigned seed, int n) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> lateral(-5, 5), forward(1, 20), up(0.5, 1.5), u01(0, 1);
   std::normal_distribution<double> noise(0, 0.02);
-  std::vector<ts::Point3f> pts;
+  std::vector<tidewatch::Point3f> pts;
   for (int i = 0; i < n; ++i) {
     const double y = forward(rng);
     const double z = u01(rng) < 0.05 ? up(rng) : w.at(y) + noise(rng);
@@ -78,12 +78,12 @@ double water_depth(const RisingWater& w, double dy_world, double dz_world) {
 }
 
 // A stereo-like cloud (one point per pixel, depth noise ~ Z^2) of the rising water and world boxes.
-std::vector<ts::Point3f> rising_water_cloud(const RisingWater& w, const std::vector<tt::WorldBox>& boxes,
+std::vector<tidewatch::Point3f> rising_water_cloud(const RisingWater& w, const std::vector<tt::WorldBox>& boxes,
                                             const tt::RayCamera& cam, unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> gauss(0, 1);
   const Eigen::Vector3d centre = kLevelCamera.camera_centre();
-  std::vector<ts::Point3f> pts;
+  std::vector<tidewatch::Point3f> pts;
   for (int v = 0; v < cam.height; ++v) {
     for (int u = 0; u < cam.width; ++u) {
       const double rx = (u - cam.cx) / cam.f, ry = (v - cam.cy) / cam.f;
@@ -175,7 +175,7 @@ TEST(WaterLevel, OffOrTooLittleWaterIsNotApplied) {
   EXPECT_EQ(r.level_at(15.0), 0.0);
   o.enabled = true;
   // All the water in one band: no level.
-  std::vector<ts::Point3f> one_band;
+  std::vector<tidewatch::Point3f> one_band;
   for (int i = 0; i < 100; ++i) one_band.push_back(to_camera(0.01 * i, 5.0 + 0.01 * i, 0.05));
   r = ts::fit_water_level(in_plane_frame(one_band), 20.0, o);
   EXPECT_FALSE(r.applied);
@@ -351,7 +351,7 @@ TEST_P(AboveSurfaceCut, MatchesPlainFilter) {
   w.c = 0.0017;
   w.y0 = 8.0;  // flat to 8 m, 0.17 m at 18 m
   const std::vector<tt::WorldBox> boxes = {{{-1.5, 9, -0.3}, {-0.8, 9.6, 0.8}}, {{2, 17, -0.3}, {3, 17.5, 0.9}}};
-  ts::PointCloud cloud;
+  tidewatch::PointCloud cloud;
   cloud.points = rising_water_cloud(w, boxes, cam, 7);
   ts::SurfaceConfig config;
   config.level.enabled = with_level;
@@ -369,7 +369,7 @@ TEST_P(AboveSurfaceCut, MatchesPlainFilter) {
   const Eigen::Vector3d n = r.plane.normal();
   const double d = r.plane.offset();
   const Eigen::Vector3d forward = r.frame.rotation.row(1).transpose();
-  std::vector<ts::Point3f> expected, ambiguous;
+  std::vector<tidewatch::Point3f> expected, ambiguous;
   int between_cuts = 0;
   for (const auto& p : cloud.points) {
     const Eigen::Vector3d q = p.cast<double>();
@@ -389,7 +389,7 @@ TEST_P(AboveSurfaceCut, MatchesPlainFilter) {
   if (with_level || near_epsilon_m < config.above.epsilon_m) {
     EXPECT_GT(between_cuts, 40);
   }
-  std::vector<ts::Point3f> got;
+  std::vector<tidewatch::Point3f> got;
   for (const auto& p : r.above_water.points) {
     if (std::find(ambiguous.begin(), ambiguous.end(), p) == ambiguous.end()) got.push_back(p);
   }
@@ -414,7 +414,7 @@ TEST(WaterLevel, DropsAFarCrestAndKeepsAnObstacleOnTheSameWater) {
   const std::vector<tt::WorldBox> buoy = {{{1.5, 18, -0.3}, {2.1, 18.6, w.at(18.0) + 0.5}}};
   std::vector<tt::WorldBox> both = crest;
   both.push_back(buoy[0]);
-  ts::PointCloud cloud;
+  tidewatch::PointCloud cloud;
   cloud.points = rising_water_cloud(w, both, cam, 11);
   const auto geometry = ts::ideal_stereo_geometry({cam.width, cam.height}, cam.f, cam.cx, cam.cy, 0.2);
   const auto count_near = [&](const ts::DetectionResult& r, double lateral) {

@@ -10,7 +10,7 @@
 #include "tidewatch/surface/water_plane.hpp"
 
 namespace ts = tidewatch::surface;
-using ts::Point3f;
+using tidewatch::Point3f;
 
 namespace {
 

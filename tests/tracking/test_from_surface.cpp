@@ -12,7 +12,7 @@ TEST(FromSurface, ObstacleBecomesDetection) {
   o.min_camera = Eigen::Vector3d(0.5, 1.5, 9.5);
   o.max_camera = Eigen::Vector3d(1.5, 2.5, 10.5);
   o.range_m = 9.6;
-  o.member_points = {surface::Point3f(1, 2, 9.5f), surface::Point3f(1, 2, 10.5f)};
+  o.member_points = {Point3f(1, 2, 9.5f), Point3f(1, 2, 10.5f)};
   const surface::ImageBox box{10, 20, 30, 40};
   const Detection d = detection_from_obstacle(o, &box);
   EXPECT_EQ(d.centre_m, o.centre);
@@ -38,7 +38,7 @@ TEST(FromSurface, CloudMedianDepthInBox) {
   p1(0, 0) = p1(1, 1) = 100.0;
   p1(0, 2) = p1(1, 2) = 50.0;
   p1(2, 2) = 1.0;
-  const std::vector<surface::Point3f> pts = {
+  const std::vector<Point3f> pts = {
       {0.0f, 0.0f, 4.0f},   // (50, 50)
       {0.1f, 0.0f, 5.0f},   // (52, 50)
       {0.0f, 0.2f, 10.0f},  // (50, 52)

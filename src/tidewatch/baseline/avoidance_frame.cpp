@@ -8,7 +8,7 @@ double AvoidanceFrame::total_ms() const {
   return sum;
 }
 
-underwater::ControlOutput steer(underwater::EscapeController& controller, const AvoidanceFrame& frame) {
+ControlOutput steer(underwater::EscapeController& controller, const AvoidanceFrame& frame) {
   if (frame.size.width <= 0 || frame.size.height <= 0) return controller.neutral();
   if (frame.escape_found) return controller.update_roi(frame.escape_px, frame.surge_error, frame.size);
   return controller.update_no_roi(frame.size);

@@ -31,6 +31,6 @@ struct AvoidanceFrame {
 
 /// Feeds one frame into the controller: a valid escape -> update_roi(escape_px, surge_error, size),
 /// none -> update_no_roi(size) (upward escape). An empty size means the frame failed -> neutral().
-underwater::ControlOutput steer(underwater::EscapeController& controller, const AvoidanceFrame& frame);
+ControlOutput steer(underwater::EscapeController& controller, const AvoidanceFrame& frame);
 
 }  // namespace tidewatch::baseline

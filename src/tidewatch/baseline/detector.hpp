@@ -35,9 +35,9 @@ struct SuperpixelFrameResult {
   std::vector<unsigned char> is_free; ///< 1 = free, 0 = obstacle, per superpixel
   EscapeSearch escape;                ///< regions and candidates of the escape search
   /// Escape point, errors, setpoints and thrusters (filled by SuperpixelPipeline; neutral from the detector).
-  underwater::ControlOutput control;
+  ControlOutput control;
 
-  bool valid_escape() const { return control.source == underwater::EscapeSource::kRoi; }
+  bool valid_escape() const { return control.source == EscapeSource::kRoi; }
 };
 
 class SuperpixelDetector {

@@ -13,8 +13,6 @@
 namespace tidewatch::io {
 namespace {
 
-using surface::PointCloud;
-
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return s;
@@ -525,7 +523,7 @@ CloudAxes parse_cloud_axes(const std::string& text) {
 
 void to_camera_axes(PointCloud& cloud, CloudAxes axes) {
   if (axes == CloudAxes::kCamera) return;
-  for (auto& p : cloud.points) p = surface::Point3f(-p.y(), -p.z(), p.x());
+  for (auto& p : cloud.points) p = Point3f(-p.y(), -p.z(), p.x());
 }
 
 }  // namespace tidewatch::io

@@ -15,7 +15,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "tidewatch/surface/point_cloud.hpp"
+#include "tidewatch/core/point_cloud.hpp"
 
 namespace tidewatch::io {
 
@@ -31,18 +31,18 @@ struct PointCloudReadStats {
 };
 
 /// Reads any supported file; throws PointCloudError (unknown extension, unreadable, malformed, truncated).
-surface::PointCloud read_point_cloud(const std::string& path, PointCloudReadStats* stats = nullptr);
-surface::PointCloud read_pcd(const std::string& path, PointCloudReadStats* stats = nullptr);
-surface::PointCloud read_ply(const std::string& path, PointCloudReadStats* stats = nullptr);
-surface::PointCloud read_kitti_bin(const std::string& path, PointCloudReadStats* stats = nullptr);
+PointCloud read_point_cloud(const std::string& path, PointCloudReadStats* stats = nullptr);
+PointCloud read_pcd(const std::string& path, PointCloudReadStats* stats = nullptr);
+PointCloud read_ply(const std::string& path, PointCloudReadStats* stats = nullptr);
+PointCloud read_kitti_bin(const std::string& path, PointCloudReadStats* stats = nullptr);
 
 /// True for the extensions read_point_cloud accepts.
 bool is_point_cloud_file(const std::string& path);
 
 /// Writers (x, y, z float32, plus intensity when the cloud has it). Throw PointCloudError on I/O failure.
-void write_ply(const std::string& path, const surface::PointCloud& cloud, bool binary = true);
-void write_pcd(const std::string& path, const surface::PointCloud& cloud, bool binary = true);
-void write_kitti_bin(const std::string& path, const surface::PointCloud& cloud);
+void write_ply(const std::string& path, const PointCloud& cloud, bool binary = true);
+void write_pcd(const std::string& path, const PointCloud& cloud, bool binary = true);
+void write_kitti_bin(const std::string& path, const PointCloud& cloud);
 
 /// Axes of the stored coordinates.
 enum class CloudAxes {
@@ -52,6 +52,6 @@ enum class CloudAxes {
 /// Parses "camera" or "flu"; throws PointCloudError otherwise.
 CloudAxes parse_cloud_axes(const std::string& text);
 /// Converts in place to the camera frame (kFlu: camera = (-y, -z, x)).
-void to_camera_axes(surface::PointCloud& cloud, CloudAxes axes);
+void to_camera_axes(PointCloud& cloud, CloudAxes axes);
 
 }  // namespace tidewatch::io

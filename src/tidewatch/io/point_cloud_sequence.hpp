@@ -19,7 +19,7 @@ struct PointCloudSequenceOptions {
 struct PointCloudFrame {
   int index = -1;                ///< position in the sequence
   std::string name;              ///< file stem
-  surface::PointCloud cloud;     ///< camera axes
+  PointCloud cloud;     ///< camera axes
   PointCloudReadStats stats;
   std::optional<ImuSample> imu;  ///< empty when there is no IMU file for this cloud or it is unreadable
   std::string imu_error;         ///< why `imu` is empty

@@ -33,7 +33,7 @@ double rc_unit(std::uint16_t pulse, const ArduSubMapping& mapping) {
 
 double clamp_unit(double v) { return std::isfinite(v) ? std::clamp(v, -1.0, 1.0) : 0.0; }
 
-ManualControl manual_control_from_setpoints(const underwater::Setpoints& u, const ArduSubMapping& mapping) {
+ManualControl manual_control_from_setpoints(const Setpoints& u, const ArduSubMapping& mapping) {
   ManualControl m;
   m.target = mapping.target_system;
   m.x = scaled_axis(clamp_unit(u.surge), 1000.0, 0.0, -1000.0, 1000.0);
@@ -44,10 +44,10 @@ ManualControl manual_control_from_setpoints(const underwater::Setpoints& u, cons
 }
 
 ManualControl neutral_manual_control(const ArduSubMapping& mapping) {
-  return manual_control_from_setpoints(underwater::Setpoints{}, mapping);
+  return manual_control_from_setpoints(Setpoints{}, mapping);
 }
 
-RcChannelsOverride rc_override_from_setpoints(const underwater::Setpoints& u, const ArduSubMapping& mapping) {
+RcChannelsOverride rc_override_from_setpoints(const Setpoints& u, const ArduSubMapping& mapping) {
   RcChannelsOverride m;  // every channel "ignore" by default
   m.target_system = mapping.target_system;
   m.target_component = mapping.target_component;
@@ -61,19 +61,19 @@ RcChannelsOverride rc_override_from_setpoints(const underwater::Setpoints& u, co
 }
 
 RcChannelsOverride neutral_rc_override(const ArduSubMapping& mapping) {
-  return rc_override_from_setpoints(underwater::Setpoints{}, mapping);
+  return rc_override_from_setpoints(Setpoints{}, mapping);
 }
 
-underwater::Setpoints setpoints_from_manual_control(const ManualControl& m) {
-  underwater::Setpoints u;
+Setpoints setpoints_from_manual_control(const ManualControl& m) {
+  Setpoints u;
   u.surge = axis_unit(m.x, 0.0, 1000.0);
   u.yaw = axis_unit(m.r, 0.0, 1000.0);
   u.heave = axis_unit(m.z, 500.0, 500.0);
   return u;
 }
 
-underwater::Setpoints setpoints_from_rc_override(const RcChannelsOverride& m, const ArduSubMapping& mapping) {
-  underwater::Setpoints u;
+Setpoints setpoints_from_rc_override(const RcChannelsOverride& m, const ArduSubMapping& mapping) {
+  Setpoints u;
   u.heave = rc_unit(m.chan_raw[2], mapping);
   u.yaw = rc_unit(m.chan_raw[3], mapping);
   u.surge = rc_unit(m.chan_raw[4], mapping);

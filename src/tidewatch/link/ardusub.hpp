@@ -12,7 +12,7 @@
 #include <cstdint>
 
 #include "tidewatch/link/mavlink.hpp"
-#include "tidewatch/underwater/control.hpp"
+#include "tidewatch/core/control_types.hpp"
 
 namespace tidewatch::link {
 
@@ -27,20 +27,20 @@ struct ArduSubMapping {
 double clamp_unit(double v);
 
 /// MANUAL_CONTROL carrying `u`.
-ManualControl manual_control_from_setpoints(const underwater::Setpoints& u, const ArduSubMapping& mapping = {});
+ManualControl manual_control_from_setpoints(const Setpoints& u, const ArduSubMapping& mapping = {});
 /// MANUAL_CONTROL with every axis at rest (x = y = r = 0, z = 500), no buttons.
 ManualControl neutral_manual_control(const ArduSubMapping& mapping = {});
 
 /// RC_CHANNELS_OVERRIDE carrying `u` on channels 1-6.
-RcChannelsOverride rc_override_from_setpoints(const underwater::Setpoints& u, const ArduSubMapping& mapping = {});
+RcChannelsOverride rc_override_from_setpoints(const Setpoints& u, const ArduSubMapping& mapping = {});
 RcChannelsOverride neutral_rc_override(const ArduSubMapping& mapping = {});
 
 /// Vehicle side: MANUAL_CONTROL back to setpoints (x/1000, r/1000, (z-500)/500, clamped).
 /// An axis marked invalid (INT16_MAX) counts as neutral. y (lateral) is not representable by the
 /// 3-thruster vehicle and is ignored.
-underwater::Setpoints setpoints_from_manual_control(const ManualControl& m);
+Setpoints setpoints_from_manual_control(const ManualControl& m);
 /// Vehicle side: RC override channels 5 (forward), 4 (yaw), 3 (throttle) back to setpoints; a
 /// channel that is "ignore" or "release" counts as neutral.
-underwater::Setpoints setpoints_from_rc_override(const RcChannelsOverride& m, const ArduSubMapping& mapping = {});
+Setpoints setpoints_from_rc_override(const RcChannelsOverride& m, const ArduSubMapping& mapping = {});
 
 }  // namespace tidewatch::link

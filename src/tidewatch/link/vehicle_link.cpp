@@ -87,12 +87,12 @@ void VehicleLink::tick(double now_s) {
   last_heartbeat_s_ = now_s;
 }
 
-LinkCommand VehicleLink::send_setpoints(double now_s, const underwater::Setpoints& u, CommandTrust trust) {
+LinkCommand VehicleLink::send_setpoints(double now_s, const Setpoints& u, CommandTrust trust) {
   tick(now_s);
   const bool finite = std::isfinite(u.surge) && std::isfinite(u.yaw) && std::isfinite(u.heave);
   if (trust == CommandTrust::kTrusted && !finite) trust = CommandTrust::kPipelineFailure;
   const bool neutral = trust != CommandTrust::kTrusted;
-  const underwater::Setpoints sent = neutral ? underwater::Setpoints{} : u;
+  const Setpoints sent = neutral ? Setpoints{} : u;
   const ArduSubMapping mapping = options_.mapping();
 
   LinkCommand cmd;
@@ -109,15 +109,15 @@ LinkCommand VehicleLink::send_setpoints(double now_s, const underwater::Setpoint
   return cmd;
 }
 
-LinkCommand VehicleLink::send_control(double now_s, const underwater::ControlOutput& control) {
+LinkCommand VehicleLink::send_control(double now_s, const ControlOutput& control) {
   const CommandTrust trust =
-      control.source == underwater::EscapeSource::kNeutral ? CommandTrust::kPipelineFailure : CommandTrust::kTrusted;
+      control.source == EscapeSource::kNeutral ? CommandTrust::kPipelineFailure : CommandTrust::kTrusted;
   return send_setpoints(now_s, control.setpoints, trust);
 }
 
 LinkCommand VehicleLink::send_neutral(double now_s, CommandTrust why) {
   if (why == CommandTrust::kTrusted) why = CommandTrust::kNoFrame;
-  return send_setpoints(now_s, underwater::Setpoints{}, why);
+  return send_setpoints(now_s, Setpoints{}, why);
 }
 
 void VehicleLink::poll() {

@@ -15,7 +15,7 @@
 #include "tidewatch/link/ardusub.hpp"
 #include "tidewatch/link/mavlink.hpp"
 #include "tidewatch/link/udp.hpp"
-#include "tidewatch/underwater/control.hpp"
+#include "tidewatch/core/control_types.hpp"
 
 namespace tidewatch::link {
 
@@ -92,9 +92,9 @@ class VehicleLink {
   void tick(double now_s);
   /// Sends the setpoints as MANUAL_CONTROL (and RC override), or neutral unless `trust` is kTrusted
   /// and every setpoint is finite. Calls tick(now_s) first.
-  LinkCommand send_setpoints(double now_s, const underwater::Setpoints& u, CommandTrust trust = CommandTrust::kTrusted);
+  LinkCommand send_setpoints(double now_s, const Setpoints& u, CommandTrust trust = CommandTrust::kTrusted);
   /// The control step's output: kRoi and kUpwardFallback are trusted, kNeutral is a pipeline failure.
-  LinkCommand send_control(double now_s, const underwater::ControlOutput& control);
+  LinkCommand send_control(double now_s, const ControlOutput& control);
   /// Sends the neutral command.
   LinkCommand send_neutral(double now_s, CommandTrust why);
   /// Reads datagrams that already arrived (never waits) and counts the vehicle's HEARTBEATs.

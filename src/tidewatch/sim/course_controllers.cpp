@@ -14,9 +14,9 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-ControllerOutput from_control(const underwater::ControlOutput& c, bool processed, double ms) {
+ControllerOutput from_control(const ControlOutput& c, bool processed, double ms) {
   ControllerOutput out;
-  out.trusted = processed && c.source != underwater::EscapeSource::kNeutral;
+  out.trusted = processed && c.source != EscapeSource::kNeutral;
   out.setpoints = c.setpoints;
   out.source = c.source;
   out.processing_ms = ms;
@@ -58,7 +58,7 @@ class StraightController : public CourseController {
   ControllerOutput control(const cv::Mat&, int, double) override {
     ControllerOutput out;
     out.setpoints.surge = surge_;
-    out.source = underwater::EscapeSource::kRoi;
+    out.source = EscapeSource::kRoi;
     return out;
   }
 

@@ -128,7 +128,7 @@ FlightResult fly(const UnderwaterWorld& world, const UnderwaterRenderer& rendere
         out.trusted ? link::manual_control_from_setpoints(out.setpoints, mapping) : link::neutral_manual_control(mapping);
     rov.on_manual_control(message);
     if (!out.trusted) ++r.neutral_frames;
-    if (out.trusted && out.source == underwater::EscapeSource::kUpwardFallback) ++r.fallback_frames;
+    if (out.trusted && out.source == EscapeSource::kUpwardFallback) ++r.fallback_frames;
     // 3. One frame period of dynamics, checking for collisions at every step.
     const double t_next = t + frame_period_s;
     while (rov.time_s() + 0.5 * h <= t_next) {
@@ -150,7 +150,7 @@ FlightResult fly(const UnderwaterWorld& world, const UnderwaterRenderer& rendere
     sample.yaw_rad = rov.state().yaw_rad;
     sample.clearance_m = world.clearance_m(centre()) - config.vehicle_radius_m;
     sample.setpoints = rov.setpoints();
-    sample.source = out.trusted ? out.source : underwater::EscapeSource::kNeutral;
+    sample.source = out.trusted ? out.source : EscapeSource::kNeutral;
     r.trajectory.push_back(sample);
     r.frames = k + 1;
     if (collided) {

@@ -74,8 +74,8 @@ struct ClosedLoopConfig : SimulatedVehicleScene {
 struct ControllerOutput {
   /// false: the output cannot be trusted (frame not processed) and the vehicle gets neutral input.
   bool trusted = true;
-  underwater::Setpoints setpoints;
-  underwater::EscapeSource source = underwater::EscapeSource::kRoi;
+  Setpoints setpoints;
+  EscapeSource source = EscapeSource::kRoi;
   double processing_ms = 0.0;  ///< wall-clock time the controller spent on this frame
 };
 
@@ -116,8 +116,8 @@ struct FlightSample {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
   double yaw_rad = 0.0;
   double clearance_m = 0.0;  ///< to the vehicle sphere (clearance of the centre minus vehicle_radius_m)
-  underwater::Setpoints setpoints;  ///< what the vehicle was commanded during this period
-  underwater::EscapeSource source = underwater::EscapeSource::kRoi;
+  Setpoints setpoints;  ///< what the vehicle was commanded during this period
+  EscapeSource source = EscapeSource::kRoi;
 };
 
 struct FlightResult {

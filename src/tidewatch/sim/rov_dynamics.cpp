@@ -224,7 +224,7 @@ SimulatedRov::SimulatedRov(const SimulatedRovConfig& config, const RovState& ini
   command_ = mixer_.neutral();
 }
 
-void SimulatedRov::accept(const underwater::Setpoints& u) {
+void SimulatedRov::accept(const Setpoints& u) {
   setpoints_ = u;
   last_input_s_ = time_s();
   had_input_ = true;

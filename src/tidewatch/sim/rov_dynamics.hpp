@@ -157,17 +157,17 @@ class SimulatedRov {
   bool failsafe_active() const;
   std::uint64_t failsafe_trips() const { return failsafe_trips_; }  ///< inactive -> active transitions
   std::uint64_t pilot_inputs() const { return pilot_inputs_; }
-  const underwater::Setpoints& setpoints() const { return setpoints_; }  ///< last pilot input
-  const underwater::ThrusterCommand& thrusters() const { return command_; }  ///< applied in the last step
+  const Setpoints& setpoints() const { return setpoints_; }  ///< last pilot input
+  const ThrusterCommand& thrusters() const { return command_; }  ///< applied in the last step
 
  private:
-  void accept(const underwater::Setpoints& u);
+  void accept(const Setpoints& u);
 
   SimulatedRovConfig config_;
   underwater::ThrusterMixer mixer_;
   RovDynamics dynamics_;
-  underwater::Setpoints setpoints_;
-  underwater::ThrusterCommand command_;
+  Setpoints setpoints_;
+  ThrusterCommand command_;
   double last_input_s_ = 0.0;
   bool had_input_ = false;
   bool was_failsafe_ = true;

@@ -33,7 +33,7 @@
 #include <vector>
 
 #include "tidewatch/surface/plane_frame.hpp"
-#include "tidewatch/surface/point_cloud.hpp"
+#include "tidewatch/core/point_cloud.hpp"
 #include "tidewatch/surface/water_level.hpp"
 
 namespace tidewatch::surface {

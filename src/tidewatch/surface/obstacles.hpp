@@ -10,7 +10,7 @@
 
 #include "tidewatch/surface/density_grid.hpp"
 #include "tidewatch/surface/plane_frame.hpp"
-#include "tidewatch/surface/point_cloud.hpp"
+#include "tidewatch/core/point_cloud.hpp"
 #include "tidewatch/surface/unseen_base.hpp"
 #include "tidewatch/surface/water_level.hpp"
 

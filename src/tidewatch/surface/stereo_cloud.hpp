@@ -13,7 +13,7 @@
 
 #include <string>
 
-#include "tidewatch/surface/point_cloud.hpp"
+#include "tidewatch/core/point_cloud.hpp"
 
 namespace tidewatch::surface {
 

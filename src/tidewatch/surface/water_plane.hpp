@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "tidewatch/surface/point_cloud.hpp"
+#include "tidewatch/core/point_cloud.hpp"
 
 namespace tidewatch::surface {
 

@@ -13,7 +13,7 @@ Detection detection_from_obstacle(const surface::Obstacle& o, const surface::Ima
   d.range_m = o.range_m;
   if (box) d.box_px = cv::Rect2d(box->x, box->y, box->width, box->height);
   d.point_depths_m.reserve(o.member_points.size());
-  for (const surface::Point3f& p : o.member_points) d.point_depths_m.push_back(p.z());
+  for (const Point3f& p : o.member_points) d.point_depths_m.push_back(p.z());
   return d;
 }
 
@@ -27,10 +27,10 @@ std::vector<Detection> detections_from_surface(const surface::DetectionResult& r
   return out;
 }
 
-std::optional<double> cloud_median_depth_in_box(const std::vector<surface::Point3f>& points,
+std::optional<double> cloud_median_depth_in_box(const std::vector<Point3f>& points,
                                                 const Eigen::Matrix<double, 3, 4>& p1, const cv::Rect2d& box) {
   std::vector<double> z;
-  for (const surface::Point3f& p : points) {
+  for (const Point3f& p : points) {
     if (!(p.z() > 0.0f)) continue;
     const Eigen::Vector3d h = p1 * Eigen::Vector4d(p.x(), p.y(), p.z(), 1.0);
     if (!(h.z() > 0.0)) continue;

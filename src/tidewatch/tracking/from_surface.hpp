@@ -26,7 +26,7 @@ std::vector<Detection> detections_from_surface(const surface::DetectionResult& r
 
 /// Median camera depth Z of the cloud points whose projection with `p1` falls inside `box_px`;
 /// nullopt when none does.
-std::optional<double> cloud_median_depth_in_box(const std::vector<surface::Point3f>& points,
+std::optional<double> cloud_median_depth_in_box(const std::vector<Point3f>& points,
                                                 const Eigen::Matrix<double, 3, 4>& p1, const cv::Rect2d& box_px);
 
 /// Parameters of detection + tracking + evaluation, keys `surface.*`, `tracking.*`, `eval.*`.

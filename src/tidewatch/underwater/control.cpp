@@ -5,15 +5,6 @@
 
 namespace tidewatch::underwater {
 
-const char* to_string(EscapeSource source) {
-  switch (source) {
-    case EscapeSource::kRoi: return "roi";
-    case EscapeSource::kUpwardFallback: return "upward_fallback";
-    case EscapeSource::kNeutral: return "neutral";
-  }
-  return "neutral";
-}
-
 ControlErrors control_errors(const cv::Point2d& escape_px, double roi_mean_depth, cv::Size size) {
   const double cx = size.width / 2.0;
   const double cy = size.height / 2.0;

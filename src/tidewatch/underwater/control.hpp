@@ -6,44 +6,16 @@
 #include <optional>
 #include <vector>
 
+#include "tidewatch/core/control_types.hpp"
 #include "tidewatch/underwater/config.hpp"
 
 namespace tidewatch::underwater {
-
-/// Where the escape point of a frame came from.
-enum class EscapeSource {
-  kRoi,             ///< a valid RoI: its centre of mass, circle of radius r inside its ellipse
-  kUpwardFallback,  ///< no valid RoI: escape upward (top centre of the field of view), no surge
-  kNeutral,         ///< the frame could not be processed: every thruster at neutral (stop)
-};
-const char* to_string(EscapeSource source);
-
-/// e = (e_x, e_y, e_z) of Eq. 8.
-struct ControlErrors {
-  double e_x = 0.0;  ///< mean relative depth D of the selected RoI (0 when no RoI)
-  double e_y = 0.0;  ///< (x - c_x) / c_x, in [-1, 1], positive = escape point right of centre
-  double e_z = 0.0;  ///< -(y - c_y) / c_y, in [-1, 1], positive = escape point above centre
-};
-
-/// u = (u_s, u_y, u_h) of Eq. 9.
-struct Setpoints {
-  double surge = 0.0;  ///< u_s
-  double yaw = 0.0;    ///< u_y, positive = turn right (towards +e_y)
-  double heave = 0.0;  ///< u_h, positive = up
-};
 
 /// Eq. 8 for an escape point in pixels of an image of `size`.
 ControlErrors control_errors(const cv::Point2d& escape_px, double roi_mean_depth, cv::Size size);
 
 /// Eq. 9.
 Setpoints p_control(const ControlErrors& e, const ControlOptions& options);
-
-/// Normalised thrust per thruster and the ESC pulse widths it maps to.
-struct ThrusterCommand {
-  std::vector<double> thrust;  ///< in [-1, 1]
-  std::vector<int> pwm_us;     ///< in [pwm_min_us, pwm_max_us]
-  bool saturated = false;      ///< the mix exceeded +-1 and was scaled down uniformly
-};
 
 /// Mixes setpoints into thrusters with the allocation matrix of the config.
 /// Saturation scales all thrusters by the same factor, so the ratio of surge to yaw (the direction
@@ -59,16 +31,6 @@ class ThrusterMixer {
  private:
   ThrusterOptions options_;
   std::size_t rows_;
-};
-
-/// Everything the control step produces for one frame.
-struct ControlOutput {
-  EscapeSource source = EscapeSource::kNeutral;
-  cv::Point2d raw_escape_px{0, 0};  ///< this frame's escape point before averaging
-  cv::Point2d escape_px{0, 0};      ///< the stable escape point actually steered to
-  ControlErrors errors;
-  Setpoints setpoints;
-  ThrusterCommand thrusters;
 };
 
 /// Stateful per stream: keeps the previous valid escape point for the stable average.

@@ -15,8 +15,7 @@ void label(cv::Mat& img, const std::string& text, cv::Point at, double scale = 0
 }
 }  // namespace
 
-void draw_control_overlay(cv::Mat& canvas, const underwater::ControlOutput& control, double radius_px, cv::Rect panel) {
-  using underwater::EscapeSource;
+void draw_control_overlay(cv::Mat& canvas, const ControlOutput& control, double radius_px, cv::Rect panel) {
   const cv::Point offset = panel.tl();
   const cv::Point2d p = control.escape_px + cv::Point2d(offset);
   const int r = std::max(2, static_cast<int>(radius_px));
@@ -68,12 +67,12 @@ cv::Mat render_underwater_view(const underwater::UnderwaterFrameResult& r, const
     if (r.ellipse) cv::ellipse(right, *r.ellipse, kCyan, 2, cv::LINE_AA);
   }
   draw_control_overlay(canvas, r.control, r.sizes.radius_px, cv::Rect(s.width, 0, s.width, s.height));
-  if (r.control.source == underwater::EscapeSource::kRoi) {
+  if (r.control.source == EscapeSource::kRoi) {
     cv::circle(canvas, r.control.escape_px, std::max(2, static_cast<int>(r.sizes.radius_px)), kYellow, 2, cv::LINE_AA);
   }
   char line[160];
   std::snprintf(line, sizeof line, "#%d  A=(%.0f,%.0f,%.0f)  %s", r.index, r.global_light.A[2], r.global_light.A[1],
-                r.global_light.A[0], r.processed ? underwater::to_string(r.control.source) : r.failure.c_str());
+                r.global_light.A[0], r.processed ? to_string(r.control.source) : r.failure.c_str());
   label(canvas, (options.title.empty() ? "" : options.title + "  ") + line, cv::Point(8, 18));
   if (options.show_times) {
     std::snprintf(line, sizeof line, "%.2f ms", r.times.total_ms);

@@ -20,6 +20,6 @@ cv::Mat render_underwater_view(const underwater::UnderwaterFrameResult& r, const
 
 /// The escape circle (or the upward-escape arrow) and thruster bars drawn into the `panel` of `canvas`
 /// whose top-left is the image's (0, 0) (shared with other methods' views).
-void draw_control_overlay(cv::Mat& canvas, const underwater::ControlOutput& control, double radius_px, cv::Rect panel);
+void draw_control_overlay(cv::Mat& canvas, const ControlOutput& control, double radius_px, cv::Rect panel);
 
 }  // namespace tidewatch::viz

@@ -1,5 +1,5 @@
 #pragma once
-// The point cloud type shared by every surface stage: camera-frame points in metres.
+// The point cloud type shared by the readers and the surface stages: camera-frame points in metres.
 //
 // Camera frame (OpenCV convention): x right, y down, z forward along the optical axis.
 // Any source is accepted (stereo, LIDAR files); stages never assume where the points came from.
@@ -8,7 +8,7 @@
 #include <cstddef>
 #include <vector>
 
-namespace tidewatch::surface {
+namespace tidewatch {
 
 using Point3f = Eigen::Vector3f;
 
@@ -21,4 +21,4 @@ struct PointCloud {
   bool has_intensity() const { return !intensity.empty() && intensity.size() == points.size(); }
 };
 
-}  // namespace tidewatch::surface
+}  // namespace tidewatch
