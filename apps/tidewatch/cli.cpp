@@ -31,10 +31,12 @@ bool register_config(const std::string& name, ConfigDumper dumper) {
 void ConfigOptions::add_to(CLI::App& sub) {
   sub.add_option("-c,--config", file, "YAML config file (see `tidewatch config --dump`)");
   sub.add_option("--set", sets, "override one parameter: key=value (repeatable)");
+  sub.add_option("--preset", preset, "start from a named preset before -c/--set: default, or paper (the published method)");
 }
 
-void ConfigOptions::apply(ParamList& list) const {
+void ConfigOptions::apply(ParamList& list, const std::vector<Preset>& presets) const {
   try {
+    apply_preset(list, presets, preset);
     if (!file.empty()) list.load_yaml_file(file);
     for (const auto& s : sets) list.set_assignment(s);
   } catch (const ConfigError& e) {

@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "tidewatch/core/params.hpp"
@@ -41,28 +42,45 @@ struct RegisteredCommand {
 bool register_command(CommandSetup setup, const std::string& group = "");
 std::vector<RegisteredCommand>& registered_commands();
 
-/// A pipeline config that `tidewatch config --dump` can print: name -> YAML text of the defaults.
-using ConfigDumper = std::function<std::string(const std::string& file, const std::vector<std::string>& sets)>;
-bool register_config(const std::string& name, ConfigDumper dumper);
-std::vector<std::pair<std::string, ConfigDumper>>& registered_configs();
-
-/// Standard -c/--set options shared by every pipeline command.
+/// Standard --preset/-c/--set options shared by every pipeline command.
 struct ConfigOptions {
   std::string file;
   std::vector<std::string> sets;
+  std::string preset;  ///< "" / "default": the defaults; else a name of the config type's presets()
   void add_to(CLI::App& sub);
-  /// Applies file then overrides to `list`; throws UserError(kExitConfig) with the library's message.
-  void apply(ParamList& list) const;
+  /// Applies the preset, then the file, then the overrides to `list`; throws UserError(kExitConfig) with
+  /// the library's message.
+  void apply(ParamList& list, const std::vector<Preset>& presets = {}) const;
 };
+
+/// A pipeline config that `tidewatch config --dump` can print: name -> YAML text after --preset/-c/--set.
+using ConfigDumper = std::function<std::string(const ConfigOptions& options)>;
+bool register_config(const std::string& name, ConfigDumper dumper);
+std::vector<std::pair<std::string, ConfigDumper>>& registered_configs();
+
+template <class Config, class = void>
+struct HasPresets : std::false_type {};
+template <class Config>
+struct HasPresets<Config, std::void_t<decltype(Config::presets())>> : std::true_type {};
+
+/// The presets of a config type: its static presets() when it has one, else none.
+template <class Config>
+std::vector<Preset> presets_of() {
+  if constexpr (HasPresets<Config>::value) {
+    return Config::presets();
+  } else {
+    return {};
+  }
+}
 
 /// register_config for a config struct with the usual interface: `describe(Config&)` (found by ADL) for
 /// its ParamList and `validate()` for its cross-field checks. Returns true (for a static initialiser).
 template <class Config>
 bool register_config_of(const std::string& name) {
-  return register_config(name, [](const std::string& file, const std::vector<std::string>& sets) {
+  return register_config(name, [](const ConfigOptions& options) {
     Config config;
     ParamList list = describe(config);
-    ConfigOptions{file, sets}.apply(list);
+    options.apply(list, presets_of<Config>());
     config.validate();
     return list.dump_yaml();
   });
@@ -72,7 +90,7 @@ template <class Config>
 Config load_config(const ConfigOptions& options) {
   Config config;
   ParamList list = describe(config);
-  options.apply(list);
+  options.apply(list, presets_of<Config>());
   return config;
 }
 

@@ -52,7 +52,7 @@ std::unique_ptr<AvoidMethod> make_method(const AvoidOptions& o) {
     if (o.model.empty()) throw UserError(kExitUsage, "avoid --method superpixel needs --model FILE (see `tidewatch baseline train`)");
     baseline::SuperpixelConfig sp;
     ParamList list = describe(sp);
-    ConfigOptions{o.baseline_config, {}}.apply(list);
+    ConfigOptions{o.baseline_config, {}, {}}.apply(list);
     return make_superpixel_method(sp, baseline::load_model(o.model), config);
   } catch (const ConfigError& e) {
     throw UserError(kExitConfig, e.what());

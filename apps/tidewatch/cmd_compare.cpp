@@ -128,7 +128,7 @@ int run_compare(const CompareOptions& o) {
   baseline::SuperpixelConfig sp;
   {
     ParamList list = describe(sp);
-    ConfigOptions{o.baseline_config, {}}.apply(list);
+    ConfigOptions{o.baseline_config, {}, {}}.apply(list);
   }
   bool independent = false;
   std::string what;

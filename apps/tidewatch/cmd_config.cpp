@@ -26,7 +26,7 @@ const bool kRegistered = register_command([](CLI::App& app) {
       found = true;
       std::cout << "# --- pipeline: " << name << " (config/" << name << ".yaml)\n";
       try {
-        std::cout << dumper(opts->config.file, opts->config.sets);
+        std::cout << dumper(opts->config);
       } catch (const ConfigError& e) {
         throw UserError(kExitConfig, e.what());
       }

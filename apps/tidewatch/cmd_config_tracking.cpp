@@ -13,10 +13,10 @@ const bool kRegistered = register_config_of<tracking::TrackerConfig>("tracking")
 
 namespace tidewatch::cli {
 namespace {
-const bool kEvalRegistered = register_config("eval", [](const std::string& file, const std::vector<std::string>& sets) {
+const bool kEvalRegistered = register_config("eval", [](const ConfigOptions& config_options) {
   eval::EvalOptions options = eval::paper_protocol();
   ParamList list = describe(options);
-  ConfigOptions{file, sets}.apply(list);
+  config_options.apply(list);
   try {
     options.validate();
   } catch (const std::invalid_argument& e) {

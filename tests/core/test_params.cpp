@@ -96,5 +96,24 @@ TEST(Params, ValidateCatchesProgrammaticEdits) {
   EXPECT_THROW(l.validate(), ConfigError);
 }
 
+TEST(Params, PresetAppliesItsAssignmentsAndNamesTheChoicesWhenUnknown) {
+  const std::vector<Preset> presets = {{"paper", "as published", {"inner.count=9", "mode=b"}}};
+  Demo d;
+  ParamList l = describe(d);
+  apply_preset(l, presets, "default");
+  apply_preset(l, presets, "");
+  EXPECT_EQ(d.inner.count, 3);
+  apply_preset(l, presets, "paper");
+  EXPECT_EQ(d.inner.count, 9);
+  EXPECT_EQ(d.mode, "b");
+  try {
+    apply_preset(l, presets, "papr");
+    FAIL() << "an unknown preset was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("papr"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("default, paper"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace tidewatch

@@ -275,4 +275,16 @@ std::string ParamList::dump_yaml() const {
   return os.str();
 }
 
+void apply_preset(ParamList& list, const std::vector<Preset>& presets, const std::string& name) {
+  if (name.empty() || name == "default") return;
+  for (const Preset& preset : presets) {
+    if (preset.name != name) continue;
+    for (const std::string& assignment : preset.assignments) list.set_assignment(assignment);
+    return;
+  }
+  std::string choices = "default";
+  for (const Preset& preset : presets) choices += ", " + preset.name;
+  throw ConfigError("--preset " + name + ": unknown preset; expected one of: " + choices);
+}
+
 }  // namespace tidewatch

@@ -87,6 +87,18 @@ class ScopedPrefix {
   std::string saved_;
 };
 
+/// A named set of `key=value` assignments applied before -c and --set. Each config type with presets
+/// lists them in a static `presets()`; "paper" is the published method without this project's additions.
+struct Preset {
+  std::string name;
+  std::string doc;                       ///< one line: what the preset is for
+  std::vector<std::string> assignments;  ///< "key=value", applied in order
+};
+
+/// Applies the preset `name` from `presets` to `list`. "" and "default" apply nothing; any other name
+/// not in `presets` throws ConfigError naming it and the choices.
+void apply_preset(ParamList& list, const std::vector<Preset>& presets, const std::string& name);
+
 /// Convenience: builds the list for any config type with a `describe(ParamList&)` member.
 template <class Config>
 ParamList describe(Config& config) {

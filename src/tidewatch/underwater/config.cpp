@@ -85,6 +85,10 @@ void UnderwaterConfig::validate() const {
   }
 }
 
+std::vector<Preset> UnderwaterConfig::presets() {
+  return {{"paper", "paper 000 as published: A is the brightest dark-channel pixel", {"udcp.global_light=brightest"}}};
+}
+
 namespace {
 int odd_at_least_one(double v) {
   int n = static_cast<int>(std::lround(v));

@@ -88,6 +88,8 @@ struct UnderwaterConfig {
   void describe(ParamList& list);
   /// Cross-field checks the per-key ranges cannot express; throws ConfigError.
   void validate() const;
+  /// "paper": section II exactly as published (the brightest dark-channel pixel as A).
+  static std::vector<Preset> presets();
 };
 
 /// The pixel sizes actually used at a working width.
