@@ -21,6 +21,8 @@
 
 #include "cli.hpp"
 #include "tidewatch/eval/metrics.hpp"
+#include "tidewatch/eval/modd2_truth.hpp"
+#include "tidewatch/eval/surface_tracking_config.hpp"
 #include "tidewatch/io/modd2_annotations.hpp"
 #include "tidewatch/io/stereo_sequence.hpp"
 #include "tidewatch/sim/maritime_score.hpp"
@@ -47,7 +49,7 @@ struct CachedSequence {
   long distances_from_stereo = 0;      ///< MODD2: ground-truth distances from the stereo cloud
 };
 
-CachedSequence detect_sequence(const std::string& dir, const tracking::SurfaceTrackingConfig& config, int max_frames,
+CachedSequence detect_sequence(const std::string& dir, const eval::SurfaceTrackingConfig& config, int max_frames,
                                const std::string& modd2_root, bool quiet) {
   io::StereoSequence seq = io::StereoSequence::open(dir);
   const surface::StereoGeometry geometry = geometry_of(seq.rectification());
@@ -79,7 +81,7 @@ CachedSequence detect_sequence(const std::string& dir, const tracking::SurfaceTr
       }
       truth.sea_edge_px = t.sea_edge;
     } else if (!modd2_root.empty()) {
-      truth = io::to_eval_frame(io::read_modd2_annotation(io::modd2_annotation_path(modd2_root, c.name, f.index)));
+      truth = eval::eval_frame_from_modd2(io::read_modd2_annotation(io::modd2_annotation_path(modd2_root, c.name, f.index)));
       for (auto& g : truth.ground_truth) {
         g.distance_m = tracking::cloud_median_depth_in_box(r.above_water.points, geometry.p1, g.box_px);
         if (g.distance_m) ++c.distances_from_stereo;
@@ -197,7 +199,7 @@ struct Options {
 };
 
 int run(const Options& opts) {
-  tracking::SurfaceTrackingConfig config = load_config<tracking::SurfaceTrackingConfig>(opts.config);
+  eval::SurfaceTrackingConfig config = load_config<eval::SurfaceTrackingConfig>(opts.config);
   if (opts.protocol == "modd2") {
     // The official MODD2 rules replace the protocol fields (after -c/--set, which apply to eval.* too).
     config.eval = eval::modd2_protocol();

@@ -21,6 +21,7 @@
 
 #include "cli.hpp"
 #include "output_files.hpp"
+#include "tidewatch/eval/surface_tracking_config.hpp"
 #include "tidewatch/io/stereo_sequence.hpp"
 #include "tidewatch/surface/detector.hpp"
 #include "tidewatch/tracking/from_surface.hpp"
@@ -33,7 +34,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 const bool kConfigRegistered =
-    register_config_of<tracking::SurfaceTrackingConfig>("track");
+    register_config_of<eval::SurfaceTrackingConfig>("track");
 
 surface::StereoGeometry geometry_from(const io::Rectification& r) {
   // The sequence / the renderer hand over rectified images: no maps here.
@@ -133,7 +134,7 @@ struct Options {
 };
 
 int run(const Options& opts) {
-  tracking::SurfaceTrackingConfig config = load_config<tracking::SurfaceTrackingConfig>(opts.config);
+  eval::SurfaceTrackingConfig config = load_config<eval::SurfaceTrackingConfig>(opts.config);
   try {
     config.validate();
   } catch (const ConfigError& e) {

@@ -198,7 +198,7 @@ TEST(Detector, EscapeIsTheCentroidOfItsOwnFreeMaskAndSteersLikeTheController) {
   const WaterModel model = train_water_model({{img, mask, "train"}}, config).model;
   const SuperpixelDetector detector(config, model);
   underwater::ControlOptions control;
-  underwater::ThrusterOptions thrusters;
+  ThrusterOptions thrusters;
   underwater::EscapeController via_steer(control, thrusters), direct(control, thrusters);
 
   for (int left : {0, 20, 60}) {

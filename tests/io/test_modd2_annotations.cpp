@@ -93,10 +93,6 @@ TEST_F(Modd2Files, RoundTripUncompressedAndCompressed) {
     for (std::size_t i = 0; i < kSeaEdge.size(); ++i) {
       EXPECT_EQ(a.sea_edge_px[i], cv::Point2d(kSeaEdge[i][0], kSeaEdge[i][1])) << i;
     }
-    const eval::EvalFrame f = to_eval_frame(a);
-    ASSERT_EQ(f.ground_truth.size(), 3u);
-    EXPECT_FALSE(f.ground_truth[0].distance_m.has_value());
-    EXPECT_EQ(f.sea_edge_px.size(), 4u);
   }
 }
 

@@ -226,7 +226,7 @@ TEST(SimulatedRov, ManualControlThroughTheSameMixing) {
   const Setpoints u{0.6, 0.3, -0.5};
   rov.on_manual_control(link::manual_control_from_setpoints(u));
   rov.step();
-  const ThrusterCommand expected = underwater::ThrusterMixer(c.thrusters).mix(u);
+  const ThrusterCommand expected = ThrusterMixer(c.thrusters).mix(u);
   ASSERT_EQ(rov.thrusters().thrust.size(), 3u);
   for (std::size_t i = 0; i < 3; ++i) EXPECT_NEAR(rov.thrusters().thrust[i], expected.thrust[i], 1e-3);
   EXPECT_EQ(rov.thrusters().pwm_us, expected.pwm_us);

@@ -50,17 +50,5 @@ TEST(FromSurface, CloudMedianDepthInBox) {
   EXPECT_FALSE(cloud_median_depth_in_box(pts, p1, {0, 0, 10, 10}).has_value());
 }
 
-TEST(FromSurface, CombinedConfigKeys) {
-  SurfaceTrackingConfig c;
-  ParamList list = describe(c);
-  list.set("tracking.association.alpha", "1");
-  list.set("eval.min_iou", "0.15");
-  EXPECT_DOUBLE_EQ(c.tracking.association.alpha, 1.0);
-  EXPECT_DOUBLE_EQ(c.eval.min_iou, 0.15);
-  EXPECT_NE(list.find("surface.above.epsilon_m"), nullptr);
-  c.eval.matcher = "nope";
-  EXPECT_THROW(c.validate(), ConfigError);
-}
-
 }  // namespace
 }  // namespace tidewatch::tracking

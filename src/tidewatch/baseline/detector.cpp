@@ -89,7 +89,7 @@ SuperpixelFrameResult SuperpixelDetector::process(const cv::Mat& bgr) const {
 
 SuperpixelPipeline::SuperpixelPipeline(SuperpixelConfig config, WaterModel model,
                                        const underwater::ControlOptions& control,
-                                       const underwater::ThrusterOptions& thrusters)
+                                       const ThrusterOptions& thrusters)
     : detector_(std::move(config), std::move(model)), controller_(control, thrusters) {}
 
 SuperpixelFrameResult SuperpixelPipeline::process(const cv::Mat& bgr, int index, double time_s) {

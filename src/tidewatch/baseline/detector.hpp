@@ -65,7 +65,7 @@ class SuperpixelDetector {
 class SuperpixelPipeline {
  public:
   SuperpixelPipeline(SuperpixelConfig config, WaterModel model, const underwater::ControlOptions& control,
-                     const underwater::ThrusterOptions& thrusters);
+                     const ThrusterOptions& thrusters);
 
   /// One BGR 8-bit frame of any size. Never throws for bad image content: an empty or non-8-bit-BGR frame
   /// yields processed = false, the reason in `failure`, and neutral thrust.

@@ -194,11 +194,4 @@ std::string modd2_annotation_path(const std::string& annotations_root, const std
   return (std::filesystem::path(annotations_root) / sequence / "ground_truth" / name).string();
 }
 
-eval::EvalFrame to_eval_frame(const Modd2Annotation& annotation) {
-  eval::EvalFrame f;
-  for (const cv::Rect2d& b : annotation.obstacles_px) f.ground_truth.push_back(eval::GroundTruthBox{b, std::nullopt, -1});
-  f.sea_edge_px = annotation.sea_edge_px;
-  return f;
-}
-
 }  // namespace tidewatch::io

@@ -11,8 +11,6 @@
 
 #include <opencv2/core.hpp>
 
-#include "tidewatch/eval/protocol.hpp"
-
 namespace tidewatch::io {
 
 /// Any problem with an annotation file; the message names the file, the variable or field, what
@@ -36,8 +34,5 @@ Modd2Annotation read_modd2_annotation(const std::string& path);
 
 /// `<annotations_root>/<sequence>/ground_truth/%08dL.mat`, e.g. root = ".../annotationsV2_rectified".
 std::string modd2_annotation_path(const std::string& annotations_root, const std::string& sequence, int frame);
-
-/// The evaluation's input: the boxes (no distance, no identity) and the sea edge of one frame.
-eval::EvalFrame to_eval_frame(const Modd2Annotation& annotation);
 
 }  // namespace tidewatch::io

@@ -190,11 +190,7 @@ void SimulatedRovConfig::describe(ParamList& list) {
   }
   {
     ScopedPrefix s(list, "thrusters");
-    list.add("allocation", &thrusters.allocation, -10.0, 10.0, 3, 3 * 16, "1",
-             "row-major thrusters x [u_s, u_y, u_h] mixing matrix = thruster geometry (same as underwater.thrusters)");
-    list.add("pwm_min_us", &thrusters.pwm_min_us, 500, 2500, "us", "ESC pulse at full reverse");
-    list.add("pwm_neutral_us", &thrusters.pwm_neutral_us, 500, 2500, "us", "ESC pulse at rest");
-    list.add("pwm_max_us", &thrusters.pwm_max_us, 500, 2500, "us", "ESC pulse at full forward");
+    thrusters.describe(list);
   }
   list.add("failsafe_timeout_s", &failsafe_timeout_s, 0.05, 60.0, "s",
            "pilot-input failsafe: neutral thrust after this long without MANUAL_CONTROL (ArduSub FS_PILOT_TIMEOUT 3 s)");
@@ -203,13 +199,7 @@ void SimulatedRovConfig::describe(ParamList& list) {
 
 void SimulatedRovConfig::validate() const {
   dynamics.validate();
-  if (thrusters.allocation.empty() || thrusters.allocation.size() % 3 != 0) {
-    throw ConfigError("thrusters.allocation: " + std::to_string(thrusters.allocation.size()) +
-                      " numbers; expected a non-empty multiple of 3");
-  }
-  if (!(thrusters.pwm_min_us < thrusters.pwm_neutral_us && thrusters.pwm_neutral_us < thrusters.pwm_max_us)) {
-    throw ConfigError("thrusters: expected pwm_min_us < pwm_neutral_us < pwm_max_us");
-  }
+  thrusters.validate();
   if (!(failsafe_timeout_s > 0.0) || !std::isfinite(failsafe_timeout_s)) {
     throw ConfigError("failsafe_timeout_s = " + std::to_string(failsafe_timeout_s) + ": expected a positive time");
   }

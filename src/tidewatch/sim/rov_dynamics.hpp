@@ -28,8 +28,8 @@
 #include "tidewatch/core/params.hpp"
 #include "tidewatch/link/ardusub.hpp"
 #include "tidewatch/link/mavlink.hpp"
-#include "tidewatch/underwater/config.hpp"
-#include "tidewatch/underwater/control.hpp"
+#include "tidewatch/core/control_types.hpp"
+#include "tidewatch/core/thruster_mixer.hpp"
 
 namespace tidewatch::sim {
 
@@ -119,9 +119,9 @@ class RovDynamics {
 struct SimulatedRovConfig {
   RovParams dynamics;
   /// Mixing on the vehicle: the same allocation matrix and ESC pulses as the pipeline's config
-  /// (underwater.thrusters), so the vehicle turns MANUAL_CONTROL into thrust exactly as the pipeline
+  /// (the underwater pipeline's thrusters.*), so the vehicle turns MANUAL_CONTROL into thrust exactly as the pipeline
   /// would have mixed its setpoints.
-  underwater::ThrusterOptions thrusters;
+  ThrusterOptions thrusters;
   /// Pilot-input failsafe: when no MANUAL_CONTROL (or RC override) arrived for longer than this, every
   /// thruster goes to neutral and the vehicle coasts to rest. ArduSub: FS_PILOT_TIMEOUT, default 3.0 s
   /// (range 0.1-3.0), action FS_PILOT_INPUT, default disarm.
@@ -164,7 +164,7 @@ class SimulatedRov {
   void accept(const Setpoints& u);
 
   SimulatedRovConfig config_;
-  underwater::ThrusterMixer mixer_;
+  ThrusterMixer mixer_;
   RovDynamics dynamics_;
   Setpoints setpoints_;
   ThrusterCommand command_;

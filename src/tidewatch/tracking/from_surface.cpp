@@ -47,29 +47,4 @@ std::optional<double> cloud_median_depth_in_box(const std::vector<Point3f>& poin
   return 0.5 * (lower + upper);
 }
 
-void SurfaceTrackingConfig::describe(ParamList& list) {
-  {
-    ScopedPrefix s(list, "surface");
-    surface.describe(list);
-  }
-  {
-    ScopedPrefix s(list, "tracking");
-    tracking.describe(list);
-  }
-  {
-    ScopedPrefix s(list, "eval");
-    eval.describe(list);
-  }
-}
-
-void SurfaceTrackingConfig::validate() const {
-  surface.validate();
-  tracking.validate();
-  try {
-    eval.validate();
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError(e.what());
-  }
-}
-
 }  // namespace tidewatch::tracking

@@ -1,18 +1,14 @@
 #pragma once
-// Glue between the stereo detector (surface::SurfaceDetector, paper 002 section 3.2) and the tracker /
-// evaluation: the Detection adapter, the combined config of `tidewatch track` / `tidewatch eval`, and the
-// median stereo depth inside an image box (for ground truth without a distance, e.g. MODD2).
+// Glue between the stereo detector (surface::SurfaceDetector, paper 002 section 3.2) and the tracker:
+// the Detection adapter, and the median stereo depth inside an image box (for ground truth without a
+// distance, e.g. MODD2).
 #include <optional>
 #include <vector>
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "tidewatch/core/params.hpp"
-#include "tidewatch/eval/protocol.hpp"
-#include "tidewatch/surface/config.hpp"
 #include "tidewatch/surface/detector.hpp"
-#include "tidewatch/tracking/config.hpp"
 #include "tidewatch/tracking/detection.hpp"
 
 namespace tidewatch::tracking {
@@ -28,16 +24,5 @@ std::vector<Detection> detections_from_surface(const surface::DetectionResult& r
 /// nullopt when none does.
 std::optional<double> cloud_median_depth_in_box(const std::vector<Point3f>& points,
                                                 const Eigen::Matrix<double, 3, 4>& p1, const cv::Rect2d& box_px);
-
-/// Parameters of detection + tracking + evaluation, keys `surface.*`, `tracking.*`, `eval.*`.
-struct SurfaceTrackingConfig {
-  surface::SurfaceConfig surface;
-  TrackerConfig tracking;
-  eval::EvalOptions eval = eval::paper_protocol();
-
-  void describe(ParamList& list);
-  /// Throws ConfigError naming the field.
-  void validate() const;
-};
 
 }  // namespace tidewatch::tracking

@@ -57,24 +57,12 @@ void UnderwaterConfig::describe(ParamList& list) {
   }
   {
     ScopedPrefix s(list, "thrusters");
-    list.add("allocation", &thrusters.allocation, -10.0, 10.0, 3, 3 * 16, "1",
-             "row-major thrusters x [u_s, u_y, u_h] mixing matrix");
-    list.add("pwm_min_us", &thrusters.pwm_min_us, 500, 2500, "us", "ESC pulse at full reverse");
-    list.add("pwm_neutral_us", &thrusters.pwm_neutral_us, 500, 2500, "us", "ESC pulse at rest");
-    list.add("pwm_max_us", &thrusters.pwm_max_us, 500, 2500, "us", "ESC pulse at full forward");
+    thrusters.describe(list);
   }
 }
 
 void UnderwaterConfig::validate() const {
-  if (thrusters.allocation.size() % 3 != 0) {
-    throw ConfigError("thrusters.allocation: " + std::to_string(thrusters.allocation.size()) +
-                      " numbers; expected a multiple of 3 (one row [u_s, u_y, u_h] per thruster)");
-  }
-  if (!(thrusters.pwm_min_us < thrusters.pwm_neutral_us && thrusters.pwm_neutral_us < thrusters.pwm_max_us)) {
-    throw ConfigError("thrusters: expected pwm_min_us < pwm_neutral_us < pwm_max_us, got " +
-                      std::to_string(thrusters.pwm_min_us) + ", " + std::to_string(thrusters.pwm_neutral_us) +
-                      ", " + std::to_string(thrusters.pwm_max_us));
-  }
+  thrusters.validate();
   if (segmentation.free_fraction_of_A >= 1.0 - udcp.t_min) {
     throw ConfigError("segmentation.free_fraction_of_A = " + std::to_string(segmentation.free_fraction_of_A) +
                       ": expected < 1 - udcp.t_min = " + std::to_string(1.0 - udcp.t_min) +

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "tidewatch/core/params.hpp"
+#include "tidewatch/core/thruster_mixer.hpp"
 
 namespace tidewatch::underwater {
 
@@ -65,15 +66,6 @@ struct ControlOptions {
   std::string fallback = "up";
   double fallback_yaw = 0.5;  ///< |u_y| of the "turn" fallback, in [0, 1]
   double fallback_surge = 0.0;  ///< u_s of the "turn" fallback, in [-1, 0] (< 0 backs away while turning)
-};
-
-struct ThrusterOptions {
-  /// Allocation matrix, row-major, one row per thruster, columns [u_s, u_y, u_h].
-  /// Default: OpenROV-like: left = u_s + u_y, right = u_s - u_y, vertical = u_h.
-  std::vector<double> allocation = {1, 1, 0, 1, -1, 0, 0, 0, 1};
-  int pwm_min_us = 1100;     ///< ESC pulse at full reverse
-  int pwm_neutral_us = 1500; ///< ESC pulse at rest
-  int pwm_max_us = 1900;     ///< ESC pulse at full forward
 };
 
 struct UnderwaterConfig {

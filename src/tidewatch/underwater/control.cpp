@@ -20,44 +20,6 @@ Setpoints p_control(const ControlErrors& e, const ControlOptions& options) {
   return Setpoints{options.kp_surge * e.e_x, options.kp_yaw * e.e_y, options.kp_heave * e.e_z};
 }
 
-ThrusterMixer::ThrusterMixer(const ThrusterOptions& options)
-    : options_(options), rows_(options.allocation.size() / 3) {}
-
-int ThrusterMixer::pulse_width_us(double thrust) const {
-  const double t = std::clamp(std::isfinite(thrust) ? thrust : 0.0, -1.0, 1.0);
-  const double span = t >= 0 ? options_.pwm_max_us - options_.pwm_neutral_us
-                             : options_.pwm_neutral_us - options_.pwm_min_us;
-  return static_cast<int>(std::lround(options_.pwm_neutral_us + t * span));
-}
-
-ThrusterCommand ThrusterMixer::mix(const Setpoints& u) const {
-  ThrusterCommand out;
-  out.thrust.resize(rows_);
-  const double in[3] = {std::isfinite(u.surge) ? u.surge : 0.0, std::isfinite(u.yaw) ? u.yaw : 0.0,
-                        std::isfinite(u.heave) ? u.heave : 0.0};
-  double peak = 0.0;
-  for (std::size_t i = 0; i < rows_; ++i) {
-    double t = 0.0;
-    for (std::size_t j = 0; j < 3; ++j) t += options_.allocation[3 * i + j] * in[j];
-    out.thrust[i] = t;
-    peak = std::max(peak, std::abs(t));
-  }
-  if (peak > 1.0) {
-    out.saturated = true;
-    for (double& t : out.thrust) t /= peak;
-  }
-  out.pwm_us.reserve(rows_);
-  for (double t : out.thrust) out.pwm_us.push_back(pulse_width_us(t));
-  return out;
-}
-
-ThrusterCommand ThrusterMixer::neutral() const {
-  ThrusterCommand out;
-  out.thrust.assign(rows_, 0.0);
-  out.pwm_us.assign(rows_, options_.pwm_neutral_us);
-  return out;
-}
-
 EscapeController::EscapeController(const ControlOptions& control, const ThrusterOptions& thrusters)
     : control_(control), mixer_(thrusters) {}
 

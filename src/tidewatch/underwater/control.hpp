@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "tidewatch/core/control_types.hpp"
+#include "tidewatch/core/thruster_mixer.hpp"
 #include "tidewatch/underwater/config.hpp"
 
 namespace tidewatch::underwater {
@@ -16,22 +17,6 @@ ControlErrors control_errors(const cv::Point2d& escape_px, double roi_mean_depth
 
 /// Eq. 9.
 Setpoints p_control(const ControlErrors& e, const ControlOptions& options);
-
-/// Mixes setpoints into thrusters with the allocation matrix of the config.
-/// Saturation scales all thrusters by the same factor, so the ratio of surge to yaw (the direction
-/// of travel) is kept; each thrust then maps linearly to [min, neutral] or [neutral, max] microseconds.
-class ThrusterMixer {
- public:
-  explicit ThrusterMixer(const ThrusterOptions& options);
-  ThrusterCommand mix(const Setpoints& u) const;
-  ThrusterCommand neutral() const;
-  std::size_t thruster_count() const { return rows_; }
-  int pulse_width_us(double thrust) const;
-
- private:
-  ThrusterOptions options_;
-  std::size_t rows_;
-};
 
 /// Stateful per stream: keeps the previous valid escape point for the stable average.
 class EscapeController {
