@@ -22,15 +22,57 @@ find_package(Threads REQUIRED)
 # Warnings as errors on the project's own targets only.
 set(TIDEWATCH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Werror)
 
-# ---- the library -------------------------------------------------------------------------------
-# Sources are globbed per directory so a new stage is a new file, not an edit to this list.
-file(GLOB_RECURSE TIDEWATCH_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/tidewatch/*.cpp)
-add_library(tidewatch STATIC ${TIDEWATCH_LIB_SOURCES})
-target_include_directories(tidewatch PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(tidewatch PUBLIC ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json
-                      yaml-cpp PkgConfig::MATIO Threads::Threads)
-target_include_directories(tidewatch SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_compile_options(tidewatch PRIVATE ${TIDEWATCH_WARNINGS})
+# ---- the library: one static library per module -------------------------------------------------
+# Each module is src/tidewatch/<name>/ and declares the modules it may include. A module sees only the
+# headers of what it declares (and what those declare in turn), so an undeclared include fails to
+# compile; tests/core/test_module_layering.cpp also checks that every include is declared directly.
+# The layering, bottom up: core; image, io; underwater, baseline, surface, tracking; eval, viz; link;
+# sim (the test worlds); courses (the closed-loop benchmark); then the front ends.
+set(TIDEWATCH_MODULE_INCLUDE_ROOT ${PROJECT_BINARY_DIR}/module_include)
+set(TIDEWATCH_MODULE_DEPS_FILE ${PROJECT_BINARY_DIR}/module_deps.txt)
+file(WRITE ${TIDEWATCH_MODULE_DEPS_FILE} "")
+set(TIDEWATCH_MODULES "")
+
+function(tidewatch_module name)
+  cmake_parse_arguments(M "" "" "DEPS;LIBS" ${ARGN})
+  set(dir ${PROJECT_SOURCE_DIR}/src/tidewatch/${name})
+  file(GLOB sources CONFIGURE_DEPENDS ${dir}/*.cpp)
+  # The module's headers, reachable as tidewatch/<name>/... only through this include root.
+  set(include_root ${TIDEWATCH_MODULE_INCLUDE_ROOT}/${name})
+  file(MAKE_DIRECTORY ${include_root}/tidewatch)
+  if(NOT EXISTS ${include_root}/tidewatch/${name})
+    file(CREATE_LINK ${dir} ${include_root}/tidewatch/${name} SYMBOLIC)
+  endif()
+  add_library(tidewatch_${name} STATIC ${sources})
+  target_include_directories(tidewatch_${name} PUBLIC ${include_root})
+  foreach(dep ${M_DEPS})
+    target_link_libraries(tidewatch_${name} PUBLIC tidewatch_${dep})
+  endforeach()
+  target_link_libraries(tidewatch_${name} PUBLIC ${M_LIBS})
+  target_compile_options(tidewatch_${name} PRIVATE ${TIDEWATCH_WARNINGS})
+  file(APPEND ${TIDEWATCH_MODULE_DEPS_FILE} "${name}: ${M_DEPS}\n")
+  set(TIDEWATCH_MODULES ${TIDEWATCH_MODULES} ${name} PARENT_SCOPE)
+endfunction()
+
+tidewatch_module(core LIBS ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json yaml-cpp Threads::Threads)
+target_include_directories(tidewatch_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+tidewatch_module(image DEPS core)
+tidewatch_module(io DEPS core LIBS PkgConfig::MATIO)
+tidewatch_module(underwater DEPS core image)
+tidewatch_module(baseline DEPS core underwater)
+tidewatch_module(surface DEPS core)
+tidewatch_module(tracking DEPS core surface)
+tidewatch_module(eval DEPS core io surface tracking)
+tidewatch_module(viz DEPS core underwater)
+tidewatch_module(link DEPS core io)
+tidewatch_module(sim DEPS core io link)
+tidewatch_module(courses DEPS core baseline link sim underwater)
+
+# Every module, for the front ends, the tests and the benchmarks.
+add_library(tidewatch INTERFACE)
+foreach(module ${TIDEWATCH_MODULES})
+  target_link_libraries(tidewatch INTERFACE tidewatch_${module})
+endforeach()
 
 # ---- the CLI -----------------------------------------------------------------------------------
 file(GLOB TIDEWATCH_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/tidewatch/*.cpp)
@@ -56,7 +98,8 @@ if(TIDEWATCH_BUILD_TESTS)
         target_compile_options(test_${module} PRIVATE ${TIDEWATCH_WARNINGS})
         target_compile_definitions(test_${module} PRIVATE
           TIDEWATCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-          TIDEWATCH_CLI_PATH="$<TARGET_FILE:tidewatch_cli>")
+          TIDEWATCH_CLI_PATH="$<TARGET_FILE:tidewatch_cli>"
+          TIDEWATCH_MODULE_DEPS_FILE="${TIDEWATCH_MODULE_DEPS_FILE}")
         add_dependencies(test_${module} tidewatch_cli)
         gtest_discover_tests(test_${module} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
       endif()

@@ -3,7 +3,7 @@
 //
 // The course benchmark of issue 6 (docs/courses.md): N seeded obstacle courses (UnderwaterWorld::course,
 // seeds S .. S+N-1) and the paper's pool, each flown in-process by every method with the same vehicle,
-// mixing, renderer and lock-step as `tidewatch sim vehicle` (sim::fly). Prints the markdown table of the
+// mixing, renderer and lock-step as `tidewatch sim vehicle` (courses::fly). Prints the markdown table of the
 // courses and of the pool on stdout; with -o writes OUT/courses.md, OUT/courses.jsonl (one line per
 // scene and method), OUT/trajectories.png (top view of the first K courses and the pool, one colour per
 // method), OUT/pool_depth.png and OUT/pool_depth.csv (vehicle height over time in the pool).
@@ -24,15 +24,15 @@
 
 #include "cli.hpp"
 #include "tidewatch/baseline/training.hpp"
-#include "tidewatch/sim/course_controllers.hpp"
-#include "tidewatch/sim/course_runner.hpp"
+#include "tidewatch/courses/course_controllers.hpp"
+#include "tidewatch/courses/course_runner.hpp"
 
 namespace tidewatch::cli {
 namespace {
 
 /// Everything `tidewatch sim courses` reads from -c / --set (`tidewatch config --dump sim_courses`).
 struct CoursesConfig {
-  sim::ClosedLoopConfig loop;
+  courses::ClosedLoopConfig loop;
   underwater::UnderwaterConfig udcp;           ///< the paper's method (published defaults but the resolution)
   underwater::UnderwaterConfig udcp_improved;  ///< the same with the options docs/courses.md proposes
   baseline::SuperpixelConfig superpixel;       ///< the baseline
@@ -103,7 +103,7 @@ std::vector<std::string> split_list(const std::string& s) {
 
 nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
-nlohmann::json to_json(const sim::MethodSummary& s) {
+nlohmann::json to_json(const courses::MethodSummary& s) {
   return {{"method", s.method},
           {"flights", s.flights},
           {"goal", s.goal},
@@ -122,7 +122,7 @@ nlohmann::json to_json(const sim::MethodSummary& s) {
 }
 
 /// Height of the vehicle over time, one curve per method.
-cv::Mat draw_depth_plot(const std::vector<const sim::FlightResult*>& flights, const std::vector<std::string>& names,
+cv::Mat draw_depth_plot(const std::vector<const courses::FlightResult*>& flights, const std::vector<std::string>& names,
                         const std::vector<cv::Scalar>& colours, double surface_z, double floor_z, double duration_s,
                         const std::string& title) {
   const int w = 760, h = 260, left = 50, right = 230, top = 24, bottom = 30;
@@ -147,7 +147,7 @@ cv::Mat draw_depth_plot(const std::vector<const sim::FlightResult*>& flights, co
       prev = p;
       first = false;
     }
-    cv::putText(img, names[i] + " (" + sim::to_string(flights[i]->outcome) + ")",
+    cv::putText(img, names[i] + " (" + courses::to_string(flights[i]->outcome) + ")",
                 {w - right + 6, top + 16 + 18 * static_cast<int>(i)}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
                 colours[i % colours.size()], 1, cv::LINE_AA);
   }
@@ -218,30 +218,30 @@ const bool kRegistered = register_command(
         const auto wall_start = std::chrono::steady_clock::now();
 
         // The scenes.
-        std::vector<sim::CourseScene> scenes;
+        std::vector<courses::CourseScene> scenes;
         try {
-          scenes = sim::make_courses(opts->seed, opts->n, config.loop.course);
+          scenes = courses::make_courses(opts->seed, opts->n, config.loop.course);
         } catch (const std::exception& e) {
           throw UserError(kExitConfig, std::string("course: ") + e.what());
         }
         const int n_courses = static_cast<int>(scenes.size());
         if (!opts->no_pool) {
-          scenes.push_back(sim::make_pool_scene(config.loop));
+          scenes.push_back(courses::make_pool_scene(config.loop));
         }
 
         // The methods. The superpixel model is trained here on rendered course views with ground truth.
-        std::vector<sim::ControllerFactory> methods;
+        std::vector<courses::ControllerFactory> methods;
         std::string training_note;
         for (const auto& m : method_names) {
           if (m == "udcp") {
             const underwater::UnderwaterConfig c = config.udcp;
-            methods.push_back({"udcp", [c]() { return sim::make_udcp_controller(c); }});
+            methods.push_back({"udcp", [c]() { return courses::make_udcp_controller(c); }});
           } else if (m == "udcp-improved") {
             const underwater::UnderwaterConfig c = config.udcp_improved;
-            methods.push_back({"udcp-improved", [c]() { return sim::make_udcp_controller(c); }});
+            methods.push_back({"udcp-improved", [c]() { return courses::make_udcp_controller(c); }});
           } else if (m == "superpixel") {
             const sim::UnderwaterRenderer renderer(config.loop.render);
-            const auto samples = sim::course_training_samples(config.training_seed, config.training_frames,
+            const auto samples = courses::course_training_samples(config.training_seed, config.training_frames,
                                                               config.loop.course, renderer);
             const baseline::TrainingResult trained = baseline::train_water_model(samples, config.superpixel);
             std::ostringstream note;
@@ -254,10 +254,10 @@ const bool kRegistered = register_command(
             const baseline::WaterModel model = trained.model;
             const baseline::SuperpixelConfig sc = config.superpixel;
             const underwater::UnderwaterConfig uc = config.udcp;
-            methods.push_back({"superpixel", [sc, model, uc]() { return sim::make_superpixel_controller(sc, model, uc); }});
+            methods.push_back({"superpixel", [sc, model, uc]() { return courses::make_superpixel_controller(sc, model, uc); }});
           } else {
             const double surge = config.straight_surge;
-            methods.push_back({"straight", [surge]() { return sim::make_straight_controller(surge); }});
+            methods.push_back({"straight", [surge]() { return courses::make_straight_controller(surge); }});
           }
         }
         if (!training_note.empty() && !opts->quiet) std::cerr << "sim courses: " << training_note << std::endl;
@@ -276,9 +276,9 @@ const bool kRegistered = register_command(
                        tty ? "   " : "\n");
           if (tty && done == total) std::fprintf(stderr, "\n");
         };
-        std::vector<sim::CourseRun> runs;
+        std::vector<courses::CourseRun> runs;
         try {
-          runs = sim::run_benchmark(scenes, methods, config.loop, opts->threads, progress);
+          runs = courses::run_benchmark(scenes, methods, config.loop, opts->threads, progress);
         } catch (const ConfigError& e) {
           cv::setNumThreads(saved_cv_threads);
           throw UserError(kExitConfig, e.what());
@@ -286,14 +286,14 @@ const bool kRegistered = register_command(
         cv::setNumThreads(saved_cv_threads);
         const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
-        const auto course_summary = sim::summarise(runs, methods, [&](int s) { return s < n_courses; });
+        const auto course_summary = courses::summarise(runs, methods, [&](int s) { return s < n_courses; });
         std::ostringstream md;
         if (n_courses > 0) md << "## Courses: " << n_courses << " (seeds " << opts->seed << ".." << opts->seed + n_courses - 1 << "), "
            << config.loop.render.width_px << "x" << config.loop.render.height_px << " at " << config.loop.frame_rate_hz
            << " Hz, time limit " << config.loop.duration_s << " s\n\n"
-           << sim::markdown_table(course_summary) << "\n";
+           << courses::markdown_table(course_summary) << "\n";
         if (!opts->no_pool) {
-          const auto pool_summary = sim::summarise(runs, methods, [&](int s) { return s == n_courses; });
+          const auto pool_summary = courses::summarise(runs, methods, [&](int s) { return s == n_courses; });
           md << "## Pool (radius " << config.loop.pool.radius_m << " m, depth " << config.loop.pool.depth_m
              << " m, white floor, " << config.loop.pool.cones << " cones)\n\n"
              << "| method | outcome | time (s) | distance (m) | min clearance (m) | height min / mean / max (m) | time at "
@@ -311,7 +311,7 @@ const bool kRegistered = register_command(
             const double n_samples = std::max<double>(1.0, static_cast<double>(f.trajectory.size()));
             char line[512];
             std::snprintf(line, sizeof(line), "| %s | %s | %.1f | %.2f | %.3f | %.3f / %.3f / %.3f | %.1f %% | %.1f %% | %s |\n",
-                          methods[static_cast<std::size_t>(r.method)].name.c_str(), sim::to_string(f.outcome), f.time_s,
+                          methods[static_cast<std::size_t>(r.method)].name.c_str(), courses::to_string(f.outcome), f.time_s,
                           f.distance_m, f.min_clearance_m, f.min_z_m, z_sum / n_samples, f.max_z_m,
                           100.0 * at_surface / n_samples,
                           f.frames > 0 ? 100.0 * f.fallback_frames / f.frames : 0.0,
@@ -354,7 +354,7 @@ const bool kRegistered = register_command(
             nlohmann::json j{{"scene", sc.name},
                              {"seed", sc.seed < 0 ? nlohmann::json(nullptr) : nlohmann::json(sc.seed)},
                              {"method", methods[static_cast<std::size_t>(r.method)].name},
-                             {"outcome", sim::to_string(f.outcome)},
+                             {"outcome", courses::to_string(f.outcome)},
                              {"stalled", f.stalled},
                              {"time_s", f.time_s},
                              {"frames", f.frames},
@@ -382,7 +382,7 @@ const bool kRegistered = register_command(
                                                 cv::Scalar(160, 0, 160)};
           std::vector<cv::Mat> panels;
           auto flights_of = [&](int scene) {
-            std::vector<const sim::FlightResult*> f(methods.size(), nullptr);
+            std::vector<const courses::FlightResult*> f(methods.size(), nullptr);
             for (const auto& r : runs) {
               if (r.scene == scene) f[static_cast<std::size_t>(r.method)] = &r.flight;
             }
@@ -395,14 +395,14 @@ const bool kRegistered = register_command(
           }
           for (int c = 0; c < std::min(opts->plot, n_courses); ++c) {
             const auto& sc = scenes[static_cast<std::size_t>(c)];
-            panels.push_back(sim::draw_top_view(sc.world, config.loop.course.cruise_z_m, flights_of(c), colours, 20.0,
+            panels.push_back(courses::draw_top_view(sc.world, config.loop.course.cruise_z_m, flights_of(c), colours, 20.0,
                                                 "seed " + std::to_string(sc.seed) + ": " + legend +
                                                     " (x collision, square timeout)",
                                                 config.loop.goal_radius_m));
           }
           if (!opts->no_pool) {
             const auto& pw = scenes[static_cast<std::size_t>(n_courses)].world;
-            cv::Mat pool = sim::draw_top_view(pw, pw.start_m.z(), flights_of(n_courses), colours, 120.0, "pool: " + legend,
+            cv::Mat pool = courses::draw_top_view(pw, pw.start_m.z(), flights_of(n_courses), colours, 120.0, "pool: " + legend,
                                               config.loop.pool_goal_radius_m);
             const auto fl = flights_of(n_courses);
             cv::Mat depth = draw_depth_plot(fl, method_names, colours, pw.surface_z_m(), pw.seabed().z_m,

@@ -30,7 +30,7 @@
 #include "tidewatch/link/frame_transport.hpp"
 #include "tidewatch/link/mavlink.hpp"
 #include "tidewatch/link/udp.hpp"
-#include "tidewatch/sim/course_runner.hpp"
+#include "tidewatch/sim/vehicle_scene.hpp"
 #include "tidewatch/sim/rov_dynamics.hpp"
 #include "tidewatch/sim/underwater_renderer.hpp"
 #include "tidewatch/sim/underwater_world.hpp"

@@ -24,33 +24,27 @@
 #include <vector>
 
 #include "tidewatch/core/params.hpp"
-#include "tidewatch/sim/rov_dynamics.hpp"
+#include "tidewatch/core/control_types.hpp"
 #include "tidewatch/sim/underwater_renderer.hpp"
 #include "tidewatch/sim/underwater_world.hpp"
-#include "tidewatch/underwater/control.hpp"
+#include "tidewatch/sim/vehicle_scene.hpp"
 
-namespace tidewatch::sim {
+namespace tidewatch::courses {
+
+// The test world the flights happen in.
+using sim::CameraPose;
+using sim::CourseOptions;
+using sim::Primitive;
+using sim::RovState;
+using sim::SimulatedRov;
+using sim::SimulatedRovConfig;
+using sim::UnderwaterFrame;
+using sim::UnderwaterRenderer;
+using sim::UnderwaterWorld;
 
 /// Everything one closed-loop flight needs besides the scene and the controller. The keys are those of
 /// `tidewatch sim vehicle` (`tidewatch config --dump sim_vehicle`) plus duration_s.
-/// The simulated vehicle and the world it flies in, as `sim vehicle` and `sim courses` both configure
-/// them (the same keys under vehicle., render., course., pool. and the four below).
-struct SimulatedVehicleScene {
-  SimulatedRovConfig vehicle;
-  UnderwaterSimConfig render;      ///< camera, water and particles; its scene keys are not used
-  CourseOptions course;
-  PoolOptions pool;
-  double frame_rate_hz = 10.0;     ///< camera frames (and controller steps) per second of simulated time
-  double vehicle_radius_m = 0.25;  ///< collision sphere (OpenROV 2.8: about 30 x 20 x 15 cm)
-  double camera_forward_m = 0.15;  ///< camera ahead of the vehicle centre, on the body x axis
-  double goal_radius_m = 1.0;      ///< the run / flight ends successfully within this distance of the goal
-
-  /// Lists the keys above; `goal_help` is goal_radius_m's description.
-  void describe(ParamList& list, const char* goal_help);
-  void validate() const;
-};
-
-struct ClosedLoopConfig : SimulatedVehicleScene {
+struct ClosedLoopConfig : sim::SimulatedVehicleScene {
   double duration_s = 120.0;       ///< simulated time limit of one flight (then: timeout)
   /// When the goal counts as reached: "line" (default) = the vehicle crossed the finish line, the plane
   /// across the course goal_radius_m before the goal (perpendicular to start -> goal), anywhere across the
@@ -192,4 +186,4 @@ cv::Mat draw_top_view(const UnderwaterWorld& world, double z_cut_m, const std::v
                       const std::vector<cv::Scalar>& colours_bgr, double px_per_m, const std::string& title,
                       double goal_radius_m = 1.0);
 
-}  // namespace tidewatch::sim
+}  // namespace tidewatch::courses

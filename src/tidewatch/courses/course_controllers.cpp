@@ -1,4 +1,4 @@
-#include "tidewatch/sim/course_controllers.hpp"
+#include "tidewatch/courses/course_controllers.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include "tidewatch/baseline/detector.hpp"
 #include "tidewatch/underwater/pipeline.hpp"
 
-namespace tidewatch::sim {
+namespace tidewatch::courses {
 namespace {
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
@@ -113,4 +113,4 @@ std::vector<baseline::TrainingSample> course_training_samples(long seed, int fra
   return samples;
 }
 
-}  // namespace tidewatch::sim
+}  // namespace tidewatch::courses

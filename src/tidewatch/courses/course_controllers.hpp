@@ -7,10 +7,10 @@
 #include "tidewatch/baseline/config.hpp"
 #include "tidewatch/baseline/training.hpp"
 #include "tidewatch/baseline/water_model.hpp"
-#include "tidewatch/sim/course_runner.hpp"
+#include "tidewatch/courses/course_runner.hpp"
 #include "tidewatch/underwater/config.hpp"
 
-namespace tidewatch::sim {
+namespace tidewatch::courses {
 
 /// The UDCP pipeline of paper 000 (underwater::UnderwaterPipeline) on each frame; its control output is
 /// trusted unless the frame could not be processed (neutral).
@@ -32,4 +32,4 @@ std::unique_ptr<CourseController> make_straight_controller(double surge);
 std::vector<baseline::TrainingSample> course_training_samples(long seed, int frames, const CourseOptions& options,
                                                               const UnderwaterRenderer& renderer);
 
-}  // namespace tidewatch::sim
+}  // namespace tidewatch::courses

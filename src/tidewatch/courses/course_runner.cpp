@@ -1,4 +1,4 @@
-#include "tidewatch/sim/course_runner.hpp"
+#include "tidewatch/courses/course_runner.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -15,35 +15,7 @@
 
 #include "tidewatch/link/ardusub.hpp"
 
-namespace tidewatch::sim {
-
-void SimulatedVehicleScene::describe(ParamList& list, const char* goal_help) {
-  {
-    ScopedPrefix s(list, "vehicle");
-    vehicle.describe(list);
-  }
-  {
-    ScopedPrefix s(list, "render");
-    render.describe(list);
-  }
-  {
-    ScopedPrefix s(list, "course");
-    course.describe(list);
-  }
-  {
-    ScopedPrefix s(list, "pool");
-    pool.describe(list);
-  }
-  list.add("frame_rate_hz", &frame_rate_hz, 0.5, 120.0, "Hz", "camera frames per second of simulated time");
-  list.add("vehicle_radius_m", &vehicle_radius_m, 0.01, 5.0, "m", "collision sphere radius");
-  list.add("camera_forward_m", &camera_forward_m, -1.0, 1.0, "m", "camera position ahead of the vehicle centre");
-  list.add("goal_radius_m", &goal_radius_m, 0.05, 100.0, "m", goal_help);
-}
-
-void SimulatedVehicleScene::validate() const {
-  vehicle.validate();
-  render.validate();
-}
+namespace tidewatch::courses {
 
 void ClosedLoopConfig::describe(ParamList& list) {
   SimulatedVehicleScene::describe(list, "reaching the goal within this ends the flight");
@@ -386,4 +358,4 @@ cv::Mat draw_top_view(const UnderwaterWorld& world, double z_cut_m, const std::v
   return img;
 }
 
-}  // namespace tidewatch::sim
+}  // namespace tidewatch::courses

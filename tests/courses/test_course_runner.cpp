@@ -1,14 +1,14 @@
-// The in-process closed-loop runner of the course benchmark (sim/course_runner, sim/course_controllers).
+// The in-process closed-loop runner of the course benchmark (courses/course_runner, courses/course_controllers).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <string>
 
 #include "tidewatch/baseline/training.hpp"
-#include "tidewatch/sim/course_controllers.hpp"
-#include "tidewatch/sim/course_runner.hpp"
+#include "tidewatch/courses/course_controllers.hpp"
+#include "tidewatch/courses/course_runner.hpp"
 
-namespace tidewatch::sim {
+namespace tidewatch::courses {
 namespace {
 
 /// A very low resolution setup: 64x36 frames, short courses.
@@ -80,7 +80,7 @@ TEST(CourseRunner, StraightIntoAWallCollidesAtTheWall) {
   std::vector<Primitive> prims;
   prims.push_back(Primitive::box(Eigen::Vector3d(5.0, 0.0, -2.5), Eigen::Vector3d(0.3, 4.0, 3.0), 0.0,
                                  Eigen::Vector3d(0.05, 0.07, 0.09), "wall"));
-  Seabed seabed;
+  sim::Seabed seabed;
   seabed.z_m = -5.0;
   UnderwaterWorld world(prims, seabed, 0.0);
   world.start_m = Eigen::Vector3d(0.0, 0.0, -2.5);
@@ -193,4 +193,4 @@ TEST(CourseRunner, SummaryCountsOutcomesAndDistances) {
 }
 
 }  // namespace
-}  // namespace tidewatch::sim
+}  // namespace tidewatch::courses
