@@ -75,10 +75,21 @@ foreach(module ${TIDEWATCH_MODULES})
 endforeach()
 
 # ---- the CLI -----------------------------------------------------------------------------------
+# The subcommands (cmd_*.cpp, each registers itself from a static initialiser) and main.cpp make the
+# executable; the pieces they share (config loading, inputs, output files, interrupts) are a library the
+# CLI tests link too.
 file(GLOB TIDEWATCH_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/tidewatch/*.cpp)
-add_executable(tidewatch_cli ${TIDEWATCH_APP_SOURCES})
+set(TIDEWATCH_APP_COMMANDS ${TIDEWATCH_APP_SOURCES})
+list(FILTER TIDEWATCH_APP_COMMANDS INCLUDE REGEX "/(cmd_[a-z_]+|main)\\.cpp$")
+set(TIDEWATCH_APP_SUPPORT ${TIDEWATCH_APP_SOURCES})
+list(REMOVE_ITEM TIDEWATCH_APP_SUPPORT ${TIDEWATCH_APP_COMMANDS})
+add_library(tidewatch_cli_support STATIC ${TIDEWATCH_APP_SUPPORT})
+target_include_directories(tidewatch_cli_support PUBLIC ${PROJECT_SOURCE_DIR}/apps/tidewatch)
+target_link_libraries(tidewatch_cli_support PUBLIC tidewatch)
+target_compile_options(tidewatch_cli_support PRIVATE ${TIDEWATCH_WARNINGS})
+add_executable(tidewatch_cli ${TIDEWATCH_APP_COMMANDS})
 set_target_properties(tidewatch_cli PROPERTIES OUTPUT_NAME tidewatch)
-target_link_libraries(tidewatch_cli PRIVATE tidewatch)
+target_link_libraries(tidewatch_cli PRIVATE tidewatch_cli_support)
 target_compile_options(tidewatch_cli PRIVATE ${TIDEWATCH_WARNINGS})
 
 # ---- tests: one executable per source module, tests/<module>/*.cpp --------------------------------
@@ -94,6 +105,9 @@ if(TIDEWATCH_BUILD_TESTS)
       if(module_tests)
         add_executable(test_${module} ${module_tests})
         target_link_libraries(test_${module} PRIVATE tidewatch GTest::gtest GTest::gtest_main)
+        if(module STREQUAL "cli")
+          target_link_libraries(test_${module} PRIVATE tidewatch_cli_support)
+        endif()
         target_include_directories(test_${module} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
         target_compile_options(test_${module} PRIVATE ${TIDEWATCH_WARNINGS})
         target_compile_definitions(test_${module} PRIVATE

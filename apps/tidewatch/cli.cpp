@@ -44,19 +44,6 @@ void ConfigOptions::apply(ParamList& list, const std::vector<Preset>& presets) c
   }
 }
 
-void prepare_output_dir(const std::string& dir, bool overwrite) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::exists(dir, ec)) {
-    if (!fs::is_directory(dir, ec)) throw UserError(kExitOutput, dir + ": exists and is not a directory");
-    if (!fs::is_empty(dir, ec) && !overwrite) {
-      throw UserError(kExitOutput, dir + ": output directory is not empty (pass --overwrite to replace it)");
-    }
-  }
-  fs::create_directories(dir, ec);
-  if (ec) throw UserError(kExitOutput, dir + ": cannot create output directory: " + ec.message());
-}
-
 Progress::Progress(std::string what, long total, bool enabled)
     : what_(std::move(what)), total_(total), enabled_(enabled), tty_(isatty(STDERR_FILENO) != 0) {
   start_ = last_ = std::chrono::steady_clock::now();

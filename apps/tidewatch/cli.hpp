@@ -94,9 +94,6 @@ Config load_config(const ConfigOptions& options) {
   return config;
 }
 
-/// Creates `dir` (and parents); fails with kExitOutput if it exists and is non-empty unless overwrite.
-void prepare_output_dir(const std::string& dir, bool overwrite);
-
 /// Rate-limited progress line on stderr: "avoid frame 120/300  57.3 frames/s" (rewritten in place on a
 /// terminal, a new line every 5 s otherwise).
 class Progress {

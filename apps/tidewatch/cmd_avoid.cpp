@@ -8,11 +8,13 @@
 #include <optional>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
 #include "inputs.hpp"
+#include "interrupt.hpp"
 #include "methods.hpp"
 #include "output_files.hpp"
 #include "tidewatch/baseline/water_model.hpp"
@@ -77,8 +79,22 @@ int run_avoid(const AvoidOptions& o) {
   const auto link_start = std::chrono::steady_clock::now();
   const auto link_now = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - link_start).count(); };
   if (vehicle) vehicle->send_neutral(link_now(), link::CommandTrust::kNoFrame);  // stopped until the first frame
+  // However the run ends (the stream's end, an interrupt, an error), the last command is a neutral one.
+  struct NeutralOnExit {
+    std::optional<link::VehicleLink>& vehicle;
+    std::function<double()> now;
+    bool sent = false;
+    ~NeutralOnExit() {
+      if (!vehicle || sent) return;
+      try {
+        vehicle->send_neutral(now(), link::CommandTrust::kNoFrame);
+      } catch (...) {
+      }
+    }
+  } neutral_on_exit{vehicle, link_now, false};
   auto source = open_input(o.input, o.frames);
   prepare_output_dir(o.out, o.overwrite);
+  install_interrupt_handlers();
   namespace fs = std::filesystem;
   PartialTextFile jsonl((fs::path(o.out) / "frames.jsonl").string());
   PartialVideo video((fs::path(o.out) / "annotated.mp4").string(), 30.0);
@@ -90,7 +106,7 @@ int run_avoid(const AvoidOptions& o) {
   std::vector<double> total_ms;
   std::map<std::string, std::vector<double>> stage_ms;
   io::Frame frame;
-  while ((o.frames <= 0 || done < o.frames) && source->read(frame)) {
+  while ((o.frames <= 0 || done < o.frames) && !interrupt_requested() && source->read(frame)) {
     if (o.independent) method->reset();
     const auto result = method->process(frame.bgr, frame.index, frame.time_s, !o.no_video);
     ++done;
@@ -114,21 +130,24 @@ int run_avoid(const AvoidOptions& o) {
       char name[32];
       std::snprintf(name, sizeof name, "%06d", frame.index);
       const std::string stem = source->is_image_set() ? frame.stem : name;
-      const std::string path = (fs::path(o.out) / (stem + "_depth.tiff")).string();
-      if (!cv::imwrite(path, depth)) throw UserError(kExitOutput, path + ": cannot write depth TIFF");
+      write_image_atomic((fs::path(o.out) / (stem + "_depth.tiff")).string(), depth);
     }
     progress.update(done);
   }
   progress.finish();
-  if (vehicle) vehicle->send_neutral(link_now(), link::CommandTrust::kNoFrame);  // the stream ended: stop
-  jsonl.commit();
+  if (vehicle) vehicle->send_neutral(link_now(), link::CommandTrust::kNoFrame);  // the stream ended or was interrupted: stop
+  neutral_on_exit.sent = true;
+  video.finish();
+  jsonl.finish();
   video.commit();
+  jsonl.commit();
 
   const double wall_s = progress.elapsed_s();
   nlohmann::json summary;
   summary["input"] = source->name();
   summary["method"] = method->name();
   summary["frames"] = done;
+  summary["interrupted"] = interrupt_requested();
   summary["processed"] = processed;
   summary["valid_escape"] = valid;
   summary["upward_fallback"] = fallback;
@@ -154,10 +173,12 @@ int run_avoid(const AvoidOptions& o) {
 
   std::fprintf(stderr,
                "avoid (%s): %ld frames from %s: %ld valid escape, %ld upward fallback, %ld neutral; %d skipped\n"
-               "avoid: per-frame median %.3f ms; %.1f frames/s end to end (incl. decoding and video); wrote %s\n",
+               "avoid: per-frame median %.3f ms; %.1f frames/s end to end (incl. decoding and video); wrote %s%s\n",
                method->name().c_str(), done, source->name().c_str(), valid, fallback, neutral, source->skipped(),
-               median(total_ms), wall_s > 0 ? done / wall_s : 0.0, o.out.c_str());
+               median(total_ms), wall_s > 0 ? done / wall_s : 0.0, o.out.c_str(),
+               interrupt_requested() ? " (interrupted)" : "");
   for (const auto& p : source->problems()) std::fprintf(stderr, "avoid: skipped: %s\n", p.c_str());
+  if (interrupt_requested()) return interrupted_exit_code();
   if (done == 0) throw UserError(kExitInput, source->name() + ": no frame could be read");
   return source->skipped() > 0 ? kExitPartial : kExitOk;
 }
@@ -177,7 +198,7 @@ const bool kRegistered = register_command([](CLI::App& app) {
   sub->add_option("--mavlink", o->mavlink, "send the setpoints to a vehicle: udp:HOST:PORT (MAVLink 2, ArduSub MANUAL_CONTROL)");
   sub->add_flag("--rc-override", o->rc_override, "with --mavlink, also send RC_CHANNELS_OVERRIDE");
   sub->add_flag("--save-depth", o->save_depth, "write the relative depth D per frame as float32 TIFF (udcp)");
-  sub->add_option("--frames", o->frames, "stop after N frames (bounds endless inputs)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--frames", o->frames, "stop after N frames (bounds endless inputs; 0 = all)")->check(CLI::NonNegativeNumber);
   sub->add_flag("--independent", o->independent, "frames are unrelated photographs: no stable averaging across them");
   sub->add_flag("--no-video", o->no_video, "do not write annotated.mp4");
   sub->add_flag("--overwrite", o->overwrite, "replace a non-empty output directory");

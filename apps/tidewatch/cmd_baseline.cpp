@@ -14,6 +14,7 @@
 #include <set>
 
 #include "cli.hpp"
+#include "output_files.hpp"
 #include "inputs.hpp"
 #include "tidewatch/baseline/config.hpp"
 #include "tidewatch/baseline/detector.hpp"

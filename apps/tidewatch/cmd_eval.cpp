@@ -20,6 +20,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "output_files.hpp"
 #include "tidewatch/eval/metrics.hpp"
 #include "tidewatch/eval/modd2_truth.hpp"
 #include "tidewatch/eval/surface_tracking_config.hpp"

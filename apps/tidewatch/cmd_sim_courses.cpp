@@ -23,6 +23,7 @@
 #include <unistd.h>
 
 #include "cli.hpp"
+#include "output_files.hpp"
 #include "tidewatch/baseline/training.hpp"
 #include "tidewatch/courses/course_controllers.hpp"
 #include "tidewatch/courses/course_runner.hpp"

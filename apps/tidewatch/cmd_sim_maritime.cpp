@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "output_files.hpp"
 #include "tidewatch/sim/maritime_config.hpp"
 #include "tidewatch/sim/maritime_writer.hpp"
 

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
+#include "output_files.hpp"
 #include "tidewatch/sim/underwater_stream.hpp"
 
 namespace tidewatch::cli {

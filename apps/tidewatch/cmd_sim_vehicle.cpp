@@ -27,6 +27,7 @@
 #include <optional>
 
 #include "cli.hpp"
+#include "output_files.hpp"
 #include "tidewatch/link/frame_transport.hpp"
 #include "tidewatch/link/mavlink.hpp"
 #include "tidewatch/link/udp.hpp"

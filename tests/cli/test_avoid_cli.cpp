@@ -104,7 +104,12 @@ TEST_F(CliTest, RefusesToOverwriteOutputsUnlessAsked) {
   auto r = run("avoid synthetic --frames 1 -q -o " + p("out"));
   EXPECT_EQ(r.code, 4) << r.output;
   EXPECT_TRUE(fs::exists(p("out/keep.txt")));
+  // --overwrite replaces only the directory of an earlier run, never one holding someone else's files.
   r = run("avoid synthetic --frames 1 -q --overwrite -o " + p("out"));
+  EXPECT_EQ(r.code, 4) << r.output;
+  EXPECT_TRUE(fs::exists(p("out/keep.txt")));
+  ASSERT_EQ(run("avoid synthetic --frames 1 -q -o " + p("run")).code, 0);
+  r = run("avoid synthetic --frames 1 -q --overwrite -o " + p("run"));
   EXPECT_EQ(r.code, 0) << r.output;
 }
 

@@ -16,9 +16,9 @@ struct CliRun {
   std::string output;   ///< stdout and stderr together
 };
 
-/// Runs `tidewatch ARGS` through the shell (ARGS may hold redirections) and collects its output.
-inline CliRun run_cli(const std::string& args) {
-  const std::string cmd = std::string(TIDEWATCH_CLI_PATH) + " " + args + " 2>&1";
+/// Runs a shell command line and collects its output (stdout and stderr).
+inline CliRun run_cli_shell(const std::string& command_line) {
+  const std::string cmd = "( " + command_line + " ) 2>&1";
   CliRun r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -28,6 +28,9 @@ inline CliRun run_cli(const std::string& args) {
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
 }
+
+/// Runs `tidewatch ARGS` through the shell (ARGS may hold redirections) and collects its output.
+inline CliRun run_cli(const std::string& args) { return run_cli_shell(std::string(TIDEWATCH_CLI_PATH) + " " + args); }
 
 /// An empty directory under the system temp dir, unique to this process and `name`.
 inline std::filesystem::path fresh_temp_dir(const std::string& name) {
