@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build test demo bench clean pcl-bench
+.PHONY: all deps configure build test demo bench clean pcl-bench config-files
 
 all: build
 
@@ -31,6 +31,15 @@ pcl-bench:
 	@cmake -S . -B $(BUILD_DIR)-pcl -DCMAKE_BUILD_TYPE=Release -DTIDEWATCH_WITH_PCL=ON > /dev/null
 	@cmake --build $(BUILD_DIR)-pcl -j $(JOBS) --target bench_surface_pcl
 	$(BUILD_DIR)-pcl/bench_surface_pcl --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+
+# config/NAME.yaml and docs/config/NAME.md are generated from the config structs' describe(); a test
+# fails when a committed file differs from what this writes.
+config-files: build
+	@mkdir -p docs/config
+	@for name in $$($(BUILD_DIR)/tidewatch config --list); do \
+	  [ "$$name" = track ] || $(BUILD_DIR)/tidewatch config --dump $$name > config/$$name.yaml; \
+	  $(BUILD_DIR)/tidewatch config --markdown $$name > docs/config/$$name.md; \
+	done
 
 clean:
 	rm -rf $(BUILD_DIR) $(BUILD_DIR)-pcl

@@ -18,13 +18,13 @@ bool register_command(CommandSetup setup, const std::string& group) {
   return true;
 }
 
-std::vector<std::pair<std::string, ConfigDumper>>& registered_configs() {
-  static std::vector<std::pair<std::string, ConfigDumper>> configs;
+std::vector<RegisteredConfig>& registered_configs() {
+  static std::vector<RegisteredConfig> configs;
   return configs;
 }
 
-bool register_config(const std::string& name, ConfigDumper dumper) {
-  registered_configs().emplace_back(name, std::move(dumper));
+bool register_config(const std::string& name, const std::string& title, ConfigDumper dumper) {
+  registered_configs().push_back({name, title, std::move(dumper)});
   return true;
 }
 

@@ -53,10 +53,16 @@ struct ConfigOptions {
   void apply(ParamList& list, const std::vector<Preset>& presets = {}) const;
 };
 
-/// A pipeline config that `tidewatch config --dump` can print: name -> YAML text after --preset/-c/--set.
-using ConfigDumper = std::function<std::string(const ConfigOptions& options)>;
-bool register_config(const std::string& name, ConfigDumper dumper);
-std::vector<std::pair<std::string, ConfigDumper>>& registered_configs();
+/// A pipeline config that `tidewatch config` can print, after --preset/-c/--set, as YAML (`--dump`, the
+/// text of config/NAME.yaml) or as markdown tables (`--markdown`, the text of docs/config/NAME.md).
+using ConfigDumper = std::function<std::string(const ConfigOptions& options, bool markdown)>;
+struct RegisteredConfig {
+  std::string name;
+  std::string title;  ///< one line: whose parameters these are
+  ConfigDumper dump;
+};
+bool register_config(const std::string& name, const std::string& title, ConfigDumper dumper);
+std::vector<RegisteredConfig>& registered_configs();
 
 template <class Config, class = void>
 struct HasPresets : std::false_type {};
@@ -76,13 +82,13 @@ std::vector<Preset> presets_of() {
 /// register_config for a config struct with the usual interface: `describe(Config&)` (found by ADL) for
 /// its ParamList and `validate()` for its cross-field checks. Returns true (for a static initialiser).
 template <class Config>
-bool register_config_of(const std::string& name) {
-  return register_config(name, [](const ConfigOptions& options) {
+bool register_config_of(const std::string& name, const std::string& title) {
+  return register_config(name, title, [](const ConfigOptions& options, bool markdown) {
     Config config;
     ParamList list = describe(config);
     options.apply(list, presets_of<Config>());
     config.validate();
-    return list.dump_yaml();
+    return markdown ? list.dump_markdown() : list.dump_yaml();
   });
 }
 

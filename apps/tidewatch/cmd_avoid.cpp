@@ -183,6 +183,9 @@ int run_avoid(const AvoidOptions& o) {
   return source->skipped() > 0 ? kExitPartial : kExitOk;
 }
 
+const bool kConfigRegistered = register_config_of<underwater::UnderwaterConfig>(
+    "underwater", "the underwater monocular pipeline of paper 000 (`tidewatch avoid`)");
+
 const bool kRegistered = register_command([](CLI::App& app) {
   auto* sub = app.add_subcommand("avoid", "monocular obstacle avoidance (paper 000) on a video, images, camera or synthetic stream");
   auto o = std::make_shared<AvoidOptions>();

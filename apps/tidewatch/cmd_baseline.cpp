@@ -30,7 +30,7 @@ namespace {
 namespace fs = std::filesystem;
 
 const bool kConfigRegistered =
-    register_config_of<baseline::SuperpixelConfig>("baseline");
+    register_config_of<baseline::SuperpixelConfig>("baseline", "the superpixel baseline of paper 000 ([12], `tidewatch avoid --method superpixel`)");
 
 // True if every pixel of a colour mask is SUIM class BW (000) or SR (111): a binary mask, most likely.
 bool suim_only_bw_and_sr(const cv::Mat& bgr) {

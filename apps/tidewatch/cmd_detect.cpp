@@ -47,7 +47,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 const bool kConfigRegistered =
-    register_config_of<surface::SurfaceConfig>("surface");
+    register_config_of<surface::SurfaceConfig>("surface", "the surface-vessel obstacle detector of paper 002 (`tidewatch detect`)");
 
 surface::StereoGeometry geometry_from(const io::Rectification& r) {
   // The sequence / the renderer hand over rectified images: no maps here.

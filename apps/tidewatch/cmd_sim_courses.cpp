@@ -90,7 +90,7 @@ struct CoursesConfig {
 };
 
 const bool kConfigRegistered =
-    register_config_of<CoursesConfig>("sim_courses");
+    register_config_of<CoursesConfig>("sim_courses", "the course benchmark (`tidewatch sim courses`): the flights, the methods flown and their configs");
 
 std::vector<std::string> split_list(const std::string& s) {
   std::vector<std::string> out;

@@ -11,7 +11,7 @@ namespace tidewatch::cli {
 namespace {
 
 const bool kConfigRegistered =
-    register_config_of<sim::MaritimeSimConfig>("sim_maritime");
+    register_config_of<sim::MaritimeSimConfig>("sim_maritime", "the synthetic maritime stereo sequences (`tidewatch sim maritime`)");
 
 const bool kRegistered = register_command(
     [](CLI::App& parent) {

@@ -22,7 +22,7 @@ namespace tidewatch::cli {
 namespace {
 
 const bool kConfigRegistered =
-    register_config_of<sim::UnderwaterSimConfig>("sim_underwater");
+    register_config_of<sim::UnderwaterSimConfig>("sim_underwater", "the synthetic underwater stream (`tidewatch sim underwater`, `synthetic[:seed]` inputs)");
 
 std::string numbered(const std::string& dir, int index, const char* ext) {
   char name[32];

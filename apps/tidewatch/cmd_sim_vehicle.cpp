@@ -46,7 +46,7 @@ struct SimVehicleConfig : sim::SimulatedVehicleScene {
 };
 
 const bool kConfigRegistered =
-    register_config_of<SimVehicleConfig>("sim_vehicle");
+    register_config_of<SimVehicleConfig>("sim_vehicle", "the simulated vehicle (`tidewatch sim vehicle`)");
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -34,7 +34,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 const bool kConfigRegistered =
-    register_config_of<eval::SurfaceTrackingConfig>("track");
+    register_config_of<eval::SurfaceTrackingConfig>("track", "detection, tracking and evaluation together (`tidewatch track`, `tidewatch eval`)");
 
 surface::StereoGeometry geometry_from(const io::Rectification& r) {
   // The sequence / the renderer hand over rectified images: no maps here.

@@ -1,69 +1,78 @@
-// Every pipeline's shipped config/<name>.yaml holds exactly its defaults: loading the file changes nothing
-// (compared through the CLI's dump), and the file names the keys `tidewatch config --dump <name>` prints.
+// The parameter files are generated from the config structs' describe(), the one description of every
+// parameter: config/NAME.yaml is exactly `tidewatch config --dump NAME` and docs/config/NAME.md exactly
+// `tidewatch config --markdown NAME` (`make config-files` writes both). config/track.yaml is composed of
+// the others and loads to the track config's defaults.
 #include <gtest/gtest.h>
 
 #include "support/cli_run.hpp"
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
-#include <regex>
-#include <set>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 namespace {
 namespace fs = std::filesystem;
+using tidewatch::testing::run_cli;
 
-std::string capture(const std::string& args, int* code) {
-  const auto r = tidewatch::testing::run_cli(args);
-  *code = r.code;
-  return r.output;
-}
-
-// The pipeline names, from the error message that lists them.
-std::set<std::string> pipelines() {
-  int code = 0;
-  const std::string msg = capture("config --dump no_such_pipeline", &code);
-  EXPECT_NE(code, 0);
-  const auto open = msg.find("(one of: ");
-  const auto close = msg.find(')', open);
-  std::set<std::string> names;
-  if (open == std::string::npos || close == std::string::npos) return names;
-  std::string list = msg.substr(open + 9, close - open - 9);
-  std::size_t pos = 0;
-  while (pos < list.size()) {
-    const auto space = list.find(' ', pos);
-    names.insert(list.substr(pos, space == std::string::npos ? std::string::npos : space - pos));
-    if (space == std::string::npos) break;
-    pos = space + 1;
+std::vector<std::string> pipelines() {
+  const auto r = run_cli("config --list");
+  EXPECT_EQ(r.code, 0) << r.output;
+  std::vector<std::string> names;
+  std::istringstream in(r.output);
+  std::string name;
+  while (std::getline(in, name)) {
+    if (!name.empty()) names.push_back(name);
   }
   return names;
 }
 
-TEST(ConfigFiles, EveryPipelineShipsItsDefaults) {
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+TEST(ConfigFiles, EveryCommittedParameterFileIsWhatIsGenerated) {
   const auto names = pipelines();
-  ASSERT_GE(names.size(), 5u);
+  ASSERT_GE(names.size(), 8u);
+  const fs::path root(TIDEWATCH_SOURCE_DIR);
   for (const auto& name : names) {
     SCOPED_TRACE(name);
-    const fs::path file = fs::path(TIDEWATCH_SOURCE_DIR) / "config" / (name + ".yaml");
-    ASSERT_TRUE(fs::exists(file)) << file << " missing: write it with `tidewatch config --dump " << name << "`";
-    int c1 = 0, c2 = 0;
-    const std::string defaults = capture("config --dump " + name, &c1);
-    const std::string loaded = capture("config --dump " + name + " -c " + file.string(), &c2);
-    ASSERT_EQ(c1, 0) << defaults;
-    ASSERT_EQ(c2, 0) << loaded;
-    EXPECT_EQ(loaded, defaults) << file << " differs from the defaults";
+    const auto md = run_cli("config --markdown " + name);
+    ASSERT_EQ(md.code, 0) << md.output;
+    EXPECT_EQ(read_file(root / "docs" / "config" / (name + ".md")), md.output)
+        << "docs/config/" << name << ".md is not what `tidewatch config --markdown " << name
+        << "` prints: run `make config-files`";
+    if (name == "track") continue;  // composed, below
+    const auto yaml = run_cli("config --dump " + name);
+    ASSERT_EQ(yaml.code, 0) << yaml.output;
+    EXPECT_EQ(read_file(root / "config" / (name + ".yaml")), yaml.output)
+        << "config/" << name << ".yaml is not what `tidewatch config --dump " << name
+        << "` prints: run `make config-files`";
   }
 }
 
-// The check above can fail: a file with one changed value is noticed.
+TEST(ConfigFiles, EveryShippedFileLoadsToItsDefaults) {
+  for (const auto& name : pipelines()) {
+    SCOPED_TRACE(name);
+    const fs::path file = fs::path(TIDEWATCH_SOURCE_DIR) / "config" / (name + ".yaml");
+    const auto defaults = run_cli("config --dump " + name);
+    const auto loaded = run_cli("config --dump " + name + " -c " + file.string());
+    ASSERT_EQ(loaded.code, 0) << loaded.output;
+    EXPECT_EQ(loaded.output, defaults.output) << file << " does not load to the defaults";
+  }
+}
+
+// The comparison above can fail: a file with one changed value is noticed.
 TEST(ConfigFiles, AChangedValueIsNoticed) {
   const fs::path file = fs::path(TIDEWATCH_SOURCE_DIR) / "config" / "underwater.yaml";
-  int c1 = 0, c2 = 0;
-  const std::string defaults = capture("config --dump underwater", &c1);
-  const std::string changed = capture("config --dump underwater -c " + file.string() + " --set udcp.t_min=0.15", &c2);
-  ASSERT_EQ(c2, 0) << changed;
-  EXPECT_NE(changed, defaults);
+  const auto defaults = run_cli("config --dump underwater");
+  const auto changed = run_cli("config --dump underwater -c " + file.string() + " --set udcp.t_min=0.15");
+  ASSERT_EQ(changed.code, 0) << changed.output;
+  EXPECT_NE(changed.output, defaults.output);
 }
 
 }  // namespace

@@ -275,6 +275,34 @@ std::string ParamList::dump_yaml() const {
   return os.str();
 }
 
+namespace {
+std::string markdown_cell(std::string text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '|') out += "\\|";
+    else out += c;
+  }
+  return out;
+}
+}  // namespace
+
+std::string ParamList::dump_markdown() const {
+  std::ostringstream os;
+  std::string section = "\x01";  // no section yet
+  for (const auto& p : params_) {
+    const auto dot = p.key.rfind('.');
+    const std::string this_section = dot == std::string::npos ? "" : p.key.substr(0, dot);
+    if (this_section != section) {
+      section = this_section;
+      os << "\n### " << (section.empty() ? "top level" : "`" + section + "`") << "\n\n"
+         << "| key | default | unit | range | meaning |\n|---|---|---|---|---|\n";
+    }
+    os << "| `" << p.key << "` | `" << markdown_cell(p.value_text()) << "` | " << (p.unit == "1" ? "" : p.unit) << " | "
+       << markdown_cell(p.range_text()) << " | " << markdown_cell(p.doc) << " |\n";
+  }
+  return os.str();
+}
+
 void apply_preset(ParamList& list, const std::vector<Preset>& presets, const std::string& name) {
   if (name.empty() || name == "default") return;
   for (const Preset& preset : presets) {

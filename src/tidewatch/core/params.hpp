@@ -65,6 +65,8 @@ class ParamList {
   void validate() const;
   /// Nested YAML with a comment per key giving unit, range and doc.
   std::string dump_yaml() const;
+  /// The same as markdown: one table per section (key, default, unit, range, meaning).
+  std::string dump_markdown() const;
 
   std::string prefix;  ///< prepended to keys added while non-empty (see ScopedPrefix)
 
