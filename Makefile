@@ -20,7 +20,7 @@ test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
 demo: build
-	$(BUILD_DIR)/tidewatch avoid synthetic --frames 300 -o out/demo --overwrite
+	@scripts/demo.sh $(BUILD_DIR)/tidewatch out/demo
 
 bench: build
 	@for b in $(BUILD_DIR)/bench_*; do echo "== $$b"; $$b --benchmark_min_time=0.2; done

@@ -1,11 +1,20 @@
 #!/usr/bin/env bash
 # Installs the Debian packages tidewatch needs, if any is missing.
 # As root it runs apt-get; otherwise it prints the exact command to run and fails.
+#   scripts/install-deps.sh                 what `make`, `make test` and `make demo` need
+#   scripts/install-deps.sh --with-pcl      also PCL (make pcl-bench)
+#   scripts/install-deps.sh --with-browser  also Chromium (the demo page's headless check in make test)
 set -euo pipefail
 packages=(build-essential cmake pkg-config
           libopencv-dev libopencv-contrib-dev libeigen3-dev nlohmann-json3-dev libcli11-dev
           libyaml-cpp-dev libmatio-dev libgtest-dev libgmock-dev libbenchmark-dev)
-if [ "${1:-}" = "--with-pcl" ]; then packages+=(libpcl-dev); fi
+for option in "$@"; do
+  case "$option" in
+    --with-pcl) packages+=(libpcl-dev) ;;
+    --with-browser) packages+=(chromium) ;;
+    *) echo "install-deps: unknown option $option" >&2; exit 2 ;;
+  esac
+done
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -8,6 +8,11 @@
 
 namespace tidewatch::cli {
 
+std::string& invoked_command_line() {
+  static std::string line;
+  return line;
+}
+
 std::vector<RegisteredCommand>& registered_commands() {
   static std::vector<RegisteredCommand> commands;
   return commands;

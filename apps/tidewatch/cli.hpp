@@ -31,6 +31,9 @@ struct UserError : std::runtime_error {
   int code;
 };
 
+/// The command line this process was started with (set by main), for the runs' summaries.
+std::string& invoked_command_line();
+
 /// A subcommand adds itself to `parent` (the app, or a group such as `sim`) and returns the
 /// function to run when it was chosen on the command line.
 using CommandSetup = std::function<std::function<int()>(CLI::App& parent)>;

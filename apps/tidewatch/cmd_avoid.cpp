@@ -144,6 +144,7 @@ int run_avoid(const AvoidOptions& o) {
 
   const double wall_s = progress.elapsed_s();
   nlohmann::json summary;
+  summary["command"] = invoked_command_line();
   summary["input"] = source->name();
   summary["method"] = method->name();
   summary["frames"] = done;

@@ -13,6 +13,11 @@ const std::map<std::string, std::string> kGroups = {
 
 int main(int argc, char** argv) {
   using namespace tidewatch::cli;
+  for (int i = 0; i < argc; ++i) {
+    std::string word = i == 0 ? "tidewatch" : argv[i];
+    if (word.find_first_of(" \t'\"") != std::string::npos) word = "'" + word + "'";
+    invoked_command_line() += (i == 0 ? "" : " ") + word;
+  }
   CLI::App app{"tidewatch: real-time obstacle detection and avoidance for small marine robots"};
   app.require_subcommand(1);
   std::map<std::string, CLI::App*> groups;
