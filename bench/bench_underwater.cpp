@@ -34,11 +34,13 @@ const cv::Mat& frame_for(int w) {
   return m;
 }
 
-underwater::UnderwaterConfig config_for(int w) {
+// The paper preset (section II as published): what the straightforward version implements.
+underwater::UnderwaterConfig config_for(int w, const std::string& preset = "paper") {
   underwater::UnderwaterConfig c;
+  ParamList list = describe(c);
+  apply_preset(list, underwater::UnderwaterConfig::presets(), preset);
   c.frame.width_px = w;
   c.frame.height_px = w * 9 / 16;
-  c.udcp.global_light = "brightest";  // the rule the straightforward version implements (same cost as robust)
   return c;
 }
 
@@ -87,6 +89,28 @@ void run_fast_pipeline(benchmark::State& st, bool cold) {
   for (auto& [name, v] : stage) st.counters[name] = median_of(v);
 }
 void BM_Pipeline_Fast(benchmark::State& st) { run_fast_pipeline(st, false); }
+// The defaults (adaptive split, escape point in the RoI, structure check, robust A) beside the paper
+// preset above, and the guided filter, which is an option.
+void run_default_pipeline(benchmark::State& st, const std::string& key, const std::string& value) {
+  const int w = static_cast<int>(st.range(0));
+  auto c = config_for(w, "default");
+  ParamList list = describe(c);
+  if (!key.empty()) list.set(key, value);
+  underwater::UnderwaterPipeline p(c);
+  underwater::UnderwaterFrameResult r;
+  const cv::Mat& f = frame_for(w);
+  std::vector<double> filter_ms, segmentation_ms;
+  for (auto _ : st) {
+    p.process(f, r);
+    filter_ms.push_back(r.times.filter_ms);
+    segmentation_ms.push_back(r.times.segmentation_ms);
+  }
+  st.counters["filter_ms"] = median_of(filter_ms);
+  st.counters["segmentation_ms"] = median_of(segmentation_ms);
+}
+void BM_Pipeline_Default(benchmark::State& st) { run_default_pipeline(st, "", ""); }
+void BM_Pipeline_DefaultGuided(benchmark::State& st) { run_default_pipeline(st, "filter.refine", "guided"); }
+
 void BM_Pipeline_FastCold(benchmark::State& st) { run_fast_pipeline(st, true); }
 // frame.analysis_step = 2 / 4: the stages after the patch minimum on every 2nd / 4th pixel.
 void BM_Pipeline_FastStep2(benchmark::State& st) {
@@ -285,6 +309,8 @@ void ArgsR(benchmark::internal::Benchmark* b) {
   b->Unit(benchmark::kMillisecond)->Repetitions(7)->ReportAggregatesOnly(true);
 }
 BENCHMARK(BM_Pipeline_Fast)->Apply(Args);
+BENCHMARK(BM_Pipeline_Default)->Apply(Args);
+BENCHMARK(BM_Pipeline_DefaultGuided)->Apply(Args);
 BENCHMARK(BM_Pipeline_FastStep2)->Apply(Args);
 BENCHMARK(BM_Pipeline_FastStep4)->Apply(Args);
 BENCHMARK(BM_Pipeline_OpenCV)->Apply(Args);
@@ -367,6 +393,16 @@ int main(int argc, char** argv) {
       const auto jt = reporter.median_ms.find(slow + args);
       if (jt == reporter.median_ms.end()) continue;
       std::printf("| %s%s | %.3f | %.3f | %.1fx |\n", fast.c_str() + 3, args.c_str(), ms, jt->second, jt->second / ms);
+    }
+  }
+  // The defaults and the options beside the paper preset (BM_Pipeline_Fast), same frame, same run.
+  std::printf("\n| pipeline @ size | ms (median) | paper preset (ms, median) | ratio to the paper preset |\n|---|---|---|---|\n");
+  for (const std::string variant : {"BM_Pipeline_Default", "BM_Pipeline_DefaultGuided"}) {
+    for (const auto& [name, ms] : reporter.median_ms) {
+      if (name.rfind(variant + "/", 0) != 0) continue;
+      const auto jt = reporter.median_ms.find("BM_Pipeline_Fast" + name.substr(variant.size()));
+      if (jt == reporter.median_ms.end()) continue;
+      std::printf("| %s | %.3f | %.3f | %.2fx |\n", name.c_str() + 3, ms, jt->second, ms / jt->second);
     }
   }
   // The patch minimum's two horizontal passes, side by side (the same exact result).

@@ -39,6 +39,9 @@ TEST_P(PipelineVsReference, OutputsAgreeWithinTolerance) {
   cfg.frame.width_px = c.width;
   cfg.frame.height_px = c.height;
   cfg.udcp.global_light = c.light;
+  // The reference is the paper's section II: the fixed fraction of A and the centre of mass.
+  cfg.segmentation.rule = "fraction_of_A";
+  cfg.roi.escape_point = "centroid";
   const cv::Mat img = testing::hazy_scene({c.width, c.height}, c.seed, 5);
   UnderwaterPipeline pipeline(cfg);
   const auto fast = pipeline.process(img);
@@ -129,12 +132,15 @@ TEST(Pipeline, CheckFrameMatchesBruteForceAroundTheLimit) {
 }
 
 TEST(Pipeline, NoFreeRegionEscapesUpward) {
-  UnderwaterConfig cfg;
-  UnderwaterPipeline pipeline(cfg);
   // Obstacles everywhere except one small window of water, smaller than the safety circle.
   cv::Mat img = testing::hazy_scene({640, 360}, 4, 0, 0.7, 0.7);
   const cv::Mat water = testing::hazy_scene({640, 360}, 4, 0, 12.0, 12.0);
   water(cv::Rect(300, 160, 24, 24)).copyTo(img(cv::Rect(300, 160, 24, 24)));
+  // The paper: no RoI, so the upward fallback.
+  UnderwaterConfig paper;
+  ParamList list = describe(paper);
+  apply_preset(list, UnderwaterConfig::presets(), "paper");
+  UnderwaterPipeline pipeline(paper);
   const auto r = pipeline.process(img);
   ASSERT_TRUE(r.processed) << r.failure;
   EXPECT_EQ(r.selected_roi, -1);
@@ -142,6 +148,13 @@ TEST(Pipeline, NoFreeRegionEscapesUpward) {
   EXPECT_EQ(r.control.setpoints.surge, 0.0);
   EXPECT_GT(r.control.setpoints.heave, 0.0);
   expect_finite(r);
+  // The default: a rock face filling 99.7 % of the view has hardly any structure once filtered, so it is
+  // either refused (neutral) or falls back; never an escape, never forward.
+  UnderwaterPipeline defaults(UnderwaterConfig{});
+  const auto d = defaults.process(img);
+  EXPECT_FALSE(d.valid_escape()) << d.failure;
+  EXPECT_EQ(d.control.setpoints.surge, 0.0);
+  expect_finite(d);
 }
 
 TEST(Pipeline, OpenWaterOnOneSideSteersThere) {

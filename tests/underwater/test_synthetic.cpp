@@ -55,46 +55,51 @@ sim::UnderwaterSimConfig clean_sim(int seed) {
   return c;
 }
 
-// The criterion: mean Spearman >= 0.9 on frames without particles, for both global-light rules
+// The criterion: mean Spearman >= 0.9 on frames without particles, for both global-light rules
 // (measured: brightest 0.939, robust 0.922 on seed 3). The robust A sits a little lower than the paper's
-// because its A is a few DN below the maximum, so more far pixels clamp at t_min and tie.
+// because its A is a few DN below the maximum, so more far pixels clamp at t_min and tie. The row prior
+// ("lower in the image is nearer", D = -y) is printed beside it for comparison.
 struct SpearmanCase {
   std::string light;
+  int seed;
   double min_mean;
 };
 class SyntheticSpearman : public ::testing::TestWithParam<SpearmanCase> {};
 
 TEST_P(SyntheticSpearman, RelativeDepthRankCorrelatesWithTrueRange) {
-  sim::SyntheticUnderwaterStream stream(clean_sim(3));
+  sim::SyntheticUnderwaterStream stream(clean_sim(GetParam().seed));
   UnderwaterConfig cfg;
   cfg.udcp.global_light = GetParam().light;
   UnderwaterPipeline pipeline(cfg);
   sim::UnderwaterFrame f;
-  std::vector<double> rho;
+  std::vector<double> rho, rho_row;
   for (int i = 0; i < 60 && stream.next(f); i += 1) {
     if (i % 3) continue;  // every third frame
     const auto r = pipeline.process(f.bgr, f.index, f.time_s);
     ASSERT_TRUE(r.processed) << r.failure;
-    std::vector<double> d, g;
+    std::vector<double> d, g, row;
     // Subsample pixels; open water (+inf) ranks as the farthest.
     for (int y = 0; y < r.depth.rows; y += 4)
       for (int x = 0; x < r.depth.cols; x += 4) {
         const float range = f.range_m.at<float>(y, x);
         d.push_back(r.depth.at<float>(y, x));
         g.push_back(std::isfinite(range) ? range : 1e6);
+        row.push_back(-y);
       }
     rho.push_back(spearman(d, g));
+    rho_row.push_back(spearman(row, g));
   }
   ASSERT_FALSE(rho.empty());
   const double mean = std::accumulate(rho.begin(), rho.end(), 0.0) / rho.size();
   const double worst = *std::min_element(rho.begin(), rho.end());
-  std::printf("Spearman(D, range), %s A: mean %.3f, worst %.3f over %zu frames\n", GetParam().light.c_str(), mean,
-              worst, rho.size());
+  const double row_mean = std::accumulate(rho_row.begin(), rho_row.end(), 0.0) / rho_row.size();
+  std::printf("Spearman(D, range), seed %d, %s A: mean %.3f, worst %.3f over %zu frames (row prior: %.3f)\n",
+              GetParam().seed, GetParam().light.c_str(), mean, worst, rho.size(), row_mean);
   EXPECT_GE(mean, GetParam().min_mean);
 }
 
 INSTANTIATE_TEST_SUITE_P(GlobalLight, SyntheticSpearman,
-                         ::testing::Values(SpearmanCase{"brightest", 0.9}, SpearmanCase{"robust", 0.9}));
+                         ::testing::Values(SpearmanCase{"brightest", 3, 0.9}, SpearmanCase{"robust", 3, 0.9}));
 
 TEST(Synthetic, EscapeCircleLiesInTrueFreeSpace) {
   UnderwaterConfig cfg;

@@ -29,19 +29,31 @@ void UnderwaterConfig::describe(ParamList& list) {
   }
   {
     ScopedPrefix s(list, "filter");
+    list.add("refine", &filter.refine, {"median_gaussian", "guided"},
+             "depth filtering: median_gaussian = 5x5 median + Gaussian of the patch size (paper), guided = guided filter on t_r");
     list.add("median_size_px", &filter.median_size_px, 1, 5, "px", "median kernel on D (paper 5x5), odd: 1, 3 or 5");
     list.add("gaussian_size_px", &filter.gaussian_size_px, 0, 101, "px",
              "Gaussian kernel on D, odd; 0 = the scaled patch size (paper)");
+    list.add("guided_radius_px", &filter.guided_radius_px, 1.0, 200.0, "px", "guided filter window radius at 640 px width");
+    list.add("guided_eps", &filter.guided_eps, 1e-6, 1.0, "(I/255)^2", "guided filter regularisation epsilon");
   }
   {
     ScopedPrefix s(list, "segmentation");
+    list.add("rule", &segmentation.rule, {"split", "fraction_of_A"},
+             "free-space threshold: split = Otsu split of this frame's D histogram, as N kept in [split_floor, free_fraction_of_A] (default); fraction_of_A = fixed k (paper)");
     list.add("free_fraction_of_A", &segmentation.free_fraction_of_A, 0.05, 0.95, "1",
-             "free if normalised dark channel >= k (i.e. D >= -log(1-k)); section II-B");
+             "fixed rule: free if normalised dark channel N >= k (D >= -log(1-k)), section II-B; split rule: its upper bound");
+    list.add("split_floor", &segmentation.split_floor, 0.0, 0.95, "1",
+             "split rule: lowest threshold on N, so a frame without open water is still refused");
+    list.add("min_contrast", &segmentation.min_contrast, 0.0, 1.0, "1",
+             "a frame whose N spread (2nd-98th percentile) is below this has no structure: neutral command; 0 = never (paper)");
   }
   {
     ScopedPrefix s(list, "roi");
     list.add("radius_px", &roi.radius_px, 1.0, 200.0, "px", "safety circle radius r at 640 px width");
     list.add("max_candidates", &roi.max_candidates, 1, 64, "1", "RoIs tried in area order");
+    list.add("escape_point", &roi.escape_point, {"in_roi", "centroid"},
+             "escape point: in_roi = the RoI pixel nearest its centre of mass (default), centroid = the centre of mass (paper)");
   }
   {
     ScopedPrefix s(list, "control");
@@ -68,13 +80,20 @@ void UnderwaterConfig::validate() const {
                       ": expected < 1 - udcp.t_min = " + std::to_string(1.0 - udcp.t_min) +
                       " (no pixel could ever be free)");
   }
+  if (segmentation.split_floor > segmentation.free_fraction_of_A) {
+    throw ConfigError("segmentation.split_floor = " + std::to_string(segmentation.split_floor) +
+                      ": expected <= segmentation.free_fraction_of_A = " + std::to_string(segmentation.free_fraction_of_A));
+  }
   if (filter.median_size_px % 2 == 0) {
     throw ConfigError("filter.median_size_px = " + std::to_string(filter.median_size_px) + ": expected odd (1, 3 or 5)");
   }
 }
 
 std::vector<Preset> UnderwaterConfig::presets() {
-  return {{"paper", "paper 000 as published: A is the brightest dark-channel pixel", {"udcp.global_light=brightest"}}};
+  return {{"paper",
+           "paper 000 as published: A is the brightest dark-channel pixel, free space a fixed fraction of A, no structure check",
+           {"udcp.global_light=brightest", "segmentation.rule=fraction_of_A", "segmentation.min_contrast=0",
+            "roi.escape_point=centroid"}}};
 }
 
 namespace {
@@ -94,6 +113,7 @@ ScaledSizes scaled_sizes(const UnderwaterConfig& config, int width_px) {
   out.gaussian_px = config.filter.gaussian_size_px > 0 ? odd_at_least_one(config.filter.gaussian_size_px * s)
                                                        : out.patch_px;
   out.radius_px = config.roi.radius_px * s;
+  out.guided_radius_px = config.filter.guided_radius_px * s;
   const int step = std::max(1, config.frame.analysis_step);
   const auto odd_floor = [](double v) { return std::max(1, 2 * static_cast<int>(std::floor(v / 2.0)) + 1); };
   out.analysis_step = step;

@@ -38,20 +38,39 @@ struct UdcpOptions {
 };
 
 struct FilterOptions {
+  /// "median_gaussian" (paper): the 5x5 median and the Gaussian of the patch size on D. "guided": He et
+  /// al.'s guided filter (OpenCV ximgproc) on the patch-minimum transmission with min(G, B) of the frame
+  /// as the guide, which moves the blocky patch edges back onto the image's edges (option: its cost).
+  std::string refine = "median_gaussian";
   int median_size_px = 5;    ///< median kernel on the depth map, odd (paper: 5x5); not scaled
   int gaussian_size_px = 0;  ///< Gaussian kernel, odd; 0 = same as the scaled patch size (paper)
+  double guided_radius_px = 30;  ///< guided filter window radius at 640 px width (He et al.: 4x the patch)
+  double guided_eps = 0.001;     ///< guided filter regularisation, in (intensity / 255)^2 (He et al.: 1e-3)
 };
 
 struct SegmentationOptions {
-  /// Free-space rule: a pixel is free when its (filtered) normalised dark channel, i.e. the UDCP dark
-  /// channel as a fraction of the global light A, is at least this value. Equivalent to
-  /// t_r <= 1 - k and D >= -log(1 - k). See docs/underwater.md.
+  /// "split" (default): the free-space threshold adapts to the frame: Otsu's split of this frame's
+  /// histogram of the filtered depth D, as a fraction of A (N = 1 - exp(-D) = 1 - t_r) kept within
+  /// [split_floor, free_fraction_of_A]. "fraction_of_A" (paper): the fixed threshold N >= free_fraction_of_A.
+  std::string rule = "split";
+  /// Fixed rule: a pixel is free when its (filtered) normalised dark channel, i.e. the UDCP dark channel
+  /// as a fraction of the global light A, is at least this value (t_r <= 1 - k, D >= -log(1 - k)). Split
+  /// rule: the highest threshold the split may take. See docs/underwater.md.
   double free_fraction_of_A = 0.80;
+  /// Split rule: the lowest threshold, so that a frame without open water is still refused.
+  double split_floor = 0.5;
+  /// A frame whose N varies by less than this over the frame (2nd to 98th percentile) has no structure:
+  /// it is not trusted and the command is neutral. 0 (paper) never refuses a frame for this.
+  double min_contrast = 0.05;
 };
 
 struct RoiOptions {
   double radius_px = 20.0;  ///< safety circle radius r at 640 px width (erosion disk, min RoI area pi r^2)
   int max_candidates = 8;   ///< RoIs tried in area order before giving up
+  /// "centroid" (paper): the escape point is the RoI's centre of mass, which for a RoI wrapped around an
+  /// obstacle can lie on the obstacle. "in_roi" (default): the RoI pixel nearest to the centre of mass,
+  /// so the safety circle lies in free space (every RoI pixel is r away from any obstacle pixel).
+  std::string escape_point = "in_roi";
 };
 
 struct ControlOptions {
@@ -90,6 +109,7 @@ struct ScaledSizes {
   int median_px;    ///< odd, working resolution
   int gaussian_px;  ///< odd, working resolution
   double radius_px; ///< working resolution
+  double guided_radius_px = 0;  ///< working resolution
   int analysis_step = 1;           ///< grid step of the stages after the patch minimum
   int analysis_median_px = 1;      ///< median on that grid (odd)
   int analysis_gaussian_px = 1;    ///< Gaussian on that grid (odd)

@@ -71,6 +71,7 @@ void UnderwaterPipeline::process(const cv::Mat& frame, UnderwaterFrameResult& r,
   r.processed = false;
   r.failure.clear();
   r.global_light = GlobalLight{};
+  r.segmentation = FreeSpaceLevel{};
   r.rois.clear();
   r.attempts.clear();
   r.selected_roi = -1;
@@ -136,44 +137,35 @@ void UnderwaterPipeline::process(const cv::Mat& frame, UnderwaterFrameResult& r,
   // (Optional, analysis_step > 1: the later stages run on every N-th pixel of the patch minimum.)
   const int step = r.sizes.analysis_step;
   const cv::Mat* analysis_code = &ws_.patch_code;
+  const cv::Mat* guide = &ws_.gb;
   if (step > 1) {
-    const int cw = (working.width - step / 2 - 1) / step + 1, ch = (working.height - step / 2 - 1) / step + 1;
-    ws_.coarse_code.create(ch, cw, CV_8UC1);
-    for (int y = 0; y < ch; ++y) {
-      const uchar* src = ws_.patch_code.ptr<uchar>(y * step + step / 2) + step / 2;
-      uchar* dst = ws_.coarse_code.ptr<uchar>(y);
-      for (int x = 0; x < cw; ++x) dst[x] = src[x * step];
-    }
+    subsample(ws_.patch_code, step, ws_.coarse_code);
     analysis_code = &ws_.coarse_code;
+    if (config_.filter.refine == "guided") {
+      subsample(ws_.gb, step, ws_.coarse_guide);
+      guide = &ws_.coarse_guide;
+    }
   }
 
-  // 5. Median (on the code: it commutes with the monotone map to D), then the Gaussian of the patch size.
-  const cv::Mat* median_code = analysis_code;
-  if (r.sizes.analysis_median_px > 1) {
-    if (r.sizes.analysis_median_px == 5) {
-      image::median_5x5_u8(*analysis_code, ws_.median_code, &ws_.median);  // equals cv::medianBlur, faster
-    } else {
-      cv::medianBlur(*analysis_code, ws_.median_code, r.sizes.analysis_median_px);
-    }
-    median_code = &ws_.median_code;
-  }
-  ws_.depth_u8.create(median_code->size(), CV_8UC1);
-  for (int y = 0; y < median_code->rows; ++y) {
-    image::lut_u8(median_code->ptr<uchar>(y), median_code->cols, tables.depth_u8.data(), ws_.depth_u8.ptr<uchar>(y));
-  }
-  const int g = r.sizes.analysis_gaussian_px;
-  if (g > 1) {
-    image::gaussian_blur_u8(ws_.depth_u8, ws_.smooth_u8, g, &ws_.gaussian);
-  } else {
-    ws_.depth_u8.copyTo(ws_.smooth_u8);
-  }
+  // 5. Filtering: the paper's median and Gaussian of the patch size (option: the guided filter).
+  filter_depth_code(*analysis_code, *guide, tables, config_.filter, r.sizes.analysis_median_px, r.sizes.analysis_gaussian_px,
+                    r.sizes.guided_radius_px / step, ws_.smooth_u8, &ws_.depth_filter);
   ws_.smooth_u8.convertTo(r.depth, CV_32F, tables.depth_scale);
   r.times.filter_ms = clock.lap();
 
-  // 6. Binary segmentation: free where D >= -log(1 - k), k a fraction of A (docs/underwater.md).
-  const double depth_threshold = -std::log(1.0 - config_.segmentation.free_fraction_of_A);
-  const double level = std::ceil(depth_threshold / tables.depth_scale - 1e-9);
-  cv::threshold(ws_.smooth_u8, r.free_mask, level - 1.0, 255, cv::THRESH_BINARY);
+  // 6. Binary segmentation: free where N = 1 - t_r reaches this frame's level (the split of its N
+  //    histogram, or the paper's fixed fraction of A); a frame without structure is not trusted.
+  r.segmentation = decide_free_space(ws_.smooth_u8, tables.depth_scale, config_.segmentation);
+  if (!r.segmentation.trusted) {
+    r.free_mask.create(ws_.smooth_u8.size(), CV_8UC1);
+    r.free_mask.setTo(0);
+    r.failure = r.segmentation.reason;
+    r.control = controller_.neutral();
+    r.times.segmentation_ms = clock.lap();
+    r.times.total_ms = clock.total();
+    return;
+  }
+  cv::threshold(ws_.smooth_u8, r.free_mask, r.segmentation.level - 1.0, 255, cv::THRESH_BINARY);
   r.times.segmentation_ms = clock.lap();
 
   // 7. Obstacle inflation: erode free space by the exact disk of radius r.
@@ -192,9 +184,12 @@ void UnderwaterPipeline::process(const cv::Mat& frame, UnderwaterFrameResult& r,
     EscapeAttempt attempt;
     attempt.roi_index = i;
     attempt.ellipse = fit_ellipse_direct(roi_boundary(r.roi_labels, r.rois[i]));
-    attempt.circle_inside =
-        attempt.ellipse && circle_inside_ellipse(r.rois[i].centroid_px, ra, *attempt.ellipse);
+    const cv::Point2d escape = config_.roi.escape_point == "in_roi"
+                                   ? nearest_roi_pixel(r.roi_labels, r.rois[i], r.rois[i].centroid_px)
+                                   : r.rois[i].centroid_px;
+    attempt.circle_inside = attempt.ellipse && circle_inside_ellipse(escape, ra, *attempt.ellipse);
     if (attempt.circle_inside) {
+      r.rois[i].escape_px = escape;
       r.selected_roi = i;
       r.ellipse = attempt.ellipse;
     }
@@ -205,6 +200,7 @@ void UnderwaterPipeline::process(const cv::Mat& frame, UnderwaterFrameResult& r,
     const double offset = step / 2;
     for (auto& roi : r.rois) {
       roi.centroid_px = roi.centroid_px * step + cv::Point2d(offset, offset);
+      roi.escape_px = roi.escape_px * step + cv::Point2d(offset, offset);
       roi.area_px *= step * step;
       roi.bbox = cv::Rect(roi.bbox.x * step, roi.bbox.y * step, roi.bbox.width * step, roi.bbox.height * step);
     }
@@ -223,7 +219,7 @@ void UnderwaterPipeline::process(const cv::Mat& frame, UnderwaterFrameResult& r,
   // 10-12. Escape point (upward fallback without a valid RoI; stable average otherwise), Eq. 8-9, mixing.
   if (r.selected_roi >= 0) {
     const Roi& roi = r.rois[r.selected_roi];
-    r.control = controller_.update_roi(roi.centroid_px, roi.mean_depth, working);
+    r.control = controller_.update_roi(roi.escape_px, roi.mean_depth, working);
   } else {
     r.control = controller_.update_no_roi(working);
   }

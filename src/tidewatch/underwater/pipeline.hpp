@@ -14,6 +14,8 @@
 #include "tidewatch/image/min_filter.hpp"
 #include "tidewatch/underwater/config.hpp"
 #include "tidewatch/underwater/control.hpp"
+#include "tidewatch/underwater/depth_filter.hpp"
+#include "tidewatch/underwater/free_space.hpp"
 #include "tidewatch/underwater/roi.hpp"
 #include "tidewatch/underwater/udcp.hpp"
 
@@ -45,7 +47,8 @@ struct EscapeAttempt {
 struct UnderwaterFrameResult {
   int index = 0;
   double time_s = 0;
-  bool processed = false;        ///< false: the frame could not be used; control is neutral
+  /// false: the frame could not be used (empty, black, saturated, or without structure); control is neutral
+  bool processed = false;
   std::string failure;           ///< why not processed
   ScaledSizes sizes{};
   cv::Mat bgr;                   ///< CV_8UC3 working-resolution input
@@ -54,7 +57,8 @@ struct UnderwaterFrameResult {
   cv::Mat transmission;          ///< CV_32FC1 t_r before filtering (only with keep_transmission)
   // The next four are at the analysis grid: the working resolution unless frame.analysis_step > 1.
   cv::Mat depth;                 ///< CV_32FC1 relative depth D after median + Gaussian
-  cv::Mat free_mask;             ///< CV_8UC1 255 = free (D >= -log(1 - k))
+  FreeSpaceLevel segmentation;   ///< the free-space threshold of this frame and its structure check
+  cv::Mat free_mask;             ///< CV_8UC1 255 = free (N >= segmentation.threshold_N)
   cv::Mat safe_mask;             ///< free space eroded by the disk of radius r
   cv::Mat roi_labels;            ///< CV_32SC1 labels of safe_mask's regions
   std::vector<Roi> rois;         ///< area >= pi r^2, largest first; in working-resolution pixels
@@ -96,10 +100,9 @@ class UnderwaterPipeline {
  private:
   /// Scratch images reused from frame to frame.
   struct Workspace {
-    cv::Mat gb, usable_dark, code, patch_code, coarse_code, median_code, depth_u8, smooth_u8;
+    cv::Mat gb, usable_dark, code, patch_code, coarse_code, coarse_guide, smooth_u8;
     image::MinFilterBuffers min_filter;
-    image::GaussianBuffers gaussian;
-    image::Median5Buffers median;
+    DepthFilterBuffers depth_filter;
     image::DiskErosionBuffers erosion;
   };
   UnderwaterConfig config_;

@@ -49,6 +49,8 @@ nlohmann::json to_json(const UnderwaterFrameResult& r) {
   j["A"] = {num(r.global_light.A[0]), num(r.global_light.A[1]), num(r.global_light.A[2])};  // B, G, R
   const cv::Size size = r.bgr.empty() ? cv::Size() : r.bgr.size();
   j.update(to_json(r.control, size));
+  j["free_threshold_N"] = num(r.segmentation.threshold_N);
+  j["contrast_N"] = num(r.segmentation.contrast_N);
   j["rois"] = r.rois.size();
   if (r.selected_roi >= 0) {
     const Roi& roi = r.rois[r.selected_roi];

@@ -151,6 +151,24 @@ void label_mask_row(const int* l, int n, int label, uchar* out) {
 }
 }  // namespace
 
+cv::Point2d nearest_roi_pixel(const cv::Mat& labels, const Roi& roi, const cv::Point2d& p) {
+  const int px = static_cast<int>(std::lround(p.x)), py = static_cast<int>(std::lround(p.y));
+  if (px >= 0 && py >= 0 && px < labels.cols && py < labels.rows && labels.at<int>(py, px) == roi.label) return p;
+  double best = -1;
+  cv::Point2d out = p;
+  for (int y = roi.bbox.y; y < roi.bbox.y + roi.bbox.height; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const double dy = y - p.y;
+    if (best >= 0 && dy * dy >= best) continue;
+    for (int x = roi.bbox.x; x < roi.bbox.x + roi.bbox.width; ++x) {
+      if (l[x] != roi.label) continue;
+      const double dx = x - p.x, d = dx * dx + dy * dy;
+      if (best < 0 || d < best) best = d, out = cv::Point2d(x, y);
+    }
+  }
+  return out;
+}
+
 std::vector<cv::Point> roi_boundary(const cv::Mat& labels, const Roi& roi) {
   // One pixel of padding so regions touching the crop edge still get a closed contour.
   const cv::Rect box = roi.bbox;

@@ -13,12 +13,17 @@ struct Roi {
   int area_px = 0;
   cv::Rect bbox;
   cv::Point2d centroid_px;   ///< centre of mass
+  cv::Point2d escape_px;     ///< escape point of the selected RoI (roi.escape_point), set by the pipeline
   double mean_depth = 0.0;   ///< mean relative depth D over the region (e_x of Eq. 8)
 };
 
 /// Connected regions (8-connectivity) of `safe_mask` with area >= min_area_px, sorted by area
 /// (largest first, ties by label). `depth` (CV_32FC1) gives each region's mean D.
 std::vector<Roi> find_rois(const cv::Mat& safe_mask, const cv::Mat& depth, double min_area_px, cv::Mat& labels);
+
+/// The pixel of `roi` (label image `labels`) nearest to `p`: `p` itself when it is one (rounded to the
+/// pixel grid), else the nearest by Euclidean distance, ties by raster order.
+cv::Point2d nearest_roi_pixel(const cv::Mat& labels, const Roi& roi, const cv::Point2d& p);
 
 /// Outer boundary pixels of one RoI (from the label image).
 std::vector<cv::Point> roi_boundary(const cv::Mat& labels, const Roi& roi);
