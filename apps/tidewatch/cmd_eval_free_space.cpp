@@ -89,6 +89,76 @@ std::string decision_text(const underwater::UnderwaterFrameResult& r) {
   return to_string(r.control.source);
 }
 
+struct Evaluation {
+  underwater::UnderwaterPipeline& pipeline;
+  cv::Size working;
+  double radius_px;
+  std::ostringstream rows;
+  Totals total;
+};
+
+// Labelled photographs, each on its own: one row per image.
+void evaluate_images(Evaluation& e, const std::vector<std::string>& image_args, const std::vector<std::string>& mask_args,
+                     const std::string& mask_kind) {
+  const auto kind = baseline::parse_mask_kind(mask_kind);
+  const auto pairs = pair_files(expand_inputs(image_args, "images"), expand_inputs(mask_args, "--masks"), "stem");
+  e.rows << "| image | open water (share, widest disk radius px) | decision | threshold N | outcome | circle covers |\n"
+         << "|---|---|---|---|---|---|\n";
+  for (const auto& [im, mk] : pairs) {
+    const cv::Mat bgr = cv::imread(im, cv::IMREAD_COLOR);
+    const cv::Mat raw = cv::imread(mk, kind == baseline::MaskKind::kSuim ? cv::IMREAD_COLOR : cv::IMREAD_GRAYSCALE);
+    if (bgr.empty()) throw UserError(kExitInput, im + ": cannot read image");
+    if (raw.empty()) throw UserError(kExitInput, mk + ": cannot read mask");
+    e.pipeline.reset();  // photographs, not a stream
+    const auto r = e.pipeline.process(bgr);
+    const auto truth = underwater::make_free_space_truth(baseline::free_mask_from(raw, kind), e.working, e.radius_px);
+    const auto j = underwater::judge_free_space(r.valid_escape(), r.control.escape_px, e.radius_px, truth);
+    e.total.add(j.outcome, truth.visible, r.control.source == EscapeSource::kNeutral);
+    std::string covers;
+    if (j.outcome == FreeSpaceOutcome::kEscapeOnObstacle) {
+      if (kind == baseline::MaskKind::kSuim) {
+        cv::Mat classes;
+        cv::resize(raw, classes, e.working, 0, 0, cv::INTER_NEAREST);
+        covers = classes_under(j.circle, classes);
+      } else {
+        covers = fmt("%.0f%% obstacle", 100.0 * (1.0 - j.circle_open_share));
+      }
+    }
+    e.rows << "| " << fs::path(im).stem().string() << " | " << fmt("%.0f%%", 100 * truth.open_share) << ", "
+           << fmt("%.0f", truth.largest_open_disk_px) << (truth.visible ? "" : " (not visible)") << " | " << decision_text(r)
+           << " | " << (r.processed ? fmt("%.3f", r.segmentation.threshold_N) : "-") << " | " << outcome_text(j.outcome)
+           << " | " << covers << " |\n";
+  }
+}
+
+// Synthetic streams (the stable escape averaging runs as in a video): one row per stream.
+void evaluate_streams(Evaluation& e, const std::vector<int>& seeds, int frames) {
+  for (int seed : seeds) {
+    if (seed == seeds.front()) {
+      if (e.rows.tellp() > 0) e.rows << "\n";
+      e.rows << "| stream | frames | open water visible | escape in open water | escape on an obstacle | no escape, water visible | no escape, none visible |\n"
+             << "|---|---|---|---|---|---|---|\n";
+    }
+    sim::UnderwaterSimConfig sc;
+    sc.seed = seed;
+    sc.frames = frames;
+    sim::SyntheticFrameSource src(sc);
+    e.pipeline.reset();
+    Totals stream;
+    io::Frame f;
+    while (src.read(f)) {
+      const auto r = e.pipeline.process(f.bgr, f.index, f.time_s);
+      const auto truth = underwater::make_free_space_truth(src.truth().free_mask, e.working, e.radius_px);
+      const auto j = underwater::judge_free_space(r.valid_escape(), r.control.escape_px, e.radius_px, truth);
+      const bool neutral = r.control.source == EscapeSource::kNeutral;
+      stream.add(j.outcome, truth.visible, neutral);
+      e.total.add(j.outcome, truth.visible, neutral);
+    }
+    e.rows << "| synthetic:" << seed << " | " << stream.frames << " | " << stream.visible << " | " << stream.outcome[0] << " | "
+           << stream.outcome[1] << " | " << stream.outcome[2] << " | " << stream.outcome[3] << " |\n";
+  }
+}
+
 int run_eval_free_space(const EvalOptions& o) {
   const auto config = load_config<underwater::UnderwaterConfig>(o.config);
   std::unique_ptr<underwater::UnderwaterPipeline> pipeline;
@@ -97,10 +167,9 @@ int run_eval_free_space(const EvalOptions& o) {
   } catch (const ConfigError& e) {
     throw UserError(kExitConfig, e.what());
   }
+  if (!o.out.empty()) prepare_output_dir(o.out, o.overwrite);
   const cv::Size working(config.frame.width_px, config.frame.height_px);
-  const double radius_px = underwater::scaled_sizes(config, working.width).radius_px;
-  std::ostringstream rows;
-  Totals total;
+  Evaluation e{*pipeline, working, underwater::scaled_sizes(config, working.width).radius_px, {}, {}};
   std::vector<std::string> image_args, mask_args = o.masks;
   std::vector<int> seeds;
   for (const auto& in : o.inputs) {
@@ -116,72 +185,22 @@ int run_eval_free_space(const EvalOptions& o) {
   }
   if (!image_args.empty()) {
     if (mask_args.empty()) throw UserError(kExitUsage, "eval-free-space: images need --masks (or a directory with images/ and masks/)");
-    const auto kind = baseline::parse_mask_kind(o.mask_kind);
-    const auto pairs = pair_files(expand_inputs(image_args, "images"), expand_inputs(mask_args, "--masks"), "stem");
-    rows << "| image | open water (share, widest disk radius px) | decision | threshold N | outcome | circle covers |\n"
-         << "|---|---|---|---|---|---|\n";
-    for (const auto& [im, mk] : pairs) {
-      const cv::Mat bgr = cv::imread(im, cv::IMREAD_COLOR);
-      const cv::Mat raw = cv::imread(mk, kind == baseline::MaskKind::kSuim ? cv::IMREAD_COLOR : cv::IMREAD_GRAYSCALE);
-      if (bgr.empty()) throw UserError(kExitInput, im + ": cannot read image");
-      if (raw.empty()) throw UserError(kExitInput, mk + ": cannot read mask");
-      pipeline->reset();  // photographs, not a stream
-      const auto r = pipeline->process(bgr);
-      const auto truth = underwater::make_free_space_truth(baseline::free_mask_from(raw, kind), working, radius_px);
-      const auto j = underwater::judge_free_space(r.valid_escape(), r.control.escape_px, radius_px, truth);
-      total.add(j.outcome, truth.visible, r.control.source == EscapeSource::kNeutral);
-      std::string covers;
-      if (j.outcome == FreeSpaceOutcome::kEscapeOnObstacle) {
-        if (kind == baseline::MaskKind::kSuim) {
-          cv::Mat classes;
-          cv::resize(raw, classes, working, 0, 0, cv::INTER_NEAREST);
-          covers = classes_under(j.circle, classes);
-        } else {
-          covers = fmt("%.0f%% obstacle", 100.0 * (1.0 - j.circle_open_share));
-        }
-      }
-      rows << "| " << fs::path(im).stem().string() << " | " << fmt("%.0f%%", 100 * truth.open_share) << ", "
-           << fmt("%.0f", truth.largest_open_disk_px) << (truth.visible ? "" : " (not visible)") << " | " << decision_text(r)
-           << " | " << (r.processed ? fmt("%.3f", r.segmentation.threshold_N) : "-") << " | " << outcome_text(j.outcome)
-           << " | " << covers << " |\n";
-    }
+    evaluate_images(e, image_args, mask_args, o.mask_kind);
   }
-  for (int seed : seeds) {
-    sim::UnderwaterSimConfig sc;
-    sc.seed = seed;
-    sc.frames = o.frames;
-    sim::SyntheticFrameSource src(sc);
-    pipeline->reset();
-    Totals stream;
-    io::Frame f;
-    while (src.read(f)) {
-      const auto r = pipeline->process(f.bgr, f.index, f.time_s);
-      const auto truth = underwater::make_free_space_truth(src.truth().free_mask, working, radius_px);
-      const auto j = underwater::judge_free_space(r.valid_escape(), r.control.escape_px, radius_px, truth);
-      stream.add(j.outcome, truth.visible, r.control.source == EscapeSource::kNeutral);
-      total.add(j.outcome, truth.visible, r.control.source == EscapeSource::kNeutral);
-    }
-    if (seed == seeds.front()) {
-      if (rows.tellp() > 0) rows << "\n";
-      rows << "| stream | frames | open water visible | escape in open water | escape on an obstacle | no escape, water visible | no escape, none visible |\n"
-           << "|---|---|---|---|---|---|---|\n";
-    }
-    rows << "| synthetic:" << seed << " | " << stream.frames << " | " << stream.visible << " | " << stream.outcome[0] << " | "
-         << stream.outcome[1] << " | " << stream.outcome[2] << " | " << stream.outcome[3] << " |\n";
-  }
+  evaluate_streams(e, seeds, o.frames);
+  const Totals& total = e.total;
   if (total.frames == 0) throw UserError(kExitInput, "eval-free-space: no frames");
   std::ostringstream md;
   md << "## tidewatch eval-free-space" << (o.config.preset.empty() ? "" : " (preset " + o.config.preset + ")") << "\n\n"
-     << "An escape is in open water when every pixel of its safety circle (r = " << fmt("%.1f", radius_px) << " px at "
+     << "An escape is in open water when every pixel of its safety circle (r = " << fmt("%.1f", e.radius_px) << " px at "
      << working.width << "x" << working.height << ") is open water; open water is visible when it holds such a circle.\n\n"
-     << rows.str() << "\n"
+     << e.rows.str() << "\n"
      << "| total | frames | open water visible | escape in open water | escape on an obstacle | no escape, water visible | no escape, none visible | neutral (untrusted) |\n"
      << "|---|---|---|---|---|---|---|---|\n"
      << "| all | " << total.frames << " | " << total.visible << " | " << total.outcome[0] << " | " << total.outcome[1] << " | "
      << total.outcome[2] << " | " << total.outcome[3] << " | " << total.neutral << " |\n";
   std::cout << md.str();
   if (!o.out.empty()) {
-    prepare_output_dir(o.out, o.overwrite);
     write_file_atomic((fs::path(o.out) / "eval_free_space.md").string(), md.str());
   }
   return kExitOk;

@@ -3,6 +3,7 @@
 // default refuses it (neutral thrust); the paper preset, which has no such check, takes it for open water.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <random>
 
 #include "scene_helpers.hpp"
@@ -40,6 +41,8 @@ TEST_P(FeaturelessFrame, DefaultGivesNeutralThrust) {
   EXPECT_NE(r.failure.find("featureless"), std::string::npos) << r.failure;
   EXPECT_EQ(r.control.thrusters.pwm_us, (std::vector<int>{1500, 1500, 1500}));
   EXPECT_DOUBLE_EQ(r.control.setpoints.surge, 0.0);
+  EXPECT_LT(r.segmentation.contrast_N, 0.02) << "far below segmentation.min_contrast, not at its edge";
+  std::printf("%s: N spread %.4f\n", GetParam().name, r.segmentation.contrast_N);
 }
 
 TEST_P(FeaturelessFrame, PaperPresetTakesItForOpenWater) {

@@ -99,7 +99,10 @@ TEST_P(SyntheticSpearman, RelativeDepthRankCorrelatesWithTrueRange) {
 }
 
 INSTANTIATE_TEST_SUITE_P(GlobalLight, SyntheticSpearman,
-                         ::testing::Values(SpearmanCase{"brightest", 3, 0.9}, SpearmanCase{"robust", 3, 0.9}));
+                         ::testing::Values(SpearmanCase{"brightest", 3, 0.9}, SpearmanCase{"robust", 3, 0.9}),
+                         [](const ::testing::TestParamInfo<SpearmanCase>& info) {
+                           return info.param.light + "_seed" + std::to_string(info.param.seed);
+                         });
 
 TEST(Synthetic, EscapeCircleLiesInTrueFreeSpace) {
   UnderwaterConfig cfg;
