@@ -100,8 +100,8 @@ TEST_P(SyntheticSpearman, RelativeDepthRankCorrelatesWithTrueRange) {
 
 INSTANTIATE_TEST_SUITE_P(GlobalLight, SyntheticSpearman,
                          ::testing::Values(SpearmanCase{"brightest", 3, 0.9}, SpearmanCase{"robust", 3, 0.9}),
-                         [](const ::testing::TestParamInfo<SpearmanCase>& info) {
-                           return info.param.light + "_seed" + std::to_string(info.param.seed);
+                         [](const ::testing::TestParamInfo<SpearmanCase>& p) {
+                           return p.param.light + "_seed" + std::to_string(p.param.seed);
                          });
 
 TEST(Synthetic, EscapeCircleLiesInTrueFreeSpace) {

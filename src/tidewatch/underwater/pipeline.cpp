@@ -60,6 +60,46 @@ UnderwaterPipeline::UnderwaterPipeline(const UnderwaterConfig& config, PipelineR
   config_.validate();
 }
 
+void UnderwaterPipeline::select_escape(UnderwaterFrameResult& r) const {
+  const int step = r.sizes.analysis_step;
+  const double ra = r.sizes.analysis_radius_px;
+  const int tries = std::min<int>(static_cast<int>(r.rois.size()), config_.roi.max_candidates);
+  for (int i = 0; i < tries && r.selected_roi < 0; ++i) {
+    EscapeAttempt attempt;
+    attempt.roi_index = i;
+    attempt.ellipse = fit_ellipse_direct(roi_boundary(r.roi_labels, r.rois[i]));
+    const cv::Point2d escape = config_.roi.escape_point == "in_roi"
+                                   ? nearest_roi_pixel(r.roi_labels, r.rois[i], r.rois[i].centroid_px)
+                                   : r.rois[i].centroid_px;
+    attempt.circle_inside = attempt.ellipse && circle_inside_ellipse(escape, ra, *attempt.ellipse);
+    if (attempt.circle_inside) {
+      r.rois[i].escape_px = escape;
+      r.selected_roi = i;
+      r.ellipse = attempt.ellipse;
+    }
+    r.attempts.push_back(attempt);
+  }
+  if (step > 1) {
+    // Report RoIs and ellipses in working-resolution pixels (sample i sits at pixel i * step + step / 2).
+    const double offset = step / 2;
+    for (auto& roi : r.rois) {
+      roi.centroid_px = roi.centroid_px * step + cv::Point2d(offset, offset);
+      roi.escape_px = roi.escape_px * step + cv::Point2d(offset, offset);
+      roi.area_px *= step * step;
+      roi.bbox = cv::Rect(roi.bbox.x * step, roi.bbox.y * step, roi.bbox.width * step, roi.bbox.height * step);
+    }
+    const auto to_working = [&](cv::RotatedRect e) {
+      e.center = e.center * static_cast<float>(step) + cv::Point2f(static_cast<float>(offset), static_cast<float>(offset));
+      e.size = e.size * static_cast<float>(step);
+      return e;
+    };
+    for (auto& a : r.attempts) {
+      if (a.ellipse) a.ellipse = to_working(*a.ellipse);
+    }
+    if (r.ellipse) r.ellipse = to_working(*r.ellipse);
+  }
+}
+
 UnderwaterFrameResult UnderwaterPipeline::process(const cv::Mat& frame, int index, double time_s) {
   UnderwaterFrameResult r;
   process(frame, r, index, time_s);
@@ -177,43 +217,9 @@ void UnderwaterPipeline::process(const cv::Mat& frame, UnderwaterFrameResult& r,
   r.rois = find_rois(r.safe_mask, r.depth, CV_PI * ra * ra, r.roi_labels);
   r.times.rois_ms = clock.lap();
 
-  // 9. Ellipse fit to the largest RoI; accept the circle of radius r at its centre of mass if it lies
+  // 9. Ellipse fit to the largest RoI; accept the circle of radius r at its escape point if it lies
   //    inside the ellipse, else try the next RoI.
-  const int tries = std::min<int>(static_cast<int>(r.rois.size()), config_.roi.max_candidates);
-  for (int i = 0; i < tries && r.selected_roi < 0; ++i) {
-    EscapeAttempt attempt;
-    attempt.roi_index = i;
-    attempt.ellipse = fit_ellipse_direct(roi_boundary(r.roi_labels, r.rois[i]));
-    const cv::Point2d escape = config_.roi.escape_point == "in_roi"
-                                   ? nearest_roi_pixel(r.roi_labels, r.rois[i], r.rois[i].centroid_px)
-                                   : r.rois[i].centroid_px;
-    attempt.circle_inside = attempt.ellipse && circle_inside_ellipse(escape, ra, *attempt.ellipse);
-    if (attempt.circle_inside) {
-      r.rois[i].escape_px = escape;
-      r.selected_roi = i;
-      r.ellipse = attempt.ellipse;
-    }
-    r.attempts.push_back(attempt);
-  }
-  if (step > 1) {
-    // Report RoIs and ellipses in working-resolution pixels (sample i sits at pixel i * step + step / 2).
-    const double offset = step / 2;
-    for (auto& roi : r.rois) {
-      roi.centroid_px = roi.centroid_px * step + cv::Point2d(offset, offset);
-      roi.escape_px = roi.escape_px * step + cv::Point2d(offset, offset);
-      roi.area_px *= step * step;
-      roi.bbox = cv::Rect(roi.bbox.x * step, roi.bbox.y * step, roi.bbox.width * step, roi.bbox.height * step);
-    }
-    const auto to_working = [&](cv::RotatedRect e) {
-      e.center = e.center * static_cast<float>(step) + cv::Point2f(static_cast<float>(offset), static_cast<float>(offset));
-      e.size = e.size * static_cast<float>(step);
-      return e;
-    };
-    for (auto& a : r.attempts) {
-      if (a.ellipse) a.ellipse = to_working(*a.ellipse);
-    }
-    if (r.ellipse) r.ellipse = to_working(*r.ellipse);
-  }
+  select_escape(r);
   r.times.escape_ms = clock.lap();
 
   // 10-12. Escape point (upward fallback without a valid RoI; stable average otherwise), Eq. 8-9, mixing.

@@ -56,7 +56,7 @@ struct UnderwaterFrameResult {
   GlobalLight global_light;
   cv::Mat transmission;          ///< CV_32FC1 t_r before filtering (only with keep_transmission)
   // The next four are at the analysis grid: the working resolution unless frame.analysis_step > 1.
-  cv::Mat depth;                 ///< CV_32FC1 relative depth D after median + Gaussian
+  cv::Mat depth;                 ///< CV_32FC1 relative depth D after median + Gaussian (or the guided filter)
   FreeSpaceLevel segmentation;   ///< the free-space threshold of this frame and its structure check
   cv::Mat free_mask;             ///< CV_8UC1 255 = free (N >= segmentation.threshold_N)
   cv::Mat safe_mask;             ///< free space eroded by the disk of radius r
@@ -82,9 +82,10 @@ class UnderwaterPipeline {
   /// Throws ConfigError if the config is inconsistent.
   explicit UnderwaterPipeline(const UnderwaterConfig& config, PipelineRunOptions run = {});
 
-  /// Processes one BGR 8-bit frame of any size (resized to the working resolution). Never throws
-  /// for bad image content: an empty, black or saturated frame yields processed = false and
-  /// neutral thrust.
+  /// The per-frame API (a layer above, such as a pilot, builds on it): processes one BGR 8-bit frame of
+  /// any size (resized to the working resolution). Never throws for bad image content: an empty, black or
+  /// saturated frame, or one without structure (segmentation.min_contrast), yields processed = false,
+  /// the reason in `failure`, and neutral thrust.
   UnderwaterFrameResult process(const cv::Mat& frame, int index = 0, double time_s = 0.0);
 
   /// Same, writing into `out` and reusing its images' memory when the sizes match (no allocation in
@@ -105,6 +106,11 @@ class UnderwaterPipeline {
     DepthFilterBuffers depth_filter;
     image::DiskErosionBuffers erosion;
   };
+  /// Step 9: the first RoI (by area, up to roi.max_candidates) whose escape point's circle lies in its
+  /// fitted ellipse; fills r.attempts, r.selected_roi, r.ellipse and the RoI's escape_px, in
+  /// working-resolution pixels.
+  void select_escape(UnderwaterFrameResult& r) const;
+
   UnderwaterConfig config_;
   PipelineRunOptions run_;
   EscapeController controller_;
