@@ -109,13 +109,20 @@ udcp:
     t_min: 0.1  # lower clamp of the transmission t_r (Eq. 6); a number in [0.01, 0.5]
     global_light_hold_frames: 0  # 0/1 = A from each frame (paper); N > 1 = per-channel median of the last N frames' A [frames]; an integer in [0, 10000]
   filter:
+    refine: median_gaussian  # depth filtering: median_gaussian = 5x5 median + Gaussian of the patch size (paper), guided = guided filter on t_r; one of: median_gaussian guided
     median_size_px: 5  # median kernel on D (paper 5x5), odd: 1, 3 or 5 [px]; an integer in [1, 5]
     gaussian_size_px: 0  # Gaussian kernel on D, odd; 0 = the scaled patch size (paper) [px]; an integer in [0, 101]
+    guided_radius_px: 30  # guided filter window radius at 640 px width [px]; a number in [1, 200]
+    guided_eps: 0.001  # guided filter regularisation epsilon [(I/255)^2]; a number in [1e-06, 1]
   segmentation:
-    free_fraction_of_A: 0.8  # free if normalised dark channel >= k (i.e. D >= -log(1-k)); section II-B; a number in [0.05, 0.95]
+    rule: split  # free-space threshold: split = Otsu split of this frame's D histogram, as N kept in [split_floor, free_fraction_of_A] (default); fraction_of_A = fixed k (paper); one of: split fraction_of_A
+    free_fraction_of_A: 0.8  # fixed rule: free if normalised dark channel N >= k (D >= -log(1-k)), section II-B; split rule: its upper bound; a number in [0.05, 0.95]
+    split_floor: 0.5  # split rule: lowest threshold on N, so a frame without open water is still refused; a number in [0, 0.95]
+    min_contrast: 0.05  # a frame whose N spread (2nd-98th percentile) is below this has no structure: neutral command; 0 = never (paper); a number in [0, 1]
   roi:
     radius_px: 20  # safety circle radius r at 640 px width [px]; a number in [1, 200]
     max_candidates: 8  # RoIs tried in area order; an integer in [1, 64]
+    escape_point: in_roi  # escape point: in_roi = the RoI pixel nearest its centre of mass (default), centroid = the centre of mass (paper); one of: in_roi centroid
   control:
     kp_surge: 0.5  # K_ps of Eq. 9 [1/D]; a number in [0, 10]
     kp_yaw: 0.8  # K_py of Eq. 9; a number in [0, 10]
@@ -142,13 +149,20 @@ udcp_improved:
     t_min: 0.1  # lower clamp of the transmission t_r (Eq. 6); a number in [0.01, 0.5]
     global_light_hold_frames: 0  # 0/1 = A from each frame (paper); N > 1 = per-channel median of the last N frames' A [frames]; an integer in [0, 10000]
   filter:
+    refine: median_gaussian  # depth filtering: median_gaussian = 5x5 median + Gaussian of the patch size (paper), guided = guided filter on t_r; one of: median_gaussian guided
     median_size_px: 5  # median kernel on D (paper 5x5), odd: 1, 3 or 5 [px]; an integer in [1, 5]
     gaussian_size_px: 0  # Gaussian kernel on D, odd; 0 = the scaled patch size (paper) [px]; an integer in [0, 101]
+    guided_radius_px: 30  # guided filter window radius at 640 px width [px]; a number in [1, 200]
+    guided_eps: 0.001  # guided filter regularisation epsilon [(I/255)^2]; a number in [1e-06, 1]
   segmentation:
-    free_fraction_of_A: 0.8  # free if normalised dark channel >= k (i.e. D >= -log(1-k)); section II-B; a number in [0.05, 0.95]
+    rule: split  # free-space threshold: split = Otsu split of this frame's D histogram, as N kept in [split_floor, free_fraction_of_A] (default); fraction_of_A = fixed k (paper); one of: split fraction_of_A
+    free_fraction_of_A: 0.8  # fixed rule: free if normalised dark channel N >= k (D >= -log(1-k)), section II-B; split rule: its upper bound; a number in [0.05, 0.95]
+    split_floor: 0.5  # split rule: lowest threshold on N, so a frame without open water is still refused; a number in [0, 0.95]
+    min_contrast: 0.05  # a frame whose N spread (2nd-98th percentile) is below this has no structure: neutral command; 0 = never (paper); a number in [0, 1]
   roi:
     radius_px: 35  # safety circle radius r at 640 px width [px]; a number in [1, 200]
     max_candidates: 8  # RoIs tried in area order; an integer in [1, 64]
+    escape_point: in_roi  # escape point: in_roi = the RoI pixel nearest its centre of mass (default), centroid = the centre of mass (paper); one of: in_roi centroid
   control:
     kp_surge: 0.5  # K_ps of Eq. 9 [1/D]; a number in [0, 10]
     kp_yaw: 0.8  # K_py of Eq. 9; a number in [0, 10]
