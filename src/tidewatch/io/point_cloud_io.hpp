@@ -12,6 +12,12 @@
 // returns with NaN). A file shorter than its header says, or a .bin whose size is not a multiple of 16,
 // is a PointCloudError naming the file and the expected and found sizes. Coordinates are returned as
 // stored (see CloudAxes to convert a LIDAR's x-forward/y-left/z-up frame to the camera frame).
+//
+// Limits: memory is bounded by the file's size, never by what its header claims. Every count (PCD
+// WIDTH, HEIGHT, POINTS, COUNT; PLY element counts) is checked, with overflow-checked arithmetic, against
+// the bytes left after the header before anything is reserved: a binary record takes its declared bytes,
+// an ascii number at least two (digit and separator). PCD WIDTH x HEIGHT must equal POINTS; COUNT must be
+// >= 1; a PLY list holds fewer than 10^7 entries; a header has at most 10000 lines.
 #include <stdexcept>
 #include <string>
 
@@ -35,6 +41,11 @@ PointCloud read_point_cloud(const std::string& path, PointCloudReadStats* stats 
 PointCloud read_pcd(const std::string& path, PointCloudReadStats* stats = nullptr);
 PointCloud read_ply(const std::string& path, PointCloudReadStats* stats = nullptr);
 PointCloud read_kitti_bin(const std::string& path, PointCloudReadStats* stats = nullptr);
+
+/// The same readers on the bytes of a file already in memory; `source` names it in messages.
+PointCloud parse_pcd(const std::string& bytes, const std::string& source, PointCloudReadStats* stats = nullptr);
+PointCloud parse_ply(const std::string& bytes, const std::string& source, PointCloudReadStats* stats = nullptr);
+PointCloud parse_kitti_bin(const std::string& bytes, const std::string& source, PointCloudReadStats* stats = nullptr);
 
 /// True for the extensions read_point_cloud accepts.
 bool is_point_cloud_file(const std::string& path);

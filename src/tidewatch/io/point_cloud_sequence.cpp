@@ -62,6 +62,7 @@ PointCloudFrame PointCloudSequence::read(int i) const {
         f.imu = read_imu_file(imu_path, options_.imu);
       } catch (const ImuError& e) {
         f.imu_error = e.what();
+        f.imu_unreadable = true;
       }
     }
   }

@@ -23,6 +23,7 @@ struct PointCloudFrame {
   PointCloudReadStats stats;
   std::optional<ImuSample> imu;  ///< empty when there is no IMU file for this cloud or it is unreadable
   std::string imu_error;         ///< why `imu` is empty
+  bool imu_unreadable = false;   ///< the IMU file exists but could not be read or parsed (imu_error says why)
 };
 
 class PointCloudSequence {
