@@ -202,7 +202,7 @@ const bool kRegistered = register_command([](CLI::App& app) {
   sub->add_option("--mavlink", o->mavlink, "send the setpoints to a vehicle: udp:HOST:PORT (MAVLink 2, ArduSub MANUAL_CONTROL)");
   sub->add_flag("--rc-override", o->rc_override, "with --mavlink, also send RC_CHANNELS_OVERRIDE");
   sub->add_flag("--save-depth", o->save_depth, "write the relative depth D per frame as float32 TIFF (udcp)");
-  sub->add_option("--frames", o->frames, "stop after N frames (bounds endless inputs; 0 = all)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--frames", o->frames, "stop after N frames (bounds endless inputs); 0, the default, means no limit")->check(CLI::NonNegativeNumber);
   sub->add_flag("--independent", o->independent, "frames are unrelated photographs: no stable averaging across them");
   sub->add_flag("--no-video", o->no_video, "do not write annotated.mp4");
   sub->add_flag("--overwrite", o->overwrite, "replace a non-empty output directory");

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include "tidewatch/core/params.hpp"
 
 namespace tidewatch {
@@ -113,6 +115,69 @@ TEST(Params, PresetAppliesItsAssignmentsAndNamesTheChoicesWhenUnknown) {
     EXPECT_NE(std::string(e.what()).find("papr"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("default, paper"), std::string::npos) << e.what();
   }
+}
+
+TEST(Params, YamlDuplicateKeysAreErrorsNamingTheKeyAndLines) {
+  Demo d;
+  ParamList l = describe(d);
+  try {
+    l.load_yaml_text("inner:\n  ratio: 0.3\n  ratio: 0.4\n", "dup.yaml");
+    FAIL() << "a duplicate key was accepted (ratio is now " << d.inner.ratio << ")";
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("dup.yaml"), std::string::npos) << m;
+    EXPECT_NE(m.find("inner.ratio"), std::string::npos) << m;
+    EXPECT_NE(m.find("line 2"), std::string::npos) << m;
+    EXPECT_NE(m.find("line 3"), std::string::npos) << m;
+  }
+  // The same section twice, and a nested key given again in dotted form.
+  EXPECT_THROW(l.load_yaml_text("inner:\n  ratio: 0.3\ninner:\n  count: 4\n", "dup.yaml"), ConfigError);
+  EXPECT_THROW(l.load_yaml_text("inner:\n  ratio: 0.3\ninner.ratio: 0.4\n", "dup.yaml"), ConfigError);
+  EXPECT_THROW(l.load_yaml_text("flag: true\nflag: false\n", "dup.yaml"), ConfigError);
+  EXPECT_DOUBLE_EQ(d.inner.ratio, 0.5);
+}
+
+TEST(Params, SectionGivenAValueSaysAMappingIsExpected) {
+  Demo d;
+  ParamList l = describe(d);
+  for (const auto& call : {std::function<void()>([&] { l.load_yaml_text("inner: 5\n", "s.yaml"); }),
+                           std::function<void()>([&] { l.set_assignment("inner=5"); })}) {
+    try {
+      call();
+      FAIL() << "a section given a value was accepted";
+    } catch (const ConfigError& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.find("unknown key"), std::string::npos) << m;
+      EXPECT_NE(m.find("'inner' is a section"), std::string::npos) << m;
+      EXPECT_NE(m.find("expected a mapping"), std::string::npos) << m;
+      EXPECT_NE(m.find("inner.ratio"), std::string::npos) << m;
+    }
+  }
+  try {
+    l.load_yaml_text("inner:\n  ratio:\n    x: 1\n", "s.yaml");
+    FAIL() << "a value given a section was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("'inner.ratio' is a value"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Params, YamlFileThatIsADirectoryIsAnError) {
+  Demo d;
+  ParamList l = describe(d);
+  const std::string dir = ::testing::TempDir();
+  try {
+    l.load_yaml_file(dir);
+    FAIL() << "a directory was accepted as a config file";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("directory"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Params, YamlKeysThatAreNotNamesAreConfigErrors) {
+  Demo d;
+  ParamList l = describe(d);
+  EXPECT_THROW(l.load_yaml_text("? [a, b]\n: 1\n", "k.yaml"), ConfigError);
+  EXPECT_THROW(l.load_yaml_text("inner: &a {ratio: 0.3}\nflag: *a\n", "k.yaml"), ConfigError);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <map>
@@ -51,16 +52,38 @@ std::vector<std::string> split_list(const std::string& text) {
   return out;
 }
 
+/// Deeper nesting than any config has is refused (aliases can also make a mapping contain itself).
+constexpr int kMaxYamlDepth = 16;
+
+std::string line_of(const YAML::Node& node) {
+  const YAML::Mark m = node.Mark();
+  return m.line >= 0 ? "line " + std::to_string(m.line + 1) : "?";
+}
+
+/// Nested mappings become dotted keys. A key given twice in one mapping, or twice through nesting and
+/// a dotted spelling ("udcp: {a: 1}" and "udcp.a: 2"), is an error: with the last one winning silently,
+/// a typo in a long file would go unnoticed.
 void flatten(const YAML::Node& node, const std::string& prefix, std::map<std::string, YAML::Node>& out,
-             const std::string& source) {
+             const std::string& source, int depth = 0) {
   if (!node.IsMap()) throw ConfigError(source + ": expected a mapping at '" + prefix + "'");
+  if (depth > kMaxYamlDepth) throw ConfigError(source + ": '" + prefix + "' is nested too deeply");
+  std::map<std::string, YAML::Node> here;
   for (const auto& kv : node) {
-    const std::string key = prefix.empty() ? kv.first.as<std::string>()
-                                           : prefix + "." + kv.first.as<std::string>();
+    if (!kv.first.IsScalar()) {
+      throw ConfigError(source + ": " + line_of(kv.first) + ": a key must be a plain name" +
+                        (prefix.empty() ? std::string() : " (in '" + prefix + "')"));
+    }
+    const std::string name = kv.first.as<std::string>();
+    const std::string key = prefix.empty() ? name : prefix + "." + name;
+    const auto seen = here.emplace(name, kv.first);
+    if (!seen.second) {
+      throw ConfigError(source + ": key '" + key + "' appears twice (" + line_of(seen.first->second) + " and " +
+                        line_of(kv.first) + ")");
+    }
     if (kv.second.IsMap()) {
-      flatten(kv.second, key, out, source);
-    } else {
-      out[key] = kv.second;
+      flatten(kv.second, key, out, source, depth + 1);
+    } else if (!out.emplace(key, kv.second).second) {
+      throw ConfigError(source + ": key '" + key + "' is given twice (" + line_of(kv.first) + ")");
     }
   }
 }
@@ -140,6 +163,23 @@ const Param* ParamList::find(const std::string& key) const {
 void ParamList::set(const std::string& key, const std::string& raw, const std::string& source) {
   const Param* p = find(key);
   if (!p) {
+    // A section given a value ("udcp: 5"), or a value given a section ("udcp.patch_size_px.x: 1").
+    std::string section_keys;
+    for (const auto& q : params_) {
+      if (q.key.size() > key.size() && q.key.compare(0, key.size(), key) == 0 && q.key[key.size()] == '.') {
+        section_keys += (section_keys.empty() ? "" : ", ") + q.key;
+      }
+    }
+    if (!section_keys.empty()) {
+      throw ConfigError(source + ": '" + key + "' is a section, not a value (given '" + trim(raw) +
+                        "'): expected a mapping of its keys: " + section_keys);
+    }
+    for (auto dot = key.rfind('.'); dot != std::string::npos && dot > 0; dot = key.rfind('.', dot - 1)) {
+      if (const Param* leaf = find(key.substr(0, dot))) {
+        throw ConfigError(source + ": '" + leaf->key + "' is a value (" + leaf->range_text() +
+                          "), not a section holding '" + key.substr(dot + 1) + "'");
+      }
+    }
     std::string near;
     const auto dot = key.find('.');
     for (const auto& q : params_) {
@@ -225,10 +265,15 @@ void ParamList::load_yaml_text(const std::string& text, const std::string& sourc
 }
 
 void ParamList::load_yaml_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw ConfigError(path + ": is a directory; expected a YAML config file (see `tidewatch config --dump`)");
+  }
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open config file");
   std::stringstream ss;
   ss << in.rdbuf();
+  if (in.bad()) throw ConfigError(path + ": cannot read config file");
   load_yaml_text(ss.str(), path);
 }
 

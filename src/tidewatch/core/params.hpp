@@ -58,7 +58,10 @@ class ParamList {
   void set(const std::string& key, const std::string& text, const std::string& source = "--set");
   /// `key=value` form used on the command line.
   void set_assignment(const std::string& assignment);
-  /// Reads a YAML mapping (nested mappings become dotted keys). Unknown keys are errors.
+  /// Reads a YAML mapping (nested mappings become dotted keys). Errors (ConfigError naming the file, the
+  /// key and the line): unknown keys, a key given twice (in one mapping, or nested and dotted), a section
+  /// given a value ("udcp: 5") or a value given a section, non-scalar keys, nesting deeper than 16, and a
+  /// path that is a directory or cannot be read.
   void load_yaml_file(const std::string& path);
   void load_yaml_text(const std::string& text, const std::string& source_name);
   /// Checks every value against its range (used after programmatic edits).
