@@ -11,6 +11,8 @@
 #include <cctype>
 #include <filesystem>
 
+#include "tidewatch/io/image_file.hpp"
+
 namespace tidewatch::io {
 namespace fs = std::filesystem;
 
@@ -42,9 +44,10 @@ class ImageListSource : public FrameSource {
     while (next_ < files_.size()) {
       const std::string& path = files_[next_];
       const int index = static_cast<int>(next_++);
-      cv::Mat img = to_bgr8(cv::imread(path, cv::IMREAD_UNCHANGED));
+      std::string problem;
+      cv::Mat img = to_bgr8(read_image_file(path, cv::IMREAD_UNCHANGED, problem));
       if (img.empty() || img.type() != CV_8UC3) {
-        skip(path + ": cannot decode image");
+        skip(problem.empty() ? path + ": cannot decode image" : problem);
         continue;
       }
       frame.index = index;
@@ -166,7 +169,8 @@ std::unique_ptr<FrameSource> open_frame_source(const std::string& spec, const Fr
   if (!fs::exists(spec, ec)) throw InputError(spec + ": no such file or directory");
   if (!fs::is_regular_file(spec, ec)) throw InputError(spec + ": not a regular file");
   if (has_image_extension(spec)) {
-    if (cv::imread(spec, cv::IMREAD_UNCHANGED).empty()) throw InputError(spec + ": cannot decode image");
+    std::string problem;
+    if (read_image_file(spec, cv::IMREAD_UNCHANGED, problem).empty()) throw InputError(problem);
     return std::make_unique<ImageListSource>(spec, std::vector<std::string>{spec}, options.nominal_rate_hz);
   }
   cv::VideoCapture cap(spec, cv::CAP_FFMPEG);

@@ -8,6 +8,8 @@
 #include <map>
 #include <set>
 
+#include "tidewatch/io/image_file.hpp"
+
 namespace tidewatch::io {
 namespace fs = std::filesystem;
 namespace {
@@ -113,10 +115,11 @@ StereoSequence StereoSequence::open(const std::string& dir, const StereoSequence
   s.calibration_ = read_stereo_calibration(calib_path);
 
   // The first pair fixes the image size; it must agree between the views and with the calibration.
-  const cv::Mat left = cv::imread(s.left_path(0), cv::IMREAD_UNCHANGED);
-  const cv::Mat right = cv::imread(s.right_path(0), cv::IMREAD_UNCHANGED);
-  if (left.empty()) throw SequenceError(s.left_path(0) + ": cannot read image");
-  if (right.empty()) throw SequenceError(s.right_path(0) + ": cannot read image");
+  std::string problem;
+  const cv::Mat left = read_image_file(s.left_path(0), cv::IMREAD_UNCHANGED, problem);
+  if (left.empty()) throw SequenceError(problem);
+  const cv::Mat right = read_image_file(s.right_path(0), cv::IMREAD_UNCHANGED, problem);
+  if (right.empty()) throw SequenceError(problem);
   if (left.size() != right.size()) {
     throw SequenceError(s.left_path(0) + " is " + size_text(left.size()) + " but " + s.right_path(0) + " is " +
                         size_text(right.size()) + " (left/right size mismatch)");
@@ -159,10 +162,11 @@ StereoFrame StereoSequence::read(int i) const {
   StereoFrame f;
   f.index = index(i);
   const int flags = options_.grayscale ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR;
-  cv::Mat left = cv::imread(left_path(i), flags);
-  cv::Mat right = cv::imread(right_path(i), flags);
-  if (left.empty()) throw SequenceError(left_path(i) + ": cannot read image");
-  if (right.empty()) throw SequenceError(right_path(i) + ": cannot read image");
+  std::string problem;
+  cv::Mat left = read_image_file(left_path(i), flags, problem);
+  if (left.empty()) throw SequenceError(problem);
+  cv::Mat right = read_image_file(right_path(i), flags, problem);
+  if (right.empty()) throw SequenceError(problem);
   if (left.size() != right.size()) {
     throw SequenceError(left_path(i) + " is " + size_text(left.size()) + " but " + right_path(i) + " is " +
                         size_text(right.size()) + " (left/right size mismatch)");
@@ -188,6 +192,7 @@ StereoFrame StereoSequence::read(int i) const {
       f.imu = read_imu_file(imu, options_.imu);
     } catch (const ImuError& e) {
       f.imu_error = e.what();
+      f.imu_unreadable = true;
     }
   }
   return f;

@@ -39,6 +39,7 @@ struct StereoFrame {
   bool rectified = false;  ///< left/right are rectified (pre-rectified input, or remapped raw input)
   std::optional<ImuSample> imu;  ///< empty when the IMU file is missing or unreadable
   std::string imu_error;         ///< why `imu` is empty ("" otherwise)
+  bool imu_unreadable = false;   ///< the IMU file exists but could not be read or parsed (imu_error says why)
 };
 
 class StereoSequence {
@@ -52,8 +53,9 @@ class StereoSequence {
   /// Frame number of the i-th frame.
   int index(int i) const;
   const std::vector<int>& indices() const { return indices_; }
-  /// Reads the i-th frame (0 <= i < size()); a missing IMU file is not an error (see StereoFrame).
-  /// Throws SequenceError for an unreadable image or a left/right size mismatch.
+  /// Reads the i-th frame (0 <= i < size()); a missing or unreadable IMU file is not an error (see
+  /// StereoFrame). Throws SequenceError for an unreadable or incomplete image (a JPEG cut short, see
+  /// image_file.hpp) or a left/right size mismatch.
   StereoFrame read(int i) const;
 
   const std::string& directory() const { return dir_; }
