@@ -9,8 +9,10 @@
 // --imu-columns); 3 unreadable input (no such sequence, calibration missing a field or not matching the
 // images, no frames, no frame processable); 4 output directory not empty / not writable; 5 invalid config
 // (-c / --set); 6 finished but some frames were skipped (truncated cloud, left/right size mismatch: named on
-// stderr, counted in the summary). A missing IMU file is not an error: that frame uses the unconstrained
-// fit with the camera-height prior and is counted ("IMU missing on N frames").
+// stderr, counted in the summary; a JPEG cut short is such a frame). A missing or unreadable IMU file is
+// not an error: that frame uses the unconstrained fit with the camera-height prior and is counted ("IMU
+// missing on N frames, unreadable on M"); an unreadable one is also named on stderr as the run goes and
+// its reason goes to the frame's JSONL line ("imu_error").
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 #include <opencv2/core/eigen.hpp>
@@ -64,7 +66,7 @@ json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); 
 double round3(double v) { return std::round(v * 1000.0) / 1000.0; }
 
 json frame_json(int frame, const std::string& name, const surface::DetectionResult& r, long dropped_nonfinite,
-                bool imu_missing) {
+                bool imu_missing, const std::string& imu_error) {
   json j;
   j["frame"] = frame;
   j["name"] = name;
@@ -89,6 +91,7 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
   }
   j["imu"] = r.imu_available;
   j["imu_missing"] = imu_missing;
+  if (imu_missing && !imu_error.empty()) j["imu_error"] = imu_error;
   j["points"] = {{"input", r.input_points},
                  {"in_range", r.cloud_points},
                  {"above_water", static_cast<long>(r.above_water.size())},
@@ -274,7 +277,7 @@ struct Options {
 };
 
 struct Summary {
-  long frames = 0, skipped = 0, imu_missing = 0, imu_fallbacks = 0, level_fallbacks = 0, obstacles = 0, boxes = 0;
+  long frames = 0, skipped = 0, imu_missing = 0, imu_unreadable = 0, imu_fallbacks = 0, level_fallbacks = 0, obstacles = 0, boxes = 0;
   long dropped_nonfinite = 0, empty_clouds = 0;
   std::vector<double> post_stereo_ms, stereo_ms, total_ms;
   // --score
@@ -420,7 +423,8 @@ int run(const Options& opts) {
     std::optional<surface::ImuAttitude> imu;
     std::string name;
     long dropped = 0;
-    bool imu_missing = false;
+    bool imu_missing = false, imu_unreadable = false;
+    std::string imu_error;
     surface::DetectionResult r;
     std::optional<sim::MaritimeFrameTruth> truth;
     try {
@@ -438,6 +442,8 @@ int run(const Options& opts) {
         right = f.right;
         imu = attitude(f.imu);
         imu_missing = !f.imu;
+        imu_unreadable = f.imu_unreadable;
+        imu_error = f.imu_error;
         name = io::frame_number(f.index);
         if (opts.score && !stereo->ground_truth_path(i).empty()) {
           truth = sim::read_maritime_truth(stereo->ground_truth_path(i));
@@ -447,6 +453,8 @@ int run(const Options& opts) {
         const io::PointCloudFrame f = clouds->read(i);
         imu = attitude(f.imu);
         imu_missing = !f.imu;
+        imu_unreadable = f.imu_unreadable;
+        imu_error = f.imu_error;
         name = f.name;
         dropped = f.stats.dropped_nonfinite;
         if (f.cloud.empty()) ++sum.empty_clouds;
@@ -461,6 +469,14 @@ int run(const Options& opts) {
     }
     ++sum.frames;
     sum.imu_missing += imu_missing ? 1 : 0;
+    if (imu_unreadable) {
+      // Named as it happens (the first ten), so a wrong --imu-columns or a damaged file is seen early.
+      if (sum.imu_unreadable < 10) {
+        std::cerr << "\ntidewatch detect: frame " << i << ": IMU file unreadable, plane fitted without it: "
+                  << imu_error << (sum.imu_unreadable == 9 ? " (further ones only counted)" : "") << "\n";
+      }
+      ++sum.imu_unreadable;
+    }
     sum.imu_fallbacks += r.plane.used_imu_fallback ? 1 : 0;
     sum.level_fallbacks += r.plane.used_level_fallback ? 1 : 0;
     sum.obstacles += static_cast<long>(r.obstacles.size());
@@ -469,7 +485,7 @@ int run(const Options& opts) {
     sum.post_stereo_ms.push_back(r.times.post_stereo_ms());
     sum.stereo_ms.push_back(r.times.rectify_ms + r.times.stereo_ms + r.times.reproject_ms);
     sum.total_ms.push_back(r.times.total_ms());
-    json line = frame_json(i, name, r, dropped, imu_missing);
+    json line = frame_json(i, name, r, dropped, imu_missing, imu_error);
     if (opts.score) {
       if (truth) {
         sim::ScoreOptions so;
@@ -514,11 +530,11 @@ int run(const Options& opts) {
   if (video) video->commit();
   std::fprintf(stderr,
                "detect: %ld frames (%ld skipped), %.2f obstacles/frame, %.2f boxes/frame; plane fallbacks: %ld IMU, "
-               "%ld level; IMU missing on %ld frames; %ld NaN/inf points dropped; %ld empty clouds\n"
+               "%ld level; IMU missing on %ld frames (unreadable on %ld); %ld NaN/inf points dropped; %ld empty clouds\n"
                "detect: median ms/frame: stereo %.1f, after stereo %.2f, total %.1f (%.1f frames/s)\n",
                sum.frames, sum.skipped, sum.frames ? double(sum.obstacles) / sum.frames : 0.0,
                sum.frames ? double(sum.boxes) / sum.frames : 0.0, sum.imu_fallbacks, sum.level_fallbacks,
-               sum.imu_missing, sum.dropped_nonfinite, sum.empty_clouds, median(sum.stereo_ms),
+               sum.imu_missing, sum.imu_unreadable, sum.dropped_nonfinite, sum.empty_clouds, median(sum.stereo_ms),
                median(sum.post_stereo_ms), median(sum.total_ms),
                median(sum.total_ms) > 0 ? 1000.0 / median(sum.total_ms) : 0.0);
   if (opts.score) {

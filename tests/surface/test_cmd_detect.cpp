@@ -9,7 +9,9 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <iterator>
 #include <sstream>
+#include <vector>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -196,4 +198,48 @@ TEST_F(CmdDetect, StereoSequenceWithMissingImuAndSizeMismatch) {
   r = run_cli(seq.string() + " -o " + (dir_ / "o2").string() + " -q --no-video --set stereo.num_disparities=48", dir_);
   EXPECT_EQ(r.code, 6) << r.err;
   EXPECT_NE(r.err.find("frame 2 skipped"), std::string::npos) << r.err;
+}
+
+TEST_F(CmdDetect, UnreadableImuFileIsNamedOnStderrAndCountedApartFromMissing) {
+  // 000001 has an IMU file that does not parse, 000002 none at all.
+  std::ofstream(dir_ / "clouds" / "imu" / "000001.txt") << "roll pitch\n";
+  const fs::path out = dir_ / "imu_out";
+  const CliRun r = run_cli((dir_ / "clouds").string() + " -o " + out.string() +
+                               " -q --no-video --set density.focal_px=250", dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("frame 1: IMU file unreadable"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find((dir_ / "clouds" / "imu" / "000001.txt").string()), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("IMU missing on 2 frames (unreadable on 1)"), std::string::npos) << r.err;
+  std::ifstream in(out / "detections.jsonl");
+  std::string line;
+  std::vector<nlohmann::json> lines;
+  while (std::getline(in, line)) lines.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_FALSE(lines[0].contains("imu_error"));
+  ASSERT_TRUE(lines[1].contains("imu_error")) << lines[1]["imu_missing"];
+  EXPECT_NE(lines[1]["imu_error"].get<std::string>().find("not a number"), std::string::npos) << lines[1]["imu_error"];
+  EXPECT_NE(lines[2]["imu_error"].get<std::string>().find("missing"), std::string::npos) << lines[2]["imu_error"];
+}
+
+TEST_F(CmdDetect, TruncatedJpegFrameIsSkippedAndNamed) {
+  const fs::path seq = dir_ / "cut";
+  const std::string sim = std::string(TIDEWATCH_CLI_PATH) + " sim maritime -o " + seq.string() +
+                          " --frames 3 --seed 4 -q --set camera.width_px=320 --set camera.height_px=240 2>/dev/null";
+  ASSERT_EQ(std::system(sim.c_str()), 0);
+  // Frame 1's left image cut to half its bytes: libjpeg would decode it with a grey lower half.
+  const fs::path left = seq / "framesRectified" / "00000001L.jpg";
+  std::string bytes;
+  {
+    std::ifstream in(left, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  ASSERT_GT(bytes.size(), 1000u);
+  std::ofstream(left, std::ios::binary | std::ios::trunc) << bytes.substr(0, bytes.size() / 2);
+  const CliRun r = run_cli(seq.string() + " -o " + (dir_ / "cut_out").string() +
+                               " -q --no-video --set stereo.num_disparities=48", dir_);
+  EXPECT_EQ(r.code, 6) << r.err;
+  EXPECT_NE(r.err.find("frame 1 skipped"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("00000001L.jpg"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("truncated"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("2 frames (1 skipped)"), std::string::npos) << r.err;
 }
