@@ -4,12 +4,17 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <sstream>
+
+#include "tidewatch/io/file_storage_matrix.hpp"
 
 namespace tidewatch::baseline {
 
 namespace {
 
 constexpr const char* kEndMarker = "end_of_model";
+/// 100000 prototypes of 3 values: far more than training makes (k-means centres), bounded all the same.
+constexpr std::size_t kMaxPrototypeValues = 300000;
 
 [[noreturn]] void fail(const std::string& path, const std::string& what) {
   throw ModelError("model file '" + path + "': " + what);
@@ -98,12 +103,18 @@ WaterModel load_model(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) fail(path, "does not exist (expected a model from `tidewatch baseline train`)");
   if (!std::filesystem::is_regular_file(path, ec)) fail(path, "is not a regular file");
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  if (in) text << in.rdbuf();
+  if (!in || in.bad()) fail(path, "cannot be read");
+  return parse_model(text.str(), path);
+}
+
+WaterModel parse_model(const std::string& text, const std::string& path) {
   {
     // OpenCV reads YAML only with its "%YAML:1.0" first line; anything else is not a file save_model wrote.
-    std::ifstream in(path, std::ios::binary);
-    std::string first;
-    std::getline(in, first);
-    if (!in && first.empty()) fail(path, "is empty or unreadable (truncated?)");
+    const std::string first = text.substr(0, text.find('\n'));
+    if (text.empty()) fail(path, "is empty or unreadable (truncated?)");
     if (first.rfind("%YAML", 0) != 0) {
       fail(path, std::string("is not an OpenCV YAML file (first line '") + first.substr(0, 40) +
                      "', expected '%YAML:1.0'); expected a model of kind '" + kWaterModelKind +
@@ -112,7 +123,7 @@ WaterModel load_model(const std::string& path) {
   }
   WaterModel model;
   try {
-    cv::FileStorage fs(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
+    cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) fail(path, "cannot be opened or parsed as YAML (truncated or corrupt?)");
     const cv::FileNode root = fs.root();
     const cv::FileNode kind = root["kind"];
@@ -131,7 +142,11 @@ WaterModel load_model(const std::string& path) {
     model.lightness_weight = read_double(root, "lightness_weight", path);
     model.ssd_threshold = read_double(root, "ssd_threshold", path);
     cv::Mat centres;
-    root["prototypes"] >> centres;
+    try {
+      centres = io::read_file_storage_matrix(root["prototypes"], kMaxPrototypeValues);
+    } catch (const std::invalid_argument& e) {
+      fail(path, std::string("'prototypes' is not a k x 3 matrix: ") + e.what() + " (truncated or corrupt?)");
+    }
     if (centres.empty() || centres.cols != 3 || centres.channels() != 1) {
       fail(path, "'prototypes' missing or not a k x 3 matrix (truncated or corrupt?)");
     }

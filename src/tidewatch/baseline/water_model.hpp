@@ -56,5 +56,8 @@ void save_model(const WaterModel& model, const std::string& path);
 /// missing file, a file that does not parse (truncated or corrupt), another `kind`, another `version`,
 /// missing or malformed fields, or a file that lacks the end marker (truncated).
 WaterModel load_model(const std::string& path);
+/// The same from the text of a model file; `source` names it in messages. The prototype matrix is checked
+/// against its data before it is allocated.
+WaterModel parse_model(const std::string& text, const std::string& source);
 
 }  // namespace tidewatch::baseline

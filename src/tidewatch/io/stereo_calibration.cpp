@@ -7,8 +7,13 @@
 #include <filesystem>
 #include <sstream>
 
+#include "tidewatch/io/file_storage_matrix.hpp"
+
 namespace tidewatch::io {
 namespace {
+
+/// The largest field is P1/P2 (3 x 4); a 1 x 14 distortion row has 14 values.
+constexpr std::size_t kMaxCalibrationValues = 16;
 
 std::string shape_text(const cv::Mat& m) {
   std::ostringstream s;
@@ -24,7 +29,9 @@ cv::Mat read_matrix(const cv::FileStorage& fs, const std::string& name, const st
   }
   cv::Mat m;
   try {
-    node >> m;
+    m = read_file_storage_matrix(node, kMaxCalibrationValues);
+  } catch (const std::invalid_argument& e) {
+    throw CalibrationError(path + ": field '" + name + "': " + e.what());
   } catch (const cv::Exception& e) {
     throw CalibrationError(path + ": field '" + name + "' is not an OpenCV matrix: " + e.msg);
   }
@@ -56,8 +63,8 @@ cv::Size read_image_size(const cv::FileStorage& fs, const std::string& path) {
   } else if (node.isMap()) {
     cv::Mat m;
     try {
-      node >> m;
-    } catch (const cv::Exception&) {
+      m = read_file_storage_matrix(node, 2);
+    } catch (const std::exception&) {
     }
     if (m.empty()) throw CalibrationError(path + ": field 'imageSize' must be [width, height] or a 1x2 matrix");
     m.convertTo(m, CV_64F);
@@ -155,19 +162,8 @@ void validate_stereo_calibration(const StereoCalibration& c, const std::string& 
   }
 }
 
-StereoCalibration read_stereo_calibration(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    throw CalibrationError(path + ": cannot open calibration file (missing or not a file)");
-  }
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(path, cv::FileStorage::READ)) {
-      throw CalibrationError(path + ": cannot open calibration file (missing or unreadable)");
-    }
-  } catch (const cv::Exception& e) {
-    throw CalibrationError(path + ": not a readable OpenCV FileStorage YAML/XML file: " + e.msg);
-  }
+namespace {
+StereoCalibration calibration_from_storage(const cv::FileStorage& fs, const std::string& path) {
   StereoCalibration c;
   c.M1 = read_matrix(fs, "M1", path);
   c.D1 = row_vector(read_matrix(fs, "D1", path));
@@ -197,6 +193,36 @@ StereoCalibration read_stereo_calibration(const std::string& path) {
   c.T = c.T.reshape(1, 3).clone();
   return c;
 }
+}  // namespace
+
+StereoCalibration read_stereo_calibration(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw CalibrationError(path + ": cannot open calibration file (missing or not a file)");
+  }
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(path, cv::FileStorage::READ)) {
+      throw CalibrationError(path + ": cannot open calibration file (missing or unreadable)");
+    }
+  } catch (const cv::Exception& e) {
+    throw CalibrationError(path + ": not a readable OpenCV FileStorage YAML/XML file: " + e.msg);
+  }
+  return calibration_from_storage(fs, path);
+}
+
+StereoCalibration parse_stereo_calibration(const std::string& text, const std::string& source) {
+  cv::FileStorage fs;
+  try {
+    if (text.empty() || !fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY)) {
+      throw CalibrationError(source + ": empty or not an OpenCV FileStorage YAML/XML text");
+    }
+  } catch (const cv::Exception& e) {
+    throw CalibrationError(source + ": not a readable OpenCV FileStorage YAML/XML file: " + e.msg);
+  }
+  return calibration_from_storage(fs, source);
+}
+
 
 void write_stereo_calibration(const std::string& path, const StereoCalibration& c) {
   validate_stereo_calibration(c, path + " (to be written)");

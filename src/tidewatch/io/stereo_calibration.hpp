@@ -40,6 +40,10 @@ struct StereoCalibration {
 /// or a 1x2 / 2x1 matrix; R1 R2 P1 P2 are optional (all or none). Throws CalibrationError naming the
 /// file and the missing / ill-shaped field.
 StereoCalibration read_stereo_calibration(const std::string& path);
+/// The same from the text of such a file (YAML, XML or JSON, detected from its first bytes); `source`
+/// names it in messages. Every matrix is checked against its data before it is allocated (at most 16
+/// values per field).
+StereoCalibration parse_stereo_calibration(const std::string& text, const std::string& source);
 /// Writes the same fields (imageSize as [w, h]); throws CalibrationError if the file cannot be written.
 void write_stereo_calibration(const std::string& path, const StereoCalibration& calibration);
 /// Checks shapes and finiteness; `source` names the file in messages.

@@ -159,7 +159,8 @@ SocketAddress FrameServer::local_address() const {
 
 // ---- client -----------------------------------------------------------------------------------
 
-FrameClient::FrameClient(const UdpEndpoint& endpoint, double timeout_s) : name_(endpoint.to_string()) {
+FrameClient::FrameClient(const UdpEndpoint& endpoint, double timeout_s)
+    : name_(endpoint.to_string()), decoder_(name_) {
   const SocketAddress at = resolve(endpoint);
   const auto deadline = deadline_after(timeout_s);
   int last_error = 0;
@@ -187,7 +188,9 @@ FrameClient::~FrameClient() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-std::optional<FrameMessage> FrameClient::take() {
+void FrameDecoder::feed(const std::uint8_t* data, std::size_t n) { pending_.insert(pending_.end(), data, data + n); }
+
+std::optional<FrameMessage> FrameDecoder::next() {
   if (pending_.size() < kFrameHeaderBytes) return std::nullopt;
   const std::uint8_t* h = pending_.data();
   if (h[0] != 'T' || h[1] != 'W' || h[2] != 'F' || h[3] != '1') {
@@ -216,10 +219,10 @@ std::optional<FrameMessage> FrameClient::receive(double timeout_s) {
   const auto deadline = deadline_after(timeout_s);
   std::vector<std::uint8_t> chunk(1 << 16);
   while (true) {
-    if (auto f = take()) return f;
+    if (auto f = decoder_.next()) return f;
     const ssize_t n = ::recv(fd_, chunk.data(), chunk.size(), MSG_DONTWAIT);
     if (n > 0) {
-      pending_.insert(pending_.end(), chunk.begin(), chunk.begin() + n);
+      decoder_.feed(chunk.data(), static_cast<std::size_t>(n));
       continue;
     }
     if (n == 0) throw LinkError("frames from " + name_ + ": the server closed the connection");

@@ -15,6 +15,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "tidewatch/link/udp.hpp"
@@ -64,6 +65,23 @@ class FrameServer {
   FrameServerStats stats_;
 };
 
+/// Reassembles frames from the stream's bytes however they were split: the receiving half of the
+/// protocol without the socket. Holds only the bytes fed to it; a header is checked (magic, sides up to
+/// kMaxFrameSidePx, 1 or 3 channels, payload_bytes = width x height x channels) as soon as it is complete.
+class FrameDecoder {
+ public:
+  /// `name` names the stream in messages.
+  explicit FrameDecoder(std::string name) : name_(std::move(name)) {}
+  void feed(const std::uint8_t* data, std::size_t n);
+  /// The next complete frame, or nullopt until more bytes arrive. Throws LinkError for a bad header.
+  std::optional<FrameMessage> next();
+  std::size_t pending_bytes() const { return pending_.size(); }
+
+ private:
+  std::string name_;
+  std::vector<std::uint8_t> pending_;
+};
+
 /// The controller's end.
 class FrameClient {
  public:
@@ -78,10 +96,9 @@ class FrameClient {
   std::optional<FrameMessage> receive(double timeout_s);
 
  private:
-  std::optional<FrameMessage> take();
   int fd_ = -1;
   std::string name_;
-  std::vector<std::uint8_t> pending_;
+  FrameDecoder decoder_;
 };
 
 }  // namespace tidewatch::link

@@ -1,5 +1,6 @@
 #include "tidewatch/sim/maritime_truth.hpp"
 
+#include <climits>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -30,6 +31,16 @@ struct Reader {
     const double d = v.get<double>();
     if (!std::isfinite(d)) fail(where + "." + name, "not finite");
     return d;
+  }
+  /// An integer field in [lo, hi] (an integer that does not fit an int would otherwise wrap).
+  long long integer(const json& obj, const char* name, const std::string& where, long long lo, long long hi) const {
+    const json& v = field(obj, name, where);
+    if (!v.is_number_integer()) fail(where + "." + name, "expected an integer");
+    if (v.is_number_unsigned() ? v.get<unsigned long long>() > static_cast<unsigned long long>(hi)
+                               : v.get<long long>() < lo || v.get<long long>() > hi) {
+      fail(where + "." + name, v.dump() + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    }
+    return v.get<long long>();
   }
   std::vector<double> numbers(const json& v, std::size_t n, const std::string& where) const {
     if (!v.is_array() || v.size() != n) fail(where, "expected an array of " + std::to_string(n) + " numbers");
@@ -96,9 +107,7 @@ nlohmann::json truth_to_json(const MaritimeFrameTruth& t) {
 MaritimeFrameTruth truth_from_json(const nlohmann::json& j, const std::string& source) {
   const Reader r{source};
   MaritimeFrameTruth t;
-  const json& index = r.field(j, "index", "frame");
-  if (!index.is_number_integer()) r.fail("frame.index", "expected an integer");
-  t.index = index.get<int>();
+  t.index = static_cast<int>(r.integer(j, "index", "frame", 0, INT_MAX));
   t.time_s = r.number(j, "time_s", "frame");
   t.roll_rad = r.number(j, "roll_rad", "frame");
   t.pitch_rad = r.number(j, "pitch_rad", "frame");
@@ -113,9 +122,7 @@ MaritimeFrameTruth truth_from_json(const nlohmann::json& j, const std::string& s
     const std::string where = "obstacles[" + std::to_string(i) + "]";
     const json& o = obstacles[i];
     MaritimeObstacleTruth ot;
-    const json& id = r.field(o, "id", where);
-    if (!id.is_number_integer()) r.fail(where + ".id", "expected an integer");
-    ot.id = id.get<int>();
+    ot.id = static_cast<int>(r.integer(o, "id", where, INT_MIN, INT_MAX));
     const json& kind = r.field(o, "kind", where);
     if (!kind.is_string()) r.fail(where + ".kind", "expected a string");
     ot.kind = kind.get<std::string>();
@@ -135,9 +142,7 @@ MaritimeFrameTruth truth_from_json(const nlohmann::json& j, const std::string& s
     if (o.find("visible_fraction") != o.end()) {
       ot.visible_fraction = r.number(o, "visible_fraction", where);
       if (ot.visible_fraction < 0 || ot.visible_fraction > 1) r.fail(where + ".visible_fraction", "expected 0..1");
-      const json& px = r.field(o, "silhouette_px", where);
-      if (!px.is_number_integer()) r.fail(where + ".silhouette_px", "expected an integer");
-      ot.silhouette_px = px.get<long>();
+      ot.silhouette_px = static_cast<long>(r.integer(o, "silhouette_px", where, -1, LLONG_MAX));
       if (o.find("visible_box_px") != o.end()) {
         ot.visible_box_px = r.rect(r.field(o, "visible_box_px", where), where + ".visible_box_px");
       }
@@ -174,13 +179,17 @@ MaritimeFrameTruth read_maritime_truth(const std::string& path) {
   if (!in) throw TruthError(path + ": cannot open ground-truth file (missing or unreadable)");
   std::stringstream ss;
   ss << in.rdbuf();
+  return parse_maritime_truth(ss.str(), path);
+}
+
+MaritimeFrameTruth parse_maritime_truth(const std::string& text, const std::string& source) {
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(ss.str());
+    j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
-    throw TruthError(path + ": invalid JSON at byte " + std::to_string(e.byte) + ": " + e.what());
+    throw TruthError(source + ": invalid JSON at byte " + std::to_string(e.byte) + ": " + e.what());
   }
-  return truth_from_json(j, path);
+  return truth_from_json(j, source);
 }
 
 }  // namespace tidewatch::sim

@@ -69,5 +69,7 @@ MaritimeFrameTruth truth_from_json(const nlohmann::json& json, const std::string
 void write_maritime_truth(const std::string& path, const MaritimeFrameTruth& truth);
 /// Throws TruthError for a missing file, invalid JSON (with the parser's position) or a bad field.
 MaritimeFrameTruth read_maritime_truth(const std::string& path);
+/// The same from the text of such a file; `source` names it in messages.
+MaritimeFrameTruth parse_maritime_truth(const std::string& text, const std::string& source);
 
 }  // namespace tidewatch::sim
