@@ -7,11 +7,13 @@
 set -euo pipefail
 packages=(build-essential cmake pkg-config
           libopencv-dev libopencv-contrib-dev libeigen3-dev nlohmann-json3-dev libcli11-dev
-          libyaml-cpp-dev libmatio-dev libgtest-dev libgmock-dev libbenchmark-dev)
+          libyaml-cpp-dev libmatio-dev zlib1g-dev libgtest-dev libgmock-dev libbenchmark-dev)
 for option in "$@"; do
   case "$option" in
     --with-pcl) packages+=(libpcl-dev) ;;
     --with-browser) packages+=(chromium) ;;
+    # The fuzz targets (make fuzz) need clang with libFuzzer and the sanitizer runtimes.
+    --with-fuzz) packages+=(clang-14 libfuzzer-14-dev libclang-rt-14-dev) ;;
     *) echo "install-deps: unknown option $option" >&2; exit 2 ;;
   esac
 done

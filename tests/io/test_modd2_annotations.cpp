@@ -1,6 +1,9 @@
 // MODD2 .mat annotation reader: round trip through files written with matio's own write API,
 // and clear errors for missing, foreign, malformed and truncated files.
 #include <gtest/gtest.h>
+
+#include <chrono>
+#include <iterator>
 #include <matio.h>
 
 #include <cstdint>
@@ -196,6 +199,26 @@ TEST_F(Modd2Files, TruncatedFilesGiveAnErrorNotACrash) {
       EXPECT_THROW(read_modd2_annotation(cut), AnnotationError) << "compress " << compress << " keep " << keep;
     }
   }
+}
+
+TEST_F(Modd2Files, DimensionsLargerThanTheFileAreRefusedBeforeMatioAllocates) {
+  // The obstacles field's dimensions (miINT32 tag, 8 bytes: 3 x 4) patched to (2^31 - 1) x 4: matio would
+  // allocate 64 GB for it before reading the 96 bytes of data that are there.
+  const std::string file = path("huge.mat");
+  write_valid(file, false);
+  std::string bytes;
+  {
+    std::ifstream in(file, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const std::string dims("\x05\x00\x00\x00\x08\x00\x00\x00\x03\x00\x00\x00\x04\x00\x00\x00", 16);
+  const auto at = bytes.find(dims);
+  ASSERT_NE(at, std::string::npos) << "no 3 x 4 dimensions element in the file";
+  bytes.replace(at + 8, 4, std::string("\xff\xff\xff\x7f", 4));
+  std::ofstream(file, std::ios::binary | std::ios::trunc) << bytes;
+  const auto start = std::chrono::steady_clock::now();
+  expect_error(file, {"declares 8589934588 elements"});
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
 }
 
 TEST(Modd2Path, Layout) {

@@ -11,6 +11,8 @@
 #include <iterator>
 #include <memory>
 
+#include "tidewatch/io/mat5_structure.hpp"
+
 namespace tidewatch::io {
 
 namespace {
@@ -98,40 +100,13 @@ const matvar_t* field(matvar_t* s, const char* name, const std::string& path) {
   return f;
 }
 
-/// Level-5 MAT files are a 128-byte header and a sequence of tagged data elements (type, byte
-/// count). matio reads a file cut inside the last element without complaint (it does not check the
-/// byte counts against the file size, nor zlib's checksum), so walk the top-level tags here.
-void check_mat5_complete(const std::string& path) {
+/// The whole file, checked by mat5_structure_problem before matio reads it (matio allocates what the
+/// file's fields say, and reads a file cut inside its last element without complaint).
+void check_mat5(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (bytes.size() < 128) {
-    throw AnnotationError(path + ": truncated (" + std::to_string(bytes.size()) + " bytes; a .mat header has 128)");
-  }
-  // The writer stores the 16-bit value 'M' << 8 | 'I' in its byte order: "IM" = little-endian data.
-  const bool big_endian = bytes[126] == 'M' && bytes[127] == 'I';
-  const auto u32 = [&](std::size_t at) {
-    std::uint32_t v = 0;
-    for (int k = 0; k < 4; ++k) {
-      const unsigned char b = bytes[at + static_cast<std::size_t>(big_endian ? 3 - k : k)];
-      v |= static_cast<std::uint32_t>(b) << (8 * k);
-    }
-    return v;
-  };
-  constexpr std::uint32_t kMiMatrix = 14;
-  std::size_t at = 128;
-  while (at < bytes.size()) {
-    if (at + 8 > bytes.size()) throw AnnotationError(path + ": truncated inside a data element tag at byte " + std::to_string(at));
-    const std::uint32_t type = u32(at);
-    const std::uint64_t n = u32(at + 4);
-    std::uint64_t end = at + 8 + n;
-    if (type == kMiMatrix) end = at + 8 + ((n + 7) / 8) * 8;  // uncompressed elements are 8-byte aligned
-    const std::uint64_t strict_end = at + 8 + n;
-    if (strict_end > bytes.size()) {
-      throw AnnotationError(path + ": truncated: a data element at byte " + std::to_string(at) + " declares " +
-                            std::to_string(n) + " bytes but the file ends at " + std::to_string(bytes.size()));
-    }
-    at = static_cast<std::size_t>(std::min<std::uint64_t>(end, bytes.size()));
-  }
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string problem = mat5_structure_problem(bytes);
+  if (!problem.empty()) throw AnnotationError(path + ": " + problem);
 }
 
 bool is_numeric_class(int c) {
@@ -145,9 +120,12 @@ Modd2Annotation read_modd2_annotation(const std::string& path) {
   if (!std::filesystem::exists(path, ec)) throw AnnotationError(path + ": annotation file does not exist");
   if (!std::filesystem::is_regular_file(path, ec)) throw AnnotationError(path + ": is not a regular file");
 
+  // Only level-5 files (MATLAB v5 to v7, what MODD2 ships) are read: their structure is checked first.
+  check_mat5(path);
   std::unique_ptr<mat_t, MatCloser> mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
-  if (!mat) throw AnnotationError(path + ": not a MATLAB .mat file (or unreadable)");
-  if (Mat_GetVersion(mat.get()) == MAT_FT_MAT5) check_mat5_complete(path);
+  if (!mat || Mat_GetVersion(mat.get()) != MAT_FT_MAT5) {
+    throw AnnotationError(path + ": not a level-5 MATLAB .mat file (or unreadable)");
+  }
 
   std::unique_ptr<matvar_t, VarFreer> info(Mat_VarReadInfo(mat.get(), "annotations"));
   if (!info) {

@@ -29,7 +29,8 @@ struct Modd2Annotation {
 /// an empty `obstacles` or `sea_edge` (0 x 0, 0 x 4, ...) gives an empty vector.
 /// Throws AnnotationError: missing file, not a .mat file, no struct `annotations`, missing field,
 /// wrong shape (obstacles must be N x 4, sea_edge N x 2), non-numeric or complex data, non-finite
-/// values, negative box sizes, truncated or unreadable data.
+/// values, negative box sizes, truncated or unreadable data, a file that is not level-5 or whose structure
+/// does not hold up (mat5_structure.hpp: checked before matio reads it, so memory is bounded by the file).
 Modd2Annotation read_modd2_annotation(const std::string& path);
 
 /// `<annotations_root>/<sequence>/ground_truth/%08dL.mat`, e.g. root = ".../annotationsV2_rectified".
