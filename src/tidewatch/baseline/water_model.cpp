@@ -5,8 +5,9 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
-#include "tidewatch/io/file_storage_matrix.hpp"
+#include "tidewatch/io/file_storage_guard.hpp"
 
 namespace tidewatch::baseline {
 
@@ -121,6 +122,11 @@ WaterModel parse_model(const std::string& text, const std::string& path) {
                      "' written by `tidewatch baseline train`");
     }
   }
+  try {
+    io::check_file_storage_yaml(text);
+  } catch (const std::invalid_argument& e) {
+    fail(path, std::string("does not parse (truncated or corrupt?): ") + e.what());
+  }
   WaterModel model;
   try {
     cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
@@ -178,6 +184,8 @@ WaterModel parse_model(const std::string& text, const std::string& path) {
     }
   } catch (const cv::Exception& e) {
     fail(path, std::string("does not parse (truncated or corrupt?): ") + e.err);
+  } catch (const std::length_error& e) {  // OpenCV's parser on some malformed input
+    fail(path, std::string("does not parse (truncated or corrupt?): ") + e.what());
   }
   model.validate("model file '" + path + "'");
   return model;

@@ -1,4 +1,6 @@
-#include "tidewatch/io/file_storage_matrix.hpp"
+#include "tidewatch/io/file_storage_guard.hpp"
+
+#include <yaml-cpp/yaml.h>
 
 #include <cctype>
 #include <stdexcept>
@@ -27,6 +29,27 @@ long int_field(const cv::FileNode& node, const char* key) {
 }
 
 }  // namespace
+
+void check_file_storage_yaml(const std::string& text) {
+  // OpenCV's XML parser dereferences a null pointer on text with NUL bytes; no text file holds them.
+  const auto nul = text.find('\0');
+  if (nul != std::string::npos) throw std::invalid_argument("a NUL byte at byte " + std::to_string(nul) + " (not text)");
+  if (text.rfind("%YAML", 0) != 0) return;
+  // Its YAML parser loops forever on a line of four or more dashes ("----x"); only "---" starts a document.
+  const auto dashes = text.find("\n----");
+  if (dashes != std::string::npos) {
+    throw std::invalid_argument("a line starting with '----' at byte " + std::to_string(dashes + 1));
+  }
+  // yaml-cpp does not know OpenCV's "%YAML:1.0" directive: the first line is left out.
+  const auto eol = text.find('\n');
+  YAML::Node root;
+  try {
+    root = YAML::Load(eol == std::string::npos ? std::string() : text.substr(eol + 1));
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(std::string("not well-formed YAML: ") + e.what());
+  }
+  if (!root.IsMap()) throw std::invalid_argument("the top level is not a mapping of named fields");
+}
 
 cv::Mat read_file_storage_matrix(const cv::FileNode& node, std::size_t max_elements) {
   if (!node.isMap()) throw std::invalid_argument("not an OpenCV matrix (expected rows, cols, dt, data)");

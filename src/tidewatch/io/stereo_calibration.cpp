@@ -5,9 +5,11 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
+#include <stdexcept>
 
-#include "tidewatch/io/file_storage_matrix.hpp"
+#include "tidewatch/io/file_storage_guard.hpp"
 
 namespace tidewatch::io {
 namespace {
@@ -200,27 +202,34 @@ StereoCalibration read_stereo_calibration(const std::string& path) {
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw CalibrationError(path + ": cannot open calibration file (missing or not a file)");
   }
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(path, cv::FileStorage::READ)) {
-      throw CalibrationError(path + ": cannot open calibration file (missing or unreadable)");
-    }
-  } catch (const cv::Exception& e) {
-    throw CalibrationError(path + ": not a readable OpenCV FileStorage YAML/XML file: " + e.msg);
-  }
-  return calibration_from_storage(fs, path);
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  if (in) text << in.rdbuf();
+  if (!in || in.bad()) throw CalibrationError(path + ": cannot open calibration file (unreadable)");
+  return parse_stereo_calibration(text.str(), path);
 }
 
 StereoCalibration parse_stereo_calibration(const std::string& text, const std::string& source) {
   cv::FileStorage fs;
+  try {
+    check_file_storage_yaml(text);
+  } catch (const std::invalid_argument& e) {
+    throw CalibrationError(source + ": not a readable OpenCV FileStorage YAML file: " + e.what());
+  }
   try {
     if (text.empty() || !fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY)) {
       throw CalibrationError(source + ": empty or not an OpenCV FileStorage YAML/XML text");
     }
   } catch (const cv::Exception& e) {
     throw CalibrationError(source + ": not a readable OpenCV FileStorage YAML/XML file: " + e.msg);
+  } catch (const std::length_error& e) {  // OpenCV's parser on some malformed input
+    throw CalibrationError(source + ": not a readable OpenCV FileStorage YAML/XML file: " + e.what());
   }
-  return calibration_from_storage(fs, source);
+  try {
+    return calibration_from_storage(fs, source);
+  } catch (const cv::Exception& e) {  // e.g. a top level that is not a mapping
+    throw CalibrationError(source + ": not an OpenCV FileStorage mapping of fields: " + e.msg);
+  }
 }
 
 

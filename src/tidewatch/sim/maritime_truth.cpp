@@ -188,6 +188,8 @@ MaritimeFrameTruth parse_maritime_truth(const std::string& text, const std::stri
     j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw TruthError(source + ": invalid JSON at byte " + std::to_string(e.byte) + ": " + e.what());
+  } catch (const nlohmann::json::exception& e) {  // e.g. a number too large for a double
+    throw TruthError(source + ": invalid JSON: " + e.what());
   }
   return truth_from_json(j, source);
 }
