@@ -126,3 +126,16 @@ TEST(PointCloudLimits, ParsersFromMemoryGiveTheSameAnswers) {
   EXPECT_EQ(tio::parse_ply(ply, "mem.ply").points.at(0), tidewatch::Point3f(7, 8, 9));
   expect_error_naming<tio::PointCloudError>([] { tio::parse_kitti_bin(std::string(17, '\0'), "mem.bin"); }, "mem.bin");
 }
+
+TEST(PointCloudLimits, DoublesBeyondTheFloatRangeAreDroppedNotReturnedAsInf) {
+  std::string pcd = "VERSION 0.7\nFIELDS x y z\nSIZE 8 8 8\nTYPE F F F\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary\n";
+  for (const double v : {1e300, 1.0, 2.0, 3.0, 4.0, 5.0}) pcd.append(reinterpret_cast<const char*>(&v), 8);
+  tio::PointCloudReadStats stats;
+  const auto cloud = tio::parse_pcd(pcd, "big.pcd", &stats);
+  ASSERT_EQ(cloud.size(), 1u);
+  EXPECT_EQ(cloud.points[0], tidewatch::Point3f(3, 4, 5));
+  EXPECT_EQ(stats.dropped_nonfinite, 1);
+  const std::string ply = "ply\nformat ascii 1.0\nelement vertex 2\nproperty double x\nproperty double y\n"
+                          "property double z\nend_header\n1 2 -1e39\n1 2 3\n";
+  EXPECT_EQ(tio::parse_ply(ply, "big.ply").size(), 1u);
+}

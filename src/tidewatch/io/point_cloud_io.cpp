@@ -101,11 +101,13 @@ double read_scalar(const char* p, char kind, int size) {
 }
 
 void Collector::add(double x, double y, double z, double i) {
-  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
+  // Checked as float: a finite double beyond the float range (a PCD/PLY double of 1e300) becomes inf.
+  const Point3f p(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
+  if (!p.allFinite()) {
     ++dropped;
     return;
   }
-  cloud.points.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
+  cloud.points.push_back(p);
   if (with_intensity) cloud.intensity.push_back(static_cast<float>(i));
 }
 
