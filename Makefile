@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build test demo bench clean pcl-bench config-files
+.PHONY: all deps configure build test demo bench clean pcl-bench config-files test-asan fuzz fuzz-ci
 
 all: build
 
@@ -41,5 +41,27 @@ config-files: build
 	  $(BUILD_DIR)/tidewatch config --markdown $$name > docs/config/$$name.md; \
 	done
 
+# The whole test suite under AddressSanitizer + UndefinedBehaviorSanitizer, in its own tree (no benchmarks).
+# Third-party leaks that are not ours are listed, with reasons, in scripts/lsan.supp.
+ASAN_FLAGS = -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all -O1 -g
+test-asan: deps
+	@cmake -S . -B $(BUILD_DIR)-asan -DCMAKE_BUILD_TYPE= -DTIDEWATCH_BUILD_BENCH=OFF \
+	  -DCMAKE_CXX_FLAGS="$(ASAN_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" > /dev/null
+	@cmake --build $(BUILD_DIR)-asan -j $(JOBS)
+	cd $(BUILD_DIR)-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/lsan.supp:print_suppressions=0 \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
+
+# libFuzzer targets of fuzz/ (clang-14, own tree build-fuzz/): each runs FUZZ_SECONDS from its seed corpus;
+# fails on a crash, leak, timeout or oversized allocation. fuzz-ci: 30 s each, two at a time.
+FUZZ_SECONDS ?= 60
+fuzz:
+	@scripts/install-deps.sh --with-fuzz
+	FUZZ_SECONDS=$(FUZZ_SECONDS) JOBS=$(JOBS) scripts/fuzz.sh
+
+fuzz-ci:
+	@scripts/install-deps.sh --with-fuzz
+	FUZZ_SECONDS=30 FUZZ_PARALLEL=2 JOBS=$(JOBS) scripts/fuzz.sh
+
 clean:
-	rm -rf $(BUILD_DIR) $(BUILD_DIR)-pcl
+	rm -rf $(BUILD_DIR) $(BUILD_DIR)-pcl $(BUILD_DIR)-asan build-fuzz
