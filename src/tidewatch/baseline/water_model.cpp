@@ -122,14 +122,15 @@ WaterModel parse_model(const std::string& text, const std::string& path) {
                      "' written by `tidewatch baseline train`");
     }
   }
+  std::string checked;
   try {
-    io::check_file_storage_yaml(text);
+    checked = io::checked_file_storage_text(text);
   } catch (const std::invalid_argument& e) {
     fail(path, std::string("does not parse (truncated or corrupt?): ") + e.what());
   }
   WaterModel model;
   try {
-    cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+    cv::FileStorage fs(checked, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) fail(path, "cannot be opened or parsed as YAML (truncated or corrupt?)");
     const cv::FileNode root = fs.root();
     const cv::FileNode kind = root["kind"];

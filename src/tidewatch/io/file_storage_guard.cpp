@@ -3,6 +3,10 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cctype>
+#include <cerrno>
+#include <climits>
+#include <cstdlib>
+#include <limits>
 #include <stdexcept>
 
 namespace tidewatch::io {
@@ -30,16 +34,64 @@ long int_field(const cv::FileNode& node, const char* key) {
 
 }  // namespace
 
-void check_file_storage_yaml(const std::string& text) {
+namespace {
+
+constexpr int kMaxYamlDepth = 16;
+
+/// A plain scalar as OpenCV would have read it: an integer, a real, or else a string.
+void write_scalar(cv::FileStorage& fs, const std::string& v) {
+  char* end = nullptr;
+  errno = 0;
+  const long i = std::strtol(v.c_str(), &end, 10);
+  if (!v.empty() && *end == '\0' && errno == 0 && i >= INT_MIN && i <= INT_MAX) {
+    fs << static_cast<int>(i);
+    return;
+  }
+  const double d = std::strtod(v.c_str(), &end);
+  if (!v.empty() && *end == '\0') {
+    fs << d;
+    return;
+  }
+  // YAML's (and OpenCV's) spellings of the special reals: .nan, .inf, -.inf in any case.
+  std::string low;
+  for (char c : v) low += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (low == ".nan") {
+    fs << std::numeric_limits<double>::quiet_NaN();
+  } else if (low == ".inf" || low == "+.inf" || low == "-.inf") {
+    fs << (low[0] == '-' ? -1.0 : 1.0) * std::numeric_limits<double>::infinity();
+  } else {
+    fs << v;
+  }
+}
+
+void write_node(cv::FileStorage& fs, const YAML::Node& node, int depth) {
+  if (depth > kMaxYamlDepth) throw std::invalid_argument("nested more than 16 levels");
+  if (node.IsMap()) {
+    if (depth > 0) fs << "{";
+    for (const auto& kv : node) {
+      if (!kv.first.IsScalar()) throw std::invalid_argument("a key that is not a name");
+      fs << kv.first.as<std::string>();
+      write_node(fs, kv.second, depth + 1);
+    }
+    if (depth > 0) fs << "}";
+  } else if (node.IsSequence()) {
+    fs << "[";
+    for (const auto& item : node) write_node(fs, item, depth + 1);
+    fs << "]";
+  } else if (node.IsScalar()) {
+    write_scalar(fs, node.as<std::string>());
+  } else {
+    fs << std::string();  // an empty value
+  }
+}
+
+}  // namespace
+
+std::string checked_file_storage_text(const std::string& text) {
   // OpenCV's XML parser dereferences a null pointer on text with NUL bytes; no text file holds them.
   const auto nul = text.find('\0');
   if (nul != std::string::npos) throw std::invalid_argument("a NUL byte at byte " + std::to_string(nul) + " (not text)");
-  if (text.rfind("%YAML", 0) != 0) return;
-  // Its YAML parser loops forever on a line of four or more dashes ("----x"); only "---" starts a document.
-  const auto dashes = text.find("\n----");
-  if (dashes != std::string::npos) {
-    throw std::invalid_argument("a line starting with '----' at byte " + std::to_string(dashes + 1));
-  }
+  if (text.rfind("%YAML", 0) != 0) return text;
   // yaml-cpp does not know OpenCV's "%YAML:1.0" directive: the first line is left out.
   const auto eol = text.find('\n');
   YAML::Node root;
@@ -49,6 +101,13 @@ void check_file_storage_yaml(const std::string& text) {
     throw std::invalid_argument(std::string("not well-formed YAML: ") + e.what());
   }
   if (!root.IsMap()) throw std::invalid_argument("the top level is not a mapping of named fields");
+  try {
+    cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+    write_node(fs, root, 0);
+    return fs.releaseAndGetString();
+  } catch (const cv::Exception& e) {
+    throw std::invalid_argument("not an OpenCV FileStorage document: " + e.msg);
+  }
 }
 
 cv::Mat read_file_storage_matrix(const cv::FileNode& node, std::size_t max_elements) {

@@ -1,9 +1,9 @@
 #pragma once
 // Reading cv::FileStorage text without trusting it.
 //
-// OpenCV 4.6's parser can loop forever or crash on some malformed text (a 54-byte model file made it
-// loop, an XML file with a NUL byte made it crash), so text is checked first: no NUL bytes, and YAML
-// must parse with yaml-cpp as a mapping of named fields, without a line of four dashes.
+// OpenCV 4.6's parser loops forever or crashes on some malformed text (YAML files of 54 and 118 bytes
+// made it loop, an XML file with a NUL byte made it crash). So no NUL byte is let through, and YAML is
+// parsed with yaml-cpp and handed to OpenCV only as OpenCV's own writer puts it.
 // OpenCV's `node >> mat` allocates rows x cols x channels elements as the header says before it looks at
 // the data, so a 40-byte file claiming rows: 100000, cols: 100000 costs 80 GB. This reader checks the
 // header against the number of values actually present first.
@@ -13,10 +13,11 @@
 
 namespace tidewatch::io {
 
-/// Throws std::invalid_argument when `text` holds a NUL byte, or starts with "%YAML" but is not
-/// well-formed YAML whose top level is a mapping, or has a line starting with four dashes (both inputs
-/// that crash or hang OpenCV 4.6's parser). Other well-formed text (XML, JSON) is left to OpenCV.
-void check_file_storage_yaml(const std::string& text);
+/// The text to give OpenCV's parser for `text`: YAML ("%YAML" first) is parsed with yaml-cpp and
+/// written again by OpenCV's own writer (which its parser reads reliably); other text (XML, JSON) is
+/// returned as it is. Throws std::invalid_argument for a NUL byte, YAML that is not well-formed or not a
+/// mapping of named fields, or nesting deeper than 16.
+std::string checked_file_storage_text(const std::string& text);
 
 /// The matrix stored at `node`. Throws std::invalid_argument saying what is wrong (not a matrix; rows,
 /// cols or dt missing or malformed; rows x cols x channels different from the number of data values;

@@ -211,13 +211,14 @@ StereoCalibration read_stereo_calibration(const std::string& path) {
 
 StereoCalibration parse_stereo_calibration(const std::string& text, const std::string& source) {
   cv::FileStorage fs;
+  std::string checked;
   try {
-    check_file_storage_yaml(text);
+    checked = checked_file_storage_text(text);
   } catch (const std::invalid_argument& e) {
-    throw CalibrationError(source + ": not a readable OpenCV FileStorage YAML file: " + e.what());
+    throw CalibrationError(source + ": not a readable OpenCV FileStorage file: " + e.what());
   }
   try {
-    if (text.empty() || !fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY)) {
+    if (checked.empty() || !fs.open(checked, cv::FileStorage::READ | cv::FileStorage::MEMORY)) {
       throw CalibrationError(source + ": empty or not an OpenCV FileStorage YAML/XML text");
     }
   } catch (const cv::Exception& e) {
