@@ -1,5 +1,5 @@
 #pragma once
-// Closed-loop flights of the simulated ROV through obstacle courses, in-process (issue 6's course
+// Closed-loop flights of the simulated ROV through obstacle courses, in-process (the course
 // benchmark, `tidewatch sim courses`). See docs/courses.md.
 //
 // One flight is exactly what `tidewatch sim vehicle` does with a controller on the other end of its

@@ -1,5 +1,5 @@
 #pragma once
-// Parameters of the synthetic maritime stereo stream (issue 3): camera rig, sea, boat motion, IMU
+// Parameters of the synthetic maritime stereo stream: camera rig, sea, boat motion, IMU
 // noise, obstacles, distractors (reflections, glints) and output format. One place for every default;
 // `tidewatch config --dump sim_maritime` prints them.
 #include <string>

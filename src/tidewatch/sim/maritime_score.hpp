@@ -1,5 +1,5 @@
 #pragma once
-// Per-frame detection scoring against the synthetic maritime ground truth (issue 3, paper 002 section 4):
+// Per-frame detection scoring against the synthetic maritime ground truth (paper 002 section 4):
 // image boxes matched one to one to ground-truth boxes with IoU >= min_iou (greedy, highest IoU first,
 // the obstacles that count before the ignored ones).
 //

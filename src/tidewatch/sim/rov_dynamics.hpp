@@ -1,5 +1,5 @@
 #pragma once
-// A 3-thruster OpenROV-like vehicle (surge, yaw, heave) for closed-loop simulation (issue 6), and its
+// A 3-thruster OpenROV-like vehicle (surge, yaw, heave) for closed-loop simulation and its
 // vehicle-side pilot input with ArduSub's pilot-input failsafe. See docs/vehicle_sim.md.
 //
 // Frames (the same as tidewatch::sim's UnderwaterWorld / CameraPose): world x forward, y left, z up

@@ -1,6 +1,6 @@
 #pragma once
-// Parameters of the obstacle tracker (paper 002, sections 3.3-3.4 and 4.1) plus the two additions
-// of issue 4 (Kalman prediction, ego-motion compensation), each switchable.
+// Parameters of the obstacle tracker (paper 002, sections 3.3-3.4 and 4.1) plus two additions beyond the
+// paper (Kalman prediction, ego-motion compensation), each switchable.
 #include <string>
 
 #include "tidewatch/core/params.hpp"

@@ -1,6 +1,6 @@
 #pragma once
-// Constant-velocity Kalman filter on the ground plane (X, Z) of the camera frame. Not in paper 002:
-// an addition (issue 4) so that moving boats stay inside the 1 m association gate.
+// Constant-velocity Kalman filter on the ground plane (X, Z) of the camera frame, an addition to paper
+// 002 so that moving boats stay inside the 1 m association gate.
 #include <Eigen/Dense>
 
 namespace tidewatch::tracking {
