@@ -23,6 +23,11 @@ find_package(ZLIB REQUIRED)
 
 # Warnings as errors on the project's own targets only.
 set(TIDEWATCH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Werror)
+# GCC 12 with -fsanitize reports -Wmaybe-uninitialized inside libstdc++'s <regex> (a false positive).
+option(TIDEWATCH_SANITIZED "The build is instrumented by sanitizers (make test-asan)" OFF)
+if(TIDEWATCH_SANITIZED)
+  list(APPEND TIDEWATCH_WARNINGS -Wno-maybe-uninitialized)
+endif()
 
 # ---- the library: one static library per module -------------------------------------------------
 # Each module is src/tidewatch/<name>/ and declares the modules it may include. A module sees only the

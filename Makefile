@@ -41,16 +41,18 @@ config-files: build
 	  $(BUILD_DIR)/tidewatch config --markdown $$name > docs/config/$$name.md; \
 	done
 
-# The whole test suite under AddressSanitizer + UndefinedBehaviorSanitizer, in its own tree (no benchmarks).
-# Third-party leaks that are not ours are listed, with reasons, in scripts/lsan.supp.
-ASAN_FLAGS = -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all -O1 -g
+# The test suite under AddressSanitizer + UndefinedBehaviorSanitizer, in its own tree (no benchmarks), one
+# process per test binary, without the long statistical sweeps (scripts/test-asan.sh says which and why).
+# -g1: line tables are all a sanitizer report needs, and the tree builds faster than with -g.
+# Third-party leaks that are not ours are listed, with reasons, in scripts/lsan.supp. GCC 12 reports
+# -Wmaybe-uninitialized inside libstdc++'s <regex> when it instruments the code (a false positive of the
+# sanitizer build only), so TIDEWATCH_SANITIZED keeps that one warning from being an error.
+ASAN_FLAGS = -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all -O1 -g1
 test-asan: deps
-	@cmake -S . -B $(BUILD_DIR)-asan -DCMAKE_BUILD_TYPE= -DTIDEWATCH_BUILD_BENCH=OFF \
+	@cmake -S . -B $(BUILD_DIR)-asan -DCMAKE_BUILD_TYPE= -DTIDEWATCH_BUILD_BENCH=OFF -DTIDEWATCH_SANITIZED=ON \
 	  -DCMAKE_CXX_FLAGS="$(ASAN_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" > /dev/null
 	@cmake --build $(BUILD_DIR)-asan -j $(JOBS)
-	cd $(BUILD_DIR)-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 \
-	  LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/lsan.supp:print_suppressions=0 \
-	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
+	ASAN_BUILD_DIR=$(BUILD_DIR)-asan JOBS=$(JOBS) scripts/test-asan.sh
 
 # libFuzzer targets of fuzz/ (clang-14, own tree build-fuzz/): each runs FUZZ_SECONDS from its seed corpus;
 # fails on a crash, leak, timeout or oversized allocation. fuzz-ci: 30 s each, two at a time.
