@@ -154,202 +154,264 @@ Eigen::Vector3d UnderwaterRenderer::pixel_ray_body(double u, double v) const {
 
 // ---- rendering ----------------------------------------------------------------------------------
 
-UnderwaterFrame UnderwaterRenderer::render(const UnderwaterWorld& world, const CameraPose& pose, int index,
-                                           double time_s) const {
-  const UnderwaterSimConfig& c = config_;
-  const int w = c.width_px, h = c.height_px;
-  const Eigen::Matrix3d R = pose.rotation();
-  const Eigen::Matrix3d Rt = R.transpose();
-  const Eigen::Vector3d cam = pose.position_m;
-  const double f = focal_px_, cx = 0.5 * w, cy = 0.5 * h;
-  const double max_range = c.max_range_m;
+namespace {
 
-  // 1. Per-frame culling: each primitive's bounding box projected to screen tiles.
-  const int tiles_x = (w + kTile - 1) / kTile, tiles_y = (h + kTile - 1) / kTile;
-  // Each tile lists (lower bound of the distance, primitive), nearest first, so a ray can stop early.
+// The camera of one frame: pose and pinhole intrinsics.
+struct View {
+  Eigen::Matrix3d R;   // body to world
+  Eigen::Matrix3d Rt;  // world to body
+  Eigen::Vector3d cam;
+  double f, cx, cy;
+  int w, h;
+
+  // Pixel coordinates of a body-frame point in front of the camera (b.x() > 0).
+  void project(const Eigen::Vector3d& b, double* u, double* v) const {
+    *u = cx - f * b.y() / b.x();
+    *v = cy - f * b.z() / b.x();
+  }
+};
+
+// The light of one frame (Eq. 2-4): attenuation, flickering veiling light, caustics.
+struct Lighting {
+  std::array<double, 3> eta;
+  double flicker;
+  std::array<double, 3> A;  // veiling light, flicker included
+  double k_caustic, w_caustic;
+  double surface_z;
+  double texture_max_m;  // beyond this the untextured mean albedo is used
+};
+
+Lighting frame_lighting(const UnderwaterSimConfig& c, double time_s, double surface_z) {
+  Lighting l;
+  l.eta = {c.eta_bgr_per_m[0], c.eta_bgr_per_m[1], c.eta_bgr_per_m[2]};
+  l.flicker = 1.0 + c.flicker_amplitude * (0.7 * std::sin(2.0 * kPi * time_s / c.flicker_period_s) +
+                                           0.3 * std::sin(2.0 * kPi * time_s / (0.37 * c.flicker_period_s) + 1.3));
+  l.A = {l.flicker * c.global_light_bgr[0], l.flicker * c.global_light_bgr[1], l.flicker * c.global_light_bgr[2]};
+  l.k_caustic = 2.0 * kPi / c.caustics_scale_m;
+  l.w_caustic = 2.0 * kPi / c.caustics_period_s;
+  l.surface_z = surface_z;
+  // Beyond this distance t < 0.14 in every channel: the albedo texture (+-30% of a dark albedo) changes
+  // the image by about 1 DN or less, so the untextured mean albedo is used.
+  const double min_eta = *std::min_element(l.eta.begin(), l.eta.end());
+  l.texture_max_m = min_eta > 0.0 ? 2.0 / min_eta : kInfinity;
+  return l;
+}
+
+// ---- scene: which primitives each screen tile can see -------------------------------------------------
+
+// Per kTile x kTile screen tile, the primitives whose bounding box projects onto it, with a lower bound of
+// their distance from the camera, nearest first, so a ray can stop early.
+struct TileLists {
+  int tiles_x = 0, tiles_y = 0;
+  std::vector<std::vector<int>> index;
+  std::vector<std::vector<float>> bound_m;
+};
+
+// The tile range [tx0, tx1] x [ty0, ty1] covered by the box lo..hi; false when it is out of view.
+bool tiles_of_box(const View& view, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int tiles_x, int tiles_y,
+                  int* tx0, int* tx1, int* ty0, int* ty1) {
+  double u0 = kInfinity, u1 = -kInfinity, v0 = kInfinity, v1 = -kInfinity;
+  int in_front = 0;
+  bool straddles = false;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d corner((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(), (k & 4) ? hi.z() : lo.z());
+    const Eigen::Vector3d b = view.Rt * (corner - view.cam);
+    if (b.x() <= 1e-3) {
+      straddles = true;
+      continue;
+    }
+    ++in_front;
+    double u, v;
+    view.project(b, &u, &v);
+    u0 = std::min(u0, u);
+    u1 = std::max(u1, u);
+    v0 = std::min(v0, v);
+    v1 = std::max(v1, v);
+  }
+  if (in_front == 0) return false;  // entirely behind the camera
+  *tx0 = 0, *tx1 = tiles_x - 1, *ty0 = 0, *ty1 = tiles_y - 1;
+  if (straddles) return true;  // partly behind the camera: every tile
+  if (u1 < -1.0 || v1 < -1.0 || u0 > view.w + 1.0 || v0 > view.h + 1.0) return false;
+  *tx0 = std::clamp(static_cast<int>(std::floor((u0 - 1.0) / kTile)), 0, tiles_x - 1);
+  *tx1 = std::clamp(static_cast<int>(std::floor((u1 + 1.0) / kTile)), 0, tiles_x - 1);
+  *ty0 = std::clamp(static_cast<int>(std::floor((v0 - 1.0) / kTile)), 0, tiles_y - 1);
+  *ty1 = std::clamp(static_cast<int>(std::floor((v1 + 1.0) / kTile)), 0, tiles_y - 1);
+  return true;
+}
+
+TileLists cull_to_tiles(const UnderwaterWorld& world, const View& view, double max_range_m) {
+  const int tiles_x = (view.w + kTile - 1) / kTile, tiles_y = (view.h + kTile - 1) / kTile;
   std::vector<std::vector<std::pair<float, int>>> tiles(static_cast<std::size_t>(tiles_x) * tiles_y);
   const auto& prims = world.primitives();
   for (std::size_t i = 0; i < prims.size(); ++i) {
     Eigen::Vector3d lo, hi;
     prims[i].bounds(&lo, &hi);
-    const Eigen::Vector3d nearest = cam.cwiseMax(lo).cwiseMin(hi);
-    const double lower_bound = (nearest - cam).norm();
-    if (lower_bound > max_range) continue;
+    const Eigen::Vector3d nearest = view.cam.cwiseMax(lo).cwiseMin(hi);
+    const double lower_bound = (nearest - view.cam).norm();
+    if (lower_bound > max_range_m) continue;
     const auto bound = static_cast<float>(lower_bound * (1.0 - 1e-6) - 1e-6);  // round down
-    double u0 = kInfinity, u1 = -kInfinity, v0 = kInfinity, v1 = -kInfinity;
-    int in_front = 0;
-    bool straddles = false;
-    for (int k = 0; k < 8; ++k) {
-      const Eigen::Vector3d corner((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(), (k & 4) ? hi.z() : lo.z());
-      const Eigen::Vector3d b = Rt * (corner - cam);
-      if (b.x() <= 1e-3) {
-        straddles = true;
-        continue;
-      }
-      ++in_front;
-      const double u = cx - f * b.y() / b.x(), v = cy - f * b.z() / b.x();
-      u0 = std::min(u0, u);
-      u1 = std::max(u1, u);
-      v0 = std::min(v0, v);
-      v1 = std::max(v1, v);
-    }
-    if (in_front == 0) continue;  // entirely behind the camera
-    int tx0 = 0, tx1 = tiles_x - 1, ty0 = 0, ty1 = tiles_y - 1;
-    if (!straddles) {
-      if (u1 < -1.0 || v1 < -1.0 || u0 > w + 1.0 || v0 > h + 1.0) continue;
-      tx0 = std::clamp(static_cast<int>(std::floor((u0 - 1.0) / kTile)), 0, tiles_x - 1);
-      tx1 = std::clamp(static_cast<int>(std::floor((u1 + 1.0) / kTile)), 0, tiles_x - 1);
-      ty0 = std::clamp(static_cast<int>(std::floor((v0 - 1.0) / kTile)), 0, tiles_y - 1);
-      ty1 = std::clamp(static_cast<int>(std::floor((v1 + 1.0) / kTile)), 0, tiles_y - 1);
-    }
+    int tx0, tx1, ty0, ty1;
+    if (!tiles_of_box(view, lo, hi, tiles_x, tiles_y, &tx0, &tx1, &ty0, &ty1)) continue;
     for (int ty = ty0; ty <= ty1; ++ty)
       for (int tx = tx0; tx <= tx1; ++tx) {
         tiles[static_cast<std::size_t>(ty) * tiles_x + tx].emplace_back(bound, static_cast<int>(i));
       }
   }
-  std::vector<std::vector<int>> tile_index(tiles.size());
-  std::vector<std::vector<float>> tile_bound(tiles.size());
+  TileLists out;
+  out.tiles_x = tiles_x;
+  out.tiles_y = tiles_y;
+  out.index.resize(tiles.size());
+  out.bound_m.resize(tiles.size());
   for (std::size_t k = 0; k < tiles.size(); ++k) {
     std::sort(tiles[k].begin(), tiles[k].end());
     for (const auto& [b, i] : tiles[k]) {
-      tile_bound[k].push_back(b);
-      tile_index[k].push_back(i);
+      out.bound_m[k].push_back(b);
+      out.index[k].push_back(i);
     }
   }
+  return out;
+}
 
-  // 2. Per-pixel ray cast and Eq. 4.
-  UnderwaterFrame out;
-  out.index = index;
-  out.time_s = time_s;
-  out.pose = pose;
-  out.range_m.create(h, w, CV_32F);
-  out.free_mask.create(h, w, CV_8U);
-  cv::Mat radiance(h, w, CV_32FC3);  // linear intensity in [0, 1+] per channel B, G, R
+// ---- tracing: a ray per pixel and the image formation model (Eq. 2-4) ---------------------------------
 
-  const std::array<double, 3> eta = {c.eta_bgr_per_m[0], c.eta_bgr_per_m[1], c.eta_bgr_per_m[2]};
-  const double flicker = 1.0 + c.flicker_amplitude * (0.7 * std::sin(2.0 * kPi * time_s / c.flicker_period_s) +
-                                                      0.3 * std::sin(2.0 * kPi * time_s / (0.37 * c.flicker_period_s) + 1.3));
-  const std::array<double, 3> A = {flicker * c.global_light_bgr[0], flicker * c.global_light_bgr[1],
-                                   flicker * c.global_light_bgr[2]};
-  const double k_caustic = 2.0 * kPi / c.caustics_scale_m, w_caustic = 2.0 * kPi / c.caustics_period_s;
-  const double surface_z = world.surface_z_m();
-  // Beyond this distance t < 0.14 in every channel: the albedo texture (+-30% of a dark albedo) changes
-  // the image by about 1 DN or less, so the untextured mean albedo is used.
-  const double min_eta = *std::min_element(eta.begin(), eta.end());
-  const double texture_max_m = min_eta > 0.0 ? 2.0 / min_eta : kInfinity;
+// Linear intensity of a surface hit at distance d (Eq. 4 with the radiance J of the lit, textured surface).
+inline cv::Vec3f shade_hit(const UnderwaterWorld& world, const Hit& hit, double d, const Lighting& l,
+                           const UnderwaterSimConfig& c, double time_s) {
+  const Eigen::Vector3d albedo = world.albedo_at(hit, d < l.texture_max_m);
+  const double depth_below = std::max(0.0, l.surface_z - hit.point_m.z());
+  const double up = std::max(0.0, hit.normal.z());
+  const double shade = c.ambient_fraction + (1.0 - c.ambient_fraction) * up;
+  double caustic = 1.0;
+  if (c.caustics_amplitude > 0.0 && up > 0.0) {
+    const double x = hit.point_m.x(), y = hit.point_m.y();
+    const double pattern = fast_sin(l.k_caustic * (x + 0.5 * y) + l.w_caustic * time_s) *
+                           fast_sin(l.k_caustic * (0.8 * y - 0.6 * x) - 0.7 * l.w_caustic * time_s);
+    caustic += c.caustics_amplitude * up * std::exp(-depth_below / c.caustics_depth_m) * pattern;
+  }
+  const double light = c.illumination * shade * caustic;
+  cv::Vec3f px;
+  for (int ch = 0; ch < 3; ++ch) {
+    const float J = static_cast<float>(albedo[ch] * light) *
+                    std::exp(static_cast<float>(-l.eta[ch] * depth_below));  // scene radiance
+    const float t = std::exp(static_cast<float>(-l.eta[ch] * d));            // transmission t_r (Eq. 2)
+    px[ch] = static_cast<float>(l.flicker) * J * t + static_cast<float>(l.A[ch]) * (1.0f - t);  // Eq. 4
+  }
+  return px;
+}
 
-  cv::parallel_for_(cv::Range(0, tiles_y), [&](const cv::Range& rows) {
+// Casts every pixel's ray through its tile's candidates: range, free mask and linear radiance.
+void trace_pixels(const UnderwaterWorld& world, const View& view, const TileLists& tiles, const Lighting& l,
+                  const UnderwaterSimConfig& c, double time_s, UnderwaterFrame& out, cv::Mat& radiance) {
+  const cv::Vec3f open_water(static_cast<float>(l.A[0]), static_cast<float>(l.A[1]), static_cast<float>(l.A[2]));
+  cv::parallel_for_(cv::Range(0, tiles.tiles_y), [&](const cv::Range& rows) {
     Hit hit;
     for (int ty = rows.start; ty < rows.end; ++ty) {
-      const int v_end = std::min(h, (ty + 1) * kTile);
+      const int v_end = std::min(view.h, (ty + 1) * kTile);
       for (int v = ty * kTile; v < v_end; ++v) {
         float* range_row = out.range_m.ptr<float>(v);
         std::uint8_t* free_row = out.free_mask.ptr<std::uint8_t>(v);
         cv::Vec3f* rad_row = radiance.ptr<cv::Vec3f>(v);
-        for (int u = 0; u < w; ++u) {
-          const std::size_t tile = static_cast<std::size_t>(ty) * tiles_x + u / kTile;
-          const Eigen::Vector3d dir = R * Eigen::Vector3d(f, cx - (u + 0.5), cy - (v + 0.5)).normalized();
-          const double d = world.cast_candidates(cam, dir, tile_index[tile].data(), static_cast<int>(tile_index[tile].size()),
-                                                 &hit, max_range, tile_bound[tile].data());
+        for (int u = 0; u < view.w; ++u) {
+          const std::size_t tile = static_cast<std::size_t>(ty) * tiles.tiles_x + u / kTile;
+          const Eigen::Vector3d dir = view.R * Eigen::Vector3d(view.f, view.cx - (u + 0.5), view.cy - (v + 0.5)).normalized();
+          const double d = world.cast_candidates(view.cam, dir, tiles.index[tile].data(),
+                                                 static_cast<int>(tiles.index[tile].size()), &hit, c.max_range_m,
+                                                 tiles.bound_m[tile].data());
           if (!(d < kInfinity)) {
             range_row[u] = std::numeric_limits<float>::infinity();
             free_row[u] = 255;
-            rad_row[u] = cv::Vec3f(static_cast<float>(A[0]), static_cast<float>(A[1]), static_cast<float>(A[2]));
+            rad_row[u] = open_water;
             continue;
           }
           range_row[u] = static_cast<float>(d);
           free_row[u] = d > c.free_distance_m ? 255 : 0;
-          const Eigen::Vector3d albedo = world.albedo_at(hit, d < texture_max_m);
-          const double depth_below = std::max(0.0, surface_z - hit.point_m.z());
-          const double up = std::max(0.0, hit.normal.z());
-          const double shade = c.ambient_fraction + (1.0 - c.ambient_fraction) * up;
-          double caustic = 1.0;
-          if (c.caustics_amplitude > 0.0 && up > 0.0) {
-            const double x = hit.point_m.x(), y = hit.point_m.y();
-            const double pattern = fast_sin(k_caustic * (x + 0.5 * y) + w_caustic * time_s) *
-                                   fast_sin(k_caustic * (0.8 * y - 0.6 * x) - 0.7 * w_caustic * time_s);
-            caustic += c.caustics_amplitude * up * std::exp(-depth_below / c.caustics_depth_m) * pattern;
-          }
-          const double light = c.illumination * shade * caustic;
-          cv::Vec3f px;
-          for (int ch = 0; ch < 3; ++ch) {
-            const float J = static_cast<float>(albedo[ch] * light) *
-                            std::exp(static_cast<float>(-eta[ch] * depth_below));  // scene radiance
-            const float t = std::exp(static_cast<float>(-eta[ch] * d));            // transmission t_r (Eq. 2)
-            px[ch] = static_cast<float>(flicker) * J * t + static_cast<float>(A[ch]) * (1.0f - t);  // Eq. 4
-          }
-          rad_row[u] = px;
+          rad_row[u] = shade_hit(world, hit, d, l, c, time_s);
         }
       }
     }
   });
+}
 
-  // 3. Marine snow: particles in 1 m world cells around the camera, drifting and sinking.
-  if (c.particles && c.particle_density_per_m3 > 0.0) {
-    const double reach = c.particle_max_range_m;
-    const int x0 = static_cast<int>(std::floor(cam.x() - reach)), x1 = static_cast<int>(std::floor(cam.x() + reach));
-    const int y0 = static_cast<int>(std::floor(cam.y() - reach)), y1 = static_cast<int>(std::floor(cam.y() + reach));
-    const int z0 = static_cast<int>(std::floor(cam.z() - reach)), z1 = static_cast<int>(std::floor(cam.z() + reach));
-    const std::uint64_t pseed = mix64(static_cast<std::uint64_t>(c.seed) * 0x51ED27ULL + 17);
-    const int whole = static_cast<int>(std::floor(c.particle_density_per_m3));
-    const double frac = c.particle_density_per_m3 - whole;
-    for (int gz = z0; gz <= z1; ++gz) {
-      for (int gy = y0; gy <= y1; ++gy) {
-        for (int gx = x0; gx <= x1; ++gx) {
-          std::uint64_t hc = mix64(pseed ^ mix64(static_cast<std::uint64_t>(static_cast<std::int64_t>(gx)) * 73856093ULL ^
-                                                 static_cast<std::uint64_t>(static_cast<std::int64_t>(gy)) * 19349663ULL ^
-                                                 static_cast<std::uint64_t>(static_cast<std::int64_t>(gz)) * 83492791ULL));
-          const int n = whole + (unit01(hc) < frac ? 1 : 0);
-          for (int m = 0; m < n; ++m) {
-            const std::uint64_t h1 = mix64(hc + 3 * m + 1), h2 = mix64(hc + 3 * m + 2), h3 = mix64(hc + 3 * m + 3);
-            const double phase = 2.0 * kPi * unit01(h3);
-            double px = unit01(h1) + 0.05 * std::sin(0.5 * time_s + phase);
-            double py = unit01(h2) + 0.05 * std::cos(0.4 * time_s + phase);
-            double pz = unit01(h3 * 0x9E3779B97F4A7C15ULL) - c.particle_sink_mps * time_s;
-            px -= std::floor(px);
-            py -= std::floor(py);
-            pz -= std::floor(pz);
-            const Eigen::Vector3d p(gx + px, gy + py, gz + pz);
-            if (p.z() > surface_z) continue;
-            const Eigen::Vector3d b = Rt * (p - cam);
-            const double dist = b.norm();
-            if (b.x() < 0.05 || dist > reach) continue;
-            const double u = cx - f * b.y() / b.x(), v = cy - f * b.z() / b.x();
-            const double sigma = std::max(0.6, f * c.particle_radius_m / b.x());
-            const int rad = static_cast<int>(std::ceil(2.5 * sigma));
-            if (u < -rad || v < -rad || u > w + rad || v > h + rad) continue;
-            const double depth_below = std::max(0.0, surface_z - p.z());
-            std::array<float, 3> ip{};
-            for (int ch = 0; ch < 3; ++ch) {
-              const double J = c.particle_albedo * c.illumination * std::exp(-eta[ch] * depth_below);
-              const double t = std::exp(-eta[ch] * dist);
-              ip[ch] = static_cast<float>(flicker * J * t + A[ch] * (1.0 - t));
-            }
-            const int ui = static_cast<int>(std::floor(u)), vi = static_cast<int>(std::floor(v));
-            for (int yy = std::max(0, vi - rad); yy <= std::min(h - 1, vi + rad); ++yy) {
-              for (int xx = std::max(0, ui - rad); xx <= std::min(w - 1, ui + rad); ++xx) {
-                if (out.range_m.at<float>(yy, xx) < dist) continue;  // behind a surface
-                const double du = xx + 0.5 - u, dv = yy + 0.5 - v;
-                const float a = static_cast<float>(std::exp(-(du * du + dv * dv) / (2.0 * sigma * sigma)));
-                if (a < 0.02f) continue;
-                cv::Vec3f& q = radiance.at<cv::Vec3f>(yy, xx);
-                for (int ch = 0; ch < 3; ++ch) q[ch] = q[ch] * (1.0f - a) + ip[ch] * a;
-              }
-            }
-          }
+// ---- drawing: marine snow and the sensor -----------------------------------------------------------------
+
+// One particle at world point p, distance dist (body frame b): a Gaussian blob of its Eq. 4 intensity,
+// hidden behind nearer surfaces.
+void splat_particle(const View& view, const Lighting& l, const UnderwaterSimConfig& c, const Eigen::Vector3d& p,
+                    const Eigen::Vector3d& b, double dist, const cv::Mat& range_m, cv::Mat& radiance) {
+  double u, v;
+  view.project(b, &u, &v);
+  const double sigma = std::max(0.6, view.f * c.particle_radius_m / b.x());
+  const int rad = static_cast<int>(std::ceil(2.5 * sigma));
+  if (u < -rad || v < -rad || u > view.w + rad || v > view.h + rad) return;
+  const double depth_below = std::max(0.0, l.surface_z - p.z());
+  std::array<float, 3> ip{};
+  for (int ch = 0; ch < 3; ++ch) {
+    const double J = c.particle_albedo * c.illumination * std::exp(-l.eta[ch] * depth_below);
+    const double t = std::exp(-l.eta[ch] * dist);
+    ip[ch] = static_cast<float>(l.flicker * J * t + l.A[ch] * (1.0 - t));
+  }
+  const int ui = static_cast<int>(std::floor(u)), vi = static_cast<int>(std::floor(v));
+  for (int yy = std::max(0, vi - rad); yy <= std::min(view.h - 1, vi + rad); ++yy) {
+    for (int xx = std::max(0, ui - rad); xx <= std::min(view.w - 1, ui + rad); ++xx) {
+      if (range_m.at<float>(yy, xx) < dist) continue;  // behind a surface
+      const double du = xx + 0.5 - u, dv = yy + 0.5 - v;
+      const float a = static_cast<float>(std::exp(-(du * du + dv * dv) / (2.0 * sigma * sigma)));
+      if (a < 0.02f) continue;
+      cv::Vec3f& q = radiance.at<cv::Vec3f>(yy, xx);
+      for (int ch = 0; ch < 3; ++ch) q[ch] = q[ch] * (1.0f - a) + ip[ch] * a;
+    }
+  }
+}
+
+// Marine snow: particles in 1 m world cells around the camera, drifting and sinking, seeded per cell.
+void draw_marine_snow(const View& view, const Lighting& l, const UnderwaterSimConfig& c, double time_s,
+                      const cv::Mat& range_m, cv::Mat& radiance) {
+  const Eigen::Vector3d& cam = view.cam;
+  const double reach = c.particle_max_range_m;
+  const int x0 = static_cast<int>(std::floor(cam.x() - reach)), x1 = static_cast<int>(std::floor(cam.x() + reach));
+  const int y0 = static_cast<int>(std::floor(cam.y() - reach)), y1 = static_cast<int>(std::floor(cam.y() + reach));
+  const int z0 = static_cast<int>(std::floor(cam.z() - reach)), z1 = static_cast<int>(std::floor(cam.z() + reach));
+  const std::uint64_t pseed = mix64(static_cast<std::uint64_t>(c.seed) * 0x51ED27ULL + 17);
+  const int whole = static_cast<int>(std::floor(c.particle_density_per_m3));
+  const double frac = c.particle_density_per_m3 - whole;
+  for (int gz = z0; gz <= z1; ++gz) {
+    for (int gy = y0; gy <= y1; ++gy) {
+      for (int gx = x0; gx <= x1; ++gx) {
+        std::uint64_t hc = mix64(pseed ^ mix64(static_cast<std::uint64_t>(static_cast<std::int64_t>(gx)) * 73856093ULL ^
+                                               static_cast<std::uint64_t>(static_cast<std::int64_t>(gy)) * 19349663ULL ^
+                                               static_cast<std::uint64_t>(static_cast<std::int64_t>(gz)) * 83492791ULL));
+        const int n = whole + (unit01(hc) < frac ? 1 : 0);
+        for (int m = 0; m < n; ++m) {
+          const std::uint64_t h1 = mix64(hc + 3 * m + 1), h2 = mix64(hc + 3 * m + 2), h3 = mix64(hc + 3 * m + 3);
+          const double phase = 2.0 * kPi * unit01(h3);
+          double px = unit01(h1) + 0.05 * std::sin(0.5 * time_s + phase);
+          double py = unit01(h2) + 0.05 * std::cos(0.4 * time_s + phase);
+          double pz = unit01(h3 * 0x9E3779B97F4A7C15ULL) - c.particle_sink_mps * time_s;
+          px -= std::floor(px);
+          py -= std::floor(py);
+          pz -= std::floor(pz);
+          const Eigen::Vector3d p(gx + px, gy + py, gz + pz);
+          if (p.z() > l.surface_z) continue;
+          const Eigen::Vector3d b = view.Rt * (p - cam);
+          const double dist = b.norm();
+          if (b.x() < 0.05 || dist > reach) continue;
+          splat_particle(view, l, c, p, b, dist, range_m, radiance);
         }
       }
     }
   }
+}
 
-  // 4. Sensor noise and 8-bit quantisation.
-  out.bgr.create(h, w, CV_8UC3);
+// Additive sensor noise (seeded per frame and pixel) and 8-bit quantisation.
+cv::Mat quantise(const cv::Mat& radiance, const UnderwaterSimConfig& c, int index) {
+  const int w = radiance.cols, h = radiance.rows;
+  cv::Mat bgr(h, w, CV_8UC3);
   const float sigma = static_cast<float>(c.noise_sigma_dn);
   const std::uint64_t nseed = mix64(mix64(static_cast<std::uint64_t>(c.seed)) ^ static_cast<std::uint64_t>(index));
   cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
     for (int v = rows.start; v < rows.end; ++v) {
       const cv::Vec3f* rad_row = radiance.ptr<cv::Vec3f>(v);
-      cv::Vec3b* dst = out.bgr.ptr<cv::Vec3b>(v);
+      cv::Vec3b* dst = bgr.ptr<cv::Vec3b>(v);
       for (int u = 0; u < w; ++u) {
         const std::uint64_t bits = sigma > 0.0f ? mix64(nseed + static_cast<std::uint64_t>(v) * w + u) : 0;
         for (int ch = 0; ch < 3; ++ch) {
@@ -360,6 +422,33 @@ UnderwaterFrame UnderwaterRenderer::render(const UnderwaterWorld& world, const C
       }
     }
   });
+  return bgr;
+}
+
+}  // namespace
+
+UnderwaterFrame UnderwaterRenderer::render(const UnderwaterWorld& world, const CameraPose& pose, int index,
+                                           double time_s) const {
+  const UnderwaterSimConfig& c = config_;
+  const Eigen::Matrix3d R = pose.rotation();
+  const View view{R, R.transpose(), pose.position_m, focal_px_, 0.5 * c.width_px, 0.5 * c.height_px, c.width_px,
+                  c.height_px};
+  const Lighting lighting = frame_lighting(c, time_s, world.surface_z_m());
+
+  UnderwaterFrame out;
+  out.index = index;
+  out.time_s = time_s;
+  out.pose = pose;
+  out.range_m.create(c.height_px, c.width_px, CV_32F);
+  out.free_mask.create(c.height_px, c.width_px, CV_8U);
+  cv::Mat radiance(c.height_px, c.width_px, CV_32FC3);  // linear intensity in [0, 1+] per channel B, G, R
+
+  // 1. Scene: per screen tile, the primitives it can see. 2. Tracing: a ray per pixel and Eq. 4.
+  const TileLists tiles = cull_to_tiles(world, view, c.max_range_m);
+  trace_pixels(world, view, tiles, lighting, c, time_s, out, radiance);
+  // 3. Drawing: marine snow over the traced image, then the sensor's noise and quantisation.
+  if (c.particles && c.particle_density_per_m3 > 0.0) draw_marine_snow(view, lighting, c, time_s, out.range_m, radiance);
+  out.bgr = quantise(radiance, c, index);
   return out;
 }
 
