@@ -37,203 +37,252 @@ AssignmentResult empty_result(int rows, int cols) {
   return r;
 }
 
-/// Square start of Jonker & Volgenant (1987): column reduction, reduction transfer and two rounds of
-/// augmenting row reduction. Leaves every assigned row on a column of minimal c_ij - v_j, and sets
-/// u_i to that minimum for every row, so all reduced costs are >= 0 and 0 on the partial matching.
-void jonker_volgenant_start(const std::vector<double>& c, int n, std::vector<double>& u, std::vector<double>& v,
-                            std::vector<int>& col4row, std::vector<int>& row4col) {
-  const auto at = [&](int i, int j) { return c[static_cast<std::size_t>(i) * n + j]; };
-  const auto sz = [](int k) { return static_cast<std::size_t>(k); };
+// A dense linear assignment problem in progress: row-major costs c (n x m, n <= m, all finite), the dual
+// potentials u (rows) and v (columns), and the partial matching.
+struct DenseLap {
+  const std::vector<double>& c;
+  int n, m;
+  std::vector<double> u, v;
+  std::vector<int> col4row, row4col;
+
+  DenseLap(const std::vector<double>& costs, int rows, int cols)
+      : c(costs),
+        n(rows),
+        m(cols),
+        u(static_cast<std::size_t>(rows), 0.0),
+        v(static_cast<std::size_t>(cols), 0.0),
+        col4row(static_cast<std::size_t>(rows), -1),
+        row4col(static_cast<std::size_t>(cols), -1) {}
+  double at(int i, int j) const { return c[static_cast<std::size_t>(i) * m + j]; }
+};
+
+inline std::size_t sz(int k) { return static_cast<std::size_t>(k); }
+
+// Jonker & Volgenant's column reduction: v_j = column minimum; its row takes the column (keeping the
+// smallest v on collisions). Returns per row the number of columns whose minimum it holds.
+std::vector<int> column_reduction(DenseLap& p) {
+  const int n = p.n;
   std::vector<int> matches(sz(n), 0);
-  // Column reduction: v_j = column minimum; its row takes the column (keeping the smallest v on collisions).
   for (int j = n - 1; j >= 0; --j) {
     int imin = 0;
-    double vmin = at(0, j);
+    double vmin = p.at(0, j);
     for (int i = 1; i < n; ++i) {
-      if (at(i, j) < vmin) {
-        vmin = at(i, j);
+      if (p.at(i, j) < vmin) {
+        vmin = p.at(i, j);
         imin = i;
       }
     }
-    v[sz(j)] = vmin;
+    p.v[sz(j)] = vmin;
     if (++matches[sz(imin)] == 1) {
-      col4row[sz(imin)] = j;
-      row4col[sz(j)] = imin;
-    } else if (v[sz(j)] < v[sz(col4row[sz(imin)])]) {
-      const int j1 = col4row[sz(imin)];
-      col4row[sz(imin)] = j;
-      row4col[sz(j)] = imin;
-      row4col[sz(j1)] = -1;
+      p.col4row[sz(imin)] = j;
+      p.row4col[sz(j)] = imin;
+    } else if (p.v[sz(j)] < p.v[sz(p.col4row[sz(imin)])]) {
+      const int j1 = p.col4row[sz(imin)];
+      p.col4row[sz(imin)] = j;
+      p.row4col[sz(j)] = imin;
+      p.row4col[sz(j1)] = -1;
     } else {
-      row4col[sz(j)] = -1;
+      p.row4col[sz(j)] = -1;
     }
   }
-  // Reduction transfer for rows that got exactly one column; collect the free rows.
+  return matches;
+}
+
+// Reduction transfer for rows that got exactly one column; returns the rows that got none.
+std::vector<int> reduction_transfer(DenseLap& p, const std::vector<int>& matches) {
   std::vector<int> free_rows;
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < p.n; ++i) {
     if (matches[sz(i)] == 0) {
       free_rows.push_back(i);
     } else if (matches[sz(i)] == 1) {
-      const int j1 = col4row[sz(i)];
+      const int j1 = p.col4row[sz(i)];
       double mn = std::numeric_limits<double>::infinity();
-      for (int j = 0; j < n; ++j) {
-        if (j != j1) mn = std::min(mn, at(i, j) - v[sz(j)]);
+      for (int j = 0; j < p.n; ++j) {
+        if (j != j1) mn = std::min(mn, p.at(i, j) - p.v[sz(j)]);
       }
-      if (std::isfinite(mn)) v[sz(j1)] -= mn;
+      if (std::isfinite(mn)) p.v[sz(j1)] -= mn;
     }
   }
-  // Augmenting row reduction, twice.
-  for (int round = 0; round < 2 && n > 1; ++round) {
-    std::size_t k = 0;
-    const std::size_t previous = free_rows.size();
-    std::vector<int> next_free;
-    while (k < previous) {
-      const int i = free_rows[k++];
-      double umin = at(i, 0) - v[0];
-      double usubmin = std::numeric_limits<double>::infinity();
-      int j1 = 0;
-      int j2 = -1;
-      for (int j = 1; j < n; ++j) {
-        const double h = at(i, j) - v[sz(j)];
-        if (h < usubmin) {
-          if (h >= umin) {
-            usubmin = h;
-            j2 = j;
-          } else {
-            usubmin = umin;
-            umin = h;
-            j2 = j1;
-            j1 = j;
-          }
-        }
-      }
-      int i0 = row4col[sz(j1)];
-      const bool strictly = umin < usubmin;
-      if (strictly) {
-        v[sz(j1)] -= usubmin - umin;
-      } else if (i0 >= 0) {
-        j1 = j2;
-        i0 = row4col[sz(j2)];
-      }
-      if (col4row[sz(i)] >= 0) row4col[sz(col4row[sz(i)])] = -1;  // (free rows own no column)
-      col4row[sz(i)] = j1;
-      row4col[sz(j1)] = i;
-      if (i0 >= 0) {
-        col4row[sz(i0)] = -1;
-        if (strictly) {
-          free_rows[--k] = i0;  // continue the augmenting path with the displaced row
+  return free_rows;
+}
+
+// One round of augmenting row reduction over the free rows; returns the rows left free.
+std::vector<int> augmenting_row_reduction(DenseLap& p, std::vector<int> free_rows) {
+  std::size_t k = 0;
+  const std::size_t previous = free_rows.size();
+  std::vector<int> next_free;
+  while (k < previous) {
+    const int i = free_rows[k++];
+    // The smallest and second smallest reduced cost of row i, and their columns.
+    double umin = p.at(i, 0) - p.v[0];
+    double usubmin = std::numeric_limits<double>::infinity();
+    int j1 = 0;
+    int j2 = -1;
+    for (int j = 1; j < p.n; ++j) {
+      const double h = p.at(i, j) - p.v[sz(j)];
+      if (h < usubmin) {
+        if (h >= umin) {
+          usubmin = h;
+          j2 = j;
         } else {
-          next_free.push_back(i0);
+          usubmin = umin;
+          umin = h;
+          j2 = j1;
+          j1 = j;
         }
       }
     }
-    free_rows = std::move(next_free);
+    int i0 = p.row4col[sz(j1)];
+    const bool strictly = umin < usubmin;
+    if (strictly) {
+      p.v[sz(j1)] -= usubmin - umin;
+    } else if (i0 >= 0) {
+      j1 = j2;
+      i0 = p.row4col[sz(j2)];
+    }
+    if (p.col4row[sz(i)] >= 0) p.row4col[sz(p.col4row[sz(i)])] = -1;  // (free rows own no column)
+    p.col4row[sz(i)] = j1;
+    p.row4col[sz(j1)] = i;
+    if (i0 >= 0) {
+      p.col4row[sz(i0)] = -1;
+      if (strictly) {
+        free_rows[--k] = i0;  // continue the augmenting path with the displaced row
+      } else {
+        next_free.push_back(i0);
+      }
+    }
   }
+  return next_free;
+}
+
+/// Square start of Jonker & Volgenant (1987): column reduction, reduction transfer and two rounds of
+/// augmenting row reduction. Leaves every assigned row on a column of minimal c_ij - v_j, and sets
+/// u_i to that minimum for every row, so all reduced costs are >= 0 and 0 on the partial matching.
+void jonker_volgenant_start(DenseLap& p) {
+  const int n = p.n;
+  std::vector<int> free_rows = reduction_transfer(p, column_reduction(p));
+  for (int round = 0; round < 2 && n > 1; ++round) free_rows = augmenting_row_reduction(p, std::move(free_rows));
   // Row potentials: the minimum reduced cost of each row (that of its column when assigned).
   for (int i = 0; i < n; ++i) {
-    if (col4row[sz(i)] >= 0) {
-      u[sz(i)] = at(i, col4row[sz(i)]) - v[sz(col4row[sz(i)])];
+    if (p.col4row[sz(i)] >= 0) {
+      p.u[sz(i)] = p.at(i, p.col4row[sz(i)]) - p.v[sz(p.col4row[sz(i)])];
     } else {
       double mn = std::numeric_limits<double>::infinity();
-      for (int j = 0; j < n; ++j) mn = std::min(mn, at(i, j) - v[sz(j)]);
-      u[sz(i)] = mn;
+      for (int j = 0; j < n; ++j) mn = std::min(mn, p.at(i, j) - p.v[sz(j)]);
+      p.u[sz(i)] = mn;
     }
+  }
+}
+
+// Rectangular start: u_i = row minimum, v = 0 keeps every reduced cost >= 0 (and v <= 0, which the
+// rectangular dual needs for the columns left unassigned); rows whose minimum column is still free take
+// it (reduced cost 0, consistent with complementary slackness).
+void rectangular_start(DenseLap& p) {
+  for (int i = 0; i < p.n; ++i) {
+    const double* row = &p.c[sz(i) * sz(p.m)];
+    int best = 0;
+    for (int j = 1; j < p.m; ++j) {
+      if (row[j] < row[best]) best = j;
+    }
+    p.u[sz(i)] = row[best];
+    if (p.row4col[sz(best)] < 0) {
+      p.row4col[sz(best)] = i;
+      p.col4row[sz(i)] = best;
+    }
+  }
+}
+
+// Scratch of the shortest augmenting path search, kept across rows.
+struct PathSearch {
+  std::vector<double> dist;
+  std::vector<int> path, remaining;
+  std::vector<char> scanned_row, scanned_col;
+  double min_val = 0.0;
+
+  PathSearch(int n, int m)
+      : dist(sz(m)), path(sz(m)), remaining(sz(m)), scanned_row(sz(n)), scanned_col(sz(m)) {}
+};
+
+// Dijkstra over the reduced costs from the free row `cur` to the nearest free column, which it returns;
+// s.dist, s.path, the scanned sets and s.min_val (the path's length) describe the search.
+int shortest_augmenting_path(const DenseLap& p, int cur, PathSearch& s) {
+  const double inf = std::numeric_limits<double>::infinity();
+  std::fill(s.dist.begin(), s.dist.end(), inf);
+  std::fill(s.scanned_row.begin(), s.scanned_row.end(), 0);
+  std::fill(s.scanned_col.begin(), s.scanned_col.end(), 0);
+  std::iota(s.remaining.begin(), s.remaining.end(), 0);
+  int n_remaining = p.m;
+  s.min_val = 0.0;
+  int i = cur;
+  int sink = -1;
+  while (sink < 0) {
+    s.scanned_row[sz(i)] = 1;
+    const double* row = &p.c[sz(i) * sz(p.m)];
+    const double ui = p.u[sz(i)];
+    int best_index = -1;
+    double lowest = inf;
+    for (int k = 0; k < n_remaining; ++k) {
+      const int j = s.remaining[sz(k)];
+      const double r = s.min_val + row[j] - ui - p.v[sz(j)];
+      if (r < s.dist[sz(j)]) {
+        s.path[sz(j)] = i;
+        s.dist[sz(j)] = r;
+      }
+      const double dj = s.dist[sz(j)];
+      if (dj < lowest || (dj == lowest && p.row4col[sz(j)] < 0)) {
+        lowest = dj;
+        best_index = k;
+      }
+    }
+    // All entries are finite and n <= m, so a free column is always reachable.
+    s.min_val = lowest;
+    const int j = s.remaining[sz(best_index)];
+    if (p.row4col[sz(j)] < 0) {
+      sink = j;
+    } else {
+      i = p.row4col[sz(j)];
+    }
+    s.scanned_col[sz(j)] = 1;
+    s.remaining[sz(best_index)] = s.remaining[sz(--n_remaining)];
+  }
+  return sink;
+}
+
+// Dual update (reduced costs stay >= 0 and become 0 on the new matching), then the augmentation along the
+// path from `sink` back to `cur`.
+void augment(DenseLap& p, int cur, int sink, const PathSearch& s) {
+  p.u[sz(cur)] += s.min_val;
+  for (int r = 0; r < p.n; ++r) {
+    if (s.scanned_row[sz(r)] && r != cur) p.u[sz(r)] += s.min_val - s.dist[sz(p.col4row[sz(r)])];
+  }
+  for (int j = 0; j < p.m; ++j) {
+    if (s.scanned_col[sz(j)]) p.v[sz(j)] -= s.min_val - s.dist[sz(j)];
+  }
+  int j = sink;
+  while (true) {
+    const int r = s.path[sz(j)];
+    p.row4col[sz(j)] = r;
+    std::swap(p.col4row[sz(r)], j);
+    if (r == cur) break;
   }
 }
 
 /// Dense rectangular problem with n <= m, all entries finite, row-major `c`. Returns the column of
 /// each row (every row is assigned). Shortest augmenting paths with Dijkstra over the reduced costs.
 std::vector<int> solve_dense(const std::vector<double>& c, int n, int m) {
-  const double inf = std::numeric_limits<double>::infinity();
-  std::vector<double> u(static_cast<std::size_t>(n), 0.0), v(static_cast<std::size_t>(m), 0.0);
-  std::vector<int> col4row(static_cast<std::size_t>(n), -1), row4col(static_cast<std::size_t>(m), -1);
-
+  DenseLap p(c, n, m);
   if (n == m) {
-    jonker_volgenant_start(c, n, u, v, col4row, row4col);
+    jonker_volgenant_start(p);
   } else {
-    // Rectangular: u_i = row minimum, v = 0 keeps every reduced cost >= 0 (and v <= 0, which the
-    // rectangular dual needs for the columns left unassigned); rows whose minimum column is still
-    // free take it (reduced cost 0, consistent with complementary slackness).
-    for (int i = 0; i < n; ++i) {
-      const double* row = &c[static_cast<std::size_t>(i) * m];
-      int best = 0;
-      for (int j = 1; j < m; ++j) {
-        if (row[j] < row[best]) best = j;
-      }
-      u[static_cast<std::size_t>(i)] = row[best];
-      if (row4col[static_cast<std::size_t>(best)] < 0) {
-        row4col[static_cast<std::size_t>(best)] = i;
-        col4row[static_cast<std::size_t>(i)] = best;
-      }
-    }
+    rectangular_start(p);
   }
-
-  std::vector<double> dist(static_cast<std::size_t>(m));
-  std::vector<int> path(static_cast<std::size_t>(m));
-  std::vector<int> remaining(static_cast<std::size_t>(m));
-  std::vector<char> scanned_row(static_cast<std::size_t>(n));
-  std::vector<char> scanned_col(static_cast<std::size_t>(m));
-
+  PathSearch search(n, m);
   for (int cur = 0; cur < n; ++cur) {
-    if (col4row[static_cast<std::size_t>(cur)] >= 0) continue;
-    std::fill(dist.begin(), dist.end(), inf);
-    std::fill(scanned_row.begin(), scanned_row.end(), 0);
-    std::fill(scanned_col.begin(), scanned_col.end(), 0);
-    std::iota(remaining.begin(), remaining.end(), 0);
-    int n_remaining = m;
-    double min_val = 0.0;
-    int i = cur;
-    int sink = -1;
-    while (sink < 0) {
-      scanned_row[static_cast<std::size_t>(i)] = 1;
-      const double* row = &c[static_cast<std::size_t>(i) * m];
-      const double ui = u[static_cast<std::size_t>(i)];
-      int best_index = -1;
-      double lowest = inf;
-      for (int k = 0; k < n_remaining; ++k) {
-        const int j = remaining[static_cast<std::size_t>(k)];
-        const double r = min_val + row[j] - ui - v[static_cast<std::size_t>(j)];
-        if (r < dist[static_cast<std::size_t>(j)]) {
-          path[static_cast<std::size_t>(j)] = i;
-          dist[static_cast<std::size_t>(j)] = r;
-        }
-        const double dj = dist[static_cast<std::size_t>(j)];
-        if (dj < lowest || (dj == lowest && row4col[static_cast<std::size_t>(j)] < 0)) {
-          lowest = dj;
-          best_index = k;
-        }
-      }
-      // All entries are finite and n <= m, so a free column is always reachable.
-      min_val = lowest;
-      const int j = remaining[static_cast<std::size_t>(best_index)];
-      if (row4col[static_cast<std::size_t>(j)] < 0) {
-        sink = j;
-      } else {
-        i = row4col[static_cast<std::size_t>(j)];
-      }
-      scanned_col[static_cast<std::size_t>(j)] = 1;
-      remaining[static_cast<std::size_t>(best_index)] = remaining[static_cast<std::size_t>(--n_remaining)];
-    }
-    // Dual update keeps reduced costs >= 0 and 0 on the (new) matching.
-    u[static_cast<std::size_t>(cur)] += min_val;
-    for (int r = 0; r < n; ++r) {
-      if (scanned_row[static_cast<std::size_t>(r)] && r != cur) {
-        u[static_cast<std::size_t>(r)] += min_val - dist[static_cast<std::size_t>(col4row[static_cast<std::size_t>(r)])];
-      }
-    }
-    for (int j = 0; j < m; ++j) {
-      if (scanned_col[static_cast<std::size_t>(j)]) v[static_cast<std::size_t>(j)] -= min_val - dist[static_cast<std::size_t>(j)];
-    }
-    // Augment along the path back to `cur`.
-    int j = sink;
-    while (true) {
-      const int r = path[static_cast<std::size_t>(j)];
-      row4col[static_cast<std::size_t>(j)] = r;
-      std::swap(col4row[static_cast<std::size_t>(r)], j);
-      if (r == cur) break;
-    }
+    if (p.col4row[sz(cur)] >= 0) continue;
+    const int sink = shortest_augmenting_path(p, cur, search);
+    augment(p, cur, sink, search);
   }
-  return col4row;
+  return p.col4row;
 }
 
 struct UnionFind {

@@ -162,43 +162,40 @@ void Tracker::rotate_objects(double angle_rad) {
   }
 }
 
-TrackerStepResult Tracker::step(const FrameInput& frame) {
-  TrackerStepResult out;
-  out.frame_index = frame_index_++;
-
-  // Check the input before touching any state.
-  const std::size_t n_det = frame.detections.size();
-  for (std::size_t k = 0; k < n_det; ++k) {
-    if (!frame.detections[k].centre_m.allFinite()) {
+void Tracker::check_detections(const std::vector<Detection>& detections) {
+  for (std::size_t k = 0; k < detections.size(); ++k) {
+    if (!detections[k].centre_m.allFinite()) {
       throw std::invalid_argument("Tracker::step: detection " + std::to_string(k) + " has a non-finite centre");
     }
   }
+}
 
-  // Time step for the prediction.
+double Tracker::advance_time(const std::optional<double>& timestamp_s) {
   double dt = config_.kalman.frame_dt_s;
-  if (frame.timestamp_s && last_timestamp_s_ && *frame.timestamp_s > *last_timestamp_s_) {
-    dt = *frame.timestamp_s - *last_timestamp_s_;
-  }
-  if (frame.timestamp_s) last_timestamp_s_ = frame.timestamp_s;
-  out.dt_s = dt;
+  if (timestamp_s && last_timestamp_s_ && *timestamp_s > *last_timestamp_s_) dt = *timestamp_s - *last_timestamp_s_;
+  if (timestamp_s) last_timestamp_s_ = timestamp_s;
+  return dt;
+}
 
-  // Ego-motion: express the previous frame's objects in the current camera frame.
-  if (frame.yaw_rad) {
-    if (config_.ego_motion.enabled && last_yaw_rad_) {
-      out.yaw_change_rad = wrap_angle(*frame.yaw_rad - *last_yaw_rad_);
-      rotate_objects(out.yaw_change_rad);
-    }
-    last_yaw_rad_ = frame.yaw_rad;
+double Tracker::compensate_ego_motion(const std::optional<double>& yaw_rad) {
+  if (!yaw_rad) return 0.0;
+  double change = 0.0;
+  if (config_.ego_motion.enabled && last_yaw_rad_) {
+    change = wrap_angle(*yaw_rad - *last_yaw_rad_);
+    rotate_objects(change);
   }
+  last_yaw_rad_ = yaw_rad;
+  return change;
+}
 
-  // Prediction (Kalman on) or last position (paper).
+void Tracker::predict(double dt_s) {
   for (auto* list : {&tracked_, &potential_}) {
     for (Object& o : *list) {
       Track& t = o.track;
       ++t.age_frames;
       t.detection_index = -1;
       if (o.kalman) {
-        o.kalman->predict(dt);
+        o.kalman->predict(dt_s);
         const Eigen::Vector2d xz = o.kalman->position_m();
         t.centre_m.x() = xz.x();
         t.centre_m.z() = xz.y();
@@ -207,64 +204,53 @@ TrackerStepResult Tracker::step(const FrameInput& frame) {
       }
     }
   }
+}
 
-  std::vector<Prepared> prepared(n_det);
-  for (std::size_t k = 0; k < n_det; ++k) {
-    prepared[k].detection = &frame.detections[k];
-    prepared[k].fingerprint = make_depth_fingerprint(frame.detections[k].point_depths_m, config_.fingerprint);
+std::vector<Tracker::Prepared> Tracker::prepare(const std::vector<Detection>& detections) const {
+  std::vector<Prepared> prepared(detections.size());
+  for (std::size_t k = 0; k < detections.size(); ++k) {
+    prepared[k].detection = &detections[k];
+    prepared[k].fingerprint = make_depth_fingerprint(detections[k].point_depths_m, config_.fingerprint);
     prepared[k].sqrt_bins = sqrt_of(prepared[k].fingerprint.bins);
   }
-  std::vector<char> used(n_det, 0);
-  std::vector<int> remaining(n_det);
-  for (std::size_t k = 0; k < n_det; ++k) remaining[k] = static_cast<int>(k);
-  auto unused = [&]() {
-    std::vector<int> r;
-    for (std::size_t k = 0; k < n_det; ++k) {
-      if (!used[k]) r.push_back(static_cast<int>(k));
-    }
-    return r;
-  };
+  return prepared;
+}
 
-  // 1. New detections are assigned to previously tracked objects.
-  std::vector<char> tracked_matched(tracked_.size(), 0);
-  {
-    const AssignmentResult a = solver_->solve(costs(tracked_, prepared, remaining));
-    for (std::size_t r = 0; r < tracked_.size(); ++r) {
-      const int col = a.col_for_row[r];
-      if (col < 0) continue;
-      const int det = remaining[static_cast<std::size_t>(col)];
-      assign_detection(tracked_[r], prepared[static_cast<std::size_t>(det)], det, true);
-      tracked_matched[r] = 1;
-      used[static_cast<std::size_t>(det)] = 1;
-      ++out.assigned_to_tracked;
-    }
+std::vector<char> Tracker::associate_and_update(std::vector<Object>& objects, const std::vector<Prepared>& detections,
+                                                std::vector<char>& used, int* assigned) const {
+  std::vector<int> remaining;
+  for (std::size_t k = 0; k < detections.size(); ++k) {
+    if (!used[k]) remaining.push_back(static_cast<int>(k));
   }
-
-  // 2. Remaining detections are assigned to potential objects; their counter is incremented.
-  std::vector<char> potential_matched(potential_.size(), 0);
-  remaining = unused();
-  {
-    const AssignmentResult a = solver_->solve(costs(potential_, prepared, remaining));
-    for (std::size_t r = 0; r < potential_.size(); ++r) {
-      const int col = a.col_for_row[r];
-      if (col < 0) continue;
-      const int det = remaining[static_cast<std::size_t>(col)];
-      assign_detection(potential_[r], prepared[static_cast<std::size_t>(det)], det, true);
-      potential_matched[r] = 1;
-      used[static_cast<std::size_t>(det)] = 1;
-      ++out.assigned_to_potential;
-    }
-  }
-
-  // 3. New potential objects are created from the remaining detections.
-  std::vector<Object> created;
-  for (int det : unused()) {
-    created.push_back(new_object(prepared[static_cast<std::size_t>(det)], det));
+  std::vector<char> matched(objects.size(), 0);
+  const AssignmentResult a = solver_->solve(costs(objects, detections, remaining));
+  for (std::size_t r = 0; r < objects.size(); ++r) {
+    const int col = a.col_for_row[r];
+    if (col < 0) continue;
+    const int det = remaining[static_cast<std::size_t>(col)];
+    assign_detection(objects[r], detections[static_cast<std::size_t>(det)], det, true);
+    matched[r] = 1;
     used[static_cast<std::size_t>(det)] = 1;
-    ++out.created_potential;
+    ++*assigned;
   }
+  return matched;
+}
 
-  // 4. Lost counter up for unassigned tracked objects (removed at drop_after); unmatched potentials removed.
+std::vector<Tracker::Object> Tracker::birth(const std::vector<Prepared>& detections, std::vector<char>& used,
+                                            int* created_count) {
+  std::vector<Object> created;
+  for (std::size_t k = 0; k < detections.size(); ++k) {
+    if (used[k]) continue;
+    created.push_back(new_object(detections[k], static_cast<int>(k)));
+    used[k] = 1;
+    ++*created_count;
+  }
+  return created;
+}
+
+void Tracker::retire(const std::vector<char>& tracked_matched, const std::vector<char>& potential_matched,
+                     std::vector<Object> created, TrackerStepResult& out) {
+  // Lost counter up for unassigned tracked objects; removed at drop_after.
   std::vector<Object> kept_tracked;
   for (std::size_t r = 0; r < tracked_.size(); ++r) {
     Object& o = tracked_[r];
@@ -278,6 +264,7 @@ TrackerStepResult Tracker::step(const FrameInput& frame) {
     }
     kept_tracked.push_back(std::move(o));
   }
+  // Unmatched potentials removed; matched and new ones promoted at promote_after hits.
   std::vector<Object> kept_potential;
   auto keep_or_promote = [&](Object&& o) {
     if (o.track.hits >= config_.promote_after) {
@@ -298,9 +285,10 @@ TrackerStepResult Tracker::step(const FrameInput& frame) {
   for (Object& o : created) keep_or_promote(std::move(o));
   tracked_ = std::move(kept_tracked);
   potential_ = std::move(kept_potential);
+}
 
-  // Report.
-  out.detection_track_ids.assign(n_det, -1);
+void Tracker::report(std::size_t detections, TrackerStepResult& out) const {
+  out.detection_track_ids.assign(detections, -1);
   for (auto* list : {&tracked_, &potential_}) {
     for (const Object& o : *list) {
       out.tracks.push_back(o.track);
@@ -310,6 +298,32 @@ TrackerStepResult Tracker::step(const FrameInput& frame) {
     }
   }
   std::sort(out.tracks.begin(), out.tracks.end(), [](const Track& a, const Track& b) { return a.id < b.id; });
+}
+
+TrackerStepResult Tracker::step(const FrameInput& frame) {
+  TrackerStepResult out;
+  out.frame_index = frame_index_++;
+  check_detections(frame.detections);  // before touching any state
+
+  // Predict: the time step, the previous objects moved into this camera frame (IMU yaw) and, with the
+  // Kalman filter, to where they should be now (else they stay at their last position, as in the paper).
+  out.dt_s = advance_time(frame.timestamp_s);
+  out.yaw_change_rad = compensate_ego_motion(frame.yaw_rad);
+  predict(out.dt_s);
+
+  const std::vector<Prepared> detections = prepare(frame.detections);
+  std::vector<char> used(detections.size(), 0);
+  // 1. Associate detections with tracked objects and update those.
+  const std::vector<char> tracked_matched = associate_and_update(tracked_, detections, used, &out.assigned_to_tracked);
+  // 2. Associate the remaining detections with potential objects (their hit counter goes up).
+  const std::vector<char> potential_matched =
+      associate_and_update(potential_, detections, used, &out.assigned_to_potential);
+  // 3. Birth: new potential objects from the detections still unassigned.
+  std::vector<Object> created = birth(detections, used, &out.created_potential);
+  // 4. Retire: lost counters up, dropped at drop_after; unmatched potentials removed; promotions.
+  retire(tracked_matched, potential_matched, std::move(created), out);
+
+  report(frame.detections.size(), out);
   return out;
 }
 

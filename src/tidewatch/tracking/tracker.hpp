@@ -104,6 +104,21 @@ class Tracker {
     std::vector<double> sqrt_bins;
   };
 
+  // The steps of step(), in order.
+  static void check_detections(const std::vector<Detection>& detections);
+  double advance_time(const std::optional<double>& timestamp_s);         ///< the Kalman time step
+  double compensate_ego_motion(const std::optional<double>& yaw_rad);   ///< the rotation applied
+  void predict(double dt_s);
+  std::vector<Prepared> prepare(const std::vector<Detection>& detections) const;
+  /// Optimal assignment of the unused detections to `objects`; assigned ones update their object and are
+  /// marked used. Returns per object whether it was matched; adds the matches to *assigned.
+  std::vector<char> associate_and_update(std::vector<Object>& objects, const std::vector<Prepared>& detections,
+                                         std::vector<char>& used, int* assigned) const;
+  std::vector<Object> birth(const std::vector<Prepared>& detections, std::vector<char>& used, int* created);
+  void retire(const std::vector<char>& tracked_matched, const std::vector<char>& potential_matched,
+              std::vector<Object> created, TrackerStepResult& out);
+  void report(std::size_t detections, TrackerStepResult& out) const;
+
   CostMatrix costs(const std::vector<Object>& objects, const std::vector<Prepared>& detections,
                    const std::vector<int>& detection_indices) const;
   void assign_detection(Object& object, const Prepared& detection, int detection_index, bool update_filter) const;
