@@ -93,85 +93,86 @@ MotMetrics mot_metrics(const std::vector<EvalFrame>& frames, const std::vector<F
   return m;
 }
 
-HotaMetrics hota_metrics(const std::vector<EvalFrame>& frames, const std::vector<FrameEvaluation>& evaluations) {
-  if (frames.size() != evaluations.size()) {
-    throw std::invalid_argument("hota_metrics: " + std::to_string(frames.size()) + " frames but " +
-                                std::to_string(evaluations.size()) + " evaluations");
-  }
-  // Per frame: the counted boxes' identity keys and their IoU matrix.
-  struct FrameData {
-    std::vector<long> gt, tr;
-    std::vector<double> iou;  // gt-major, gt.size() x tr.size()
-  };
-  IdentityKeys gt_keys, track_keys;
-  std::vector<FrameData> data(frames.size());
+namespace {
+
+// The counted boxes of one frame: identity keys and their IoU matrix.
+struct HotaFrame {
+  std::vector<long> gt, tr;
+  std::vector<double> iou;  // gt-major, gt.size() x tr.size()
+};
+
+// Every frame's counted boxes, and per identity and identity pair the sequence-level counts HOTA needs.
+struct HotaSequence {
+  std::vector<HotaFrame> frames;
   std::map<long, double> gt_count, tr_count;          // identity -> boxes
   std::map<std::pair<long, long>, double> potential;  // (gt, tr) -> summed per-frame soft IoU
-  for (std::size_t f = 0; f < frames.size(); ++f) {
-    const EvalFrame& frame = frames[f];
-    const FrameEvaluation& e = evaluations[f];
-    if (e.gt_counted.size() != frame.ground_truth.size() || e.reported_counted.size() != frame.reported.size()) {
-      throw std::invalid_argument("hota_metrics: evaluation " + std::to_string(f) + " does not belong to its frame");
-    }
-    FrameData& d = data[f];
-    std::vector<const cv::Rect2d*> gb, tb;
-    for (std::size_t g = 0; g < frame.ground_truth.size(); ++g) {
-      const long key = gt_keys.key(frame.ground_truth[g].id);  // unknown ids: one identity per box
-      if (!e.gt_counted[g]) continue;
-      d.gt.push_back(key);
-      gb.push_back(&frame.ground_truth[g].box_px);
-    }
-    for (std::size_t r = 0; r < frame.reported.size(); ++r) {
-      const long key = track_keys.key(frame.reported[r].track_id);
-      if (!e.reported_counted[r]) continue;
-      d.tr.push_back(key);
-      tb.push_back(&frame.reported[r].box_px);
-    }
-    const std::size_t ng = d.gt.size(), nt = d.tr.size();
-    d.iou.assign(ng * nt, 0.0);
-    std::vector<double> row_sum(ng, 0.0), col_sum(nt, 0.0);
-    for (std::size_t g = 0; g < ng; ++g) {
-      for (std::size_t t = 0; t < nt; ++t) {
-        const double v = box_iou(*gb[g], *tb[t]);
-        d.iou[g * nt + t] = v;
-        row_sum[g] += v;
-        col_sum[t] += v;
-      }
-    }
-    for (long k : d.gt) gt_count[k] += 1.0;
-    for (long k : d.tr) tr_count[k] += 1.0;
-    for (std::size_t g = 0; g < ng; ++g) {
-      for (std::size_t t = 0; t < nt; ++t) {
-        const double v = d.iou[g * nt + t];
-        if (v > 0.0) potential[{d.gt[g], d.tr[t]}] += v / (row_sum[g] + col_sum[t] - v);
-      }
-    }
-  }
 
-  HotaMetrics h;
-  double total_gt = 0.0, total_tr = 0.0;
-  for (const auto& [k, c] : gt_count) total_gt += c;
-  for (const auto& [k, c] : tr_count) total_tr += c;
-  if (total_gt + total_tr == 0.0) return h;
-
-  const auto alignment = [&](long g, long t) {
+  // Alignment of two identities: the soft IoU shared over their total presence.
+  double alignment(long g, long t) const {
     const auto it = potential.find({g, t});
     if (it == potential.end()) return 0.0;
-    return it->second / (gt_count[g] + tr_count[t] - it->second);
-  };
+    return it->second / (gt_count.at(g) + tr_count.at(t) - it->second);
+  }
+};
+
+// One frame's counted boxes, their IoU matrix and their share of the identity counts.
+HotaFrame collect_hota_frame(const EvalFrame& frame, const FrameEvaluation& e, IdentityKeys& gt_keys,
+                             IdentityKeys& track_keys, HotaSequence& seq) {
+  HotaFrame d;
+  std::vector<const cv::Rect2d*> gb, tb;
+  for (std::size_t g = 0; g < frame.ground_truth.size(); ++g) {
+    const long key = gt_keys.key(frame.ground_truth[g].id);  // unknown ids: one identity per box
+    if (!e.gt_counted[g]) continue;
+    d.gt.push_back(key);
+    gb.push_back(&frame.ground_truth[g].box_px);
+  }
+  for (std::size_t r = 0; r < frame.reported.size(); ++r) {
+    const long key = track_keys.key(frame.reported[r].track_id);
+    if (!e.reported_counted[r]) continue;
+    d.tr.push_back(key);
+    tb.push_back(&frame.reported[r].box_px);
+  }
+  const std::size_t ng = d.gt.size(), nt = d.tr.size();
+  d.iou.assign(ng * nt, 0.0);
+  std::vector<double> row_sum(ng, 0.0), col_sum(nt, 0.0);
+  for (std::size_t g = 0; g < ng; ++g) {
+    for (std::size_t t = 0; t < nt; ++t) {
+      const double v = box_iou(*gb[g], *tb[t]);
+      d.iou[g * nt + t] = v;
+      row_sum[g] += v;
+      col_sum[t] += v;
+    }
+  }
+  for (long k : d.gt) seq.gt_count[k] += 1.0;
+  for (long k : d.tr) seq.tr_count[k] += 1.0;
+  for (std::size_t g = 0; g < ng; ++g) {
+    for (std::size_t t = 0; t < nt; ++t) {
+      const double v = d.iou[g * nt + t];
+      if (v > 0.0) seq.potential[{d.gt[g], d.tr[t]}] += v / (row_sum[g] + col_sum[t] - v);
+    }
+  }
+  return d;
+}
+
+// Per localisation threshold alpha: true positives, their summed IoU and the matched identity pairs.
+struct HotaMatches {
+  std::array<double, HotaMetrics::kAlphas> tp{}, loc{};
+  std::array<std::map<std::pair<long, long>, double>, HotaMetrics::kAlphas> pairs;
+};
+
+// Per frame the largest total of alignment x IoU (every pair allowed, as TrackEval's linear_sum_assignment);
+// pairs that do not overlap score 0 and never count, whatever alpha.
+HotaMatches match_hota(const HotaSequence& seq) {
   constexpr int kA = HotaMetrics::kAlphas;
-  std::array<double, kA> tp{}, loc{};
-  std::array<std::map<std::pair<long, long>, double>, kA> matches;
-  for (const FrameData& d : data) {
+  HotaMatches m;
+  for (const HotaFrame& d : seq.frames) {
     const int ng = static_cast<int>(d.gt.size()), nt = static_cast<int>(d.tr.size());
     if (ng == 0 || nt == 0) continue;
-    // The largest total of alignment x IoU (every pair allowed, as TrackEval's linear_sum_assignment);
-    // pairs that do not overlap score 0 and never count below, whatever alpha.
     tracking::CostMatrix c(ng, nt, 0.0);
     for (int g = 0; g < ng; ++g) {
       for (int t = 0; t < nt; ++t) {
         const double v = d.iou[static_cast<std::size_t>(g * nt + t)];
-        if (v > 0.0) c(g, t) = -alignment(d.gt[static_cast<std::size_t>(g)], d.tr[static_cast<std::size_t>(t)]) * v;
+        if (v > 0.0) c(g, t) = -seq.alignment(d.gt[static_cast<std::size_t>(g)], d.tr[static_cast<std::size_t>(t)]) * v;
       }
     }
     const tracking::AssignmentResult a = tracking::HungarianSolver().solve(c);
@@ -182,28 +183,56 @@ HotaMetrics hota_metrics(const std::vector<EvalFrame>& frames, const std::vector
       for (int k = 0; k < kA; ++k) {
         const double alpha = 0.05 * (k + 1);
         if (v < alpha - 1e-12) break;  // alphas rise: no larger one can match either
-        tp[k] += 1.0;
-        loc[k] += v;
-        matches[k][{d.gt[static_cast<std::size_t>(g)], d.tr[static_cast<std::size_t>(t)]}] += 1.0;
+        m.tp[k] += 1.0;
+        m.loc[k] += v;
+        m.pairs[k][{d.gt[static_cast<std::size_t>(g)], d.tr[static_cast<std::size_t>(t)]}] += 1.0;
       }
     }
   }
+  return m;
+}
+
+}  // namespace
+
+HotaMetrics hota_metrics(const std::vector<EvalFrame>& frames, const std::vector<FrameEvaluation>& evaluations) {
+  if (frames.size() != evaluations.size()) {
+    throw std::invalid_argument("hota_metrics: " + std::to_string(frames.size()) + " frames but " +
+                                std::to_string(evaluations.size()) + " evaluations");
+  }
+  IdentityKeys gt_keys, track_keys;
+  HotaSequence seq;
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    const FrameEvaluation& e = evaluations[f];
+    if (e.gt_counted.size() != frames[f].ground_truth.size() || e.reported_counted.size() != frames[f].reported.size()) {
+      throw std::invalid_argument("hota_metrics: evaluation " + std::to_string(f) + " does not belong to its frame");
+    }
+    seq.frames.push_back(collect_hota_frame(frames[f], e, gt_keys, track_keys, seq));
+  }
+
+  HotaMetrics h;
+  double total_gt = 0.0, total_tr = 0.0;
+  for (const auto& [k, c] : seq.gt_count) total_gt += c;
+  for (const auto& [k, c] : seq.tr_count) total_tr += c;
+  if (total_gt + total_tr == 0.0) return h;
+
+  constexpr int kA = HotaMetrics::kAlphas;
+  const HotaMatches m = match_hota(seq);
   double hota_sum = 0.0, det_sum = 0.0, ass_sum = 0.0, loc_sum = 0.0;
   int loc_alphas = 0;
   for (int k = 0; k < kA; ++k) {
-    const double fn = total_gt - tp[k], fp = total_tr - tp[k];
-    const double det_a = tp[k] / (tp[k] + fn + fp);
+    const double fn = total_gt - m.tp[k], fp = total_tr - m.tp[k];
+    const double det_a = m.tp[k] / (m.tp[k] + fn + fp);
     double ass_a = 0.0;
-    for (const auto& [pair, n] : matches[k]) {
-      ass_a += n * n / (gt_count[pair.first] + tr_count[pair.second] - n);
+    for (const auto& [pair, n] : m.pairs[k]) {
+      ass_a += n * n / (seq.gt_count.at(pair.first) + seq.tr_count.at(pair.second) - n);
     }
-    ass_a = tp[k] > 0.0 ? ass_a / tp[k] : 0.0;
+    ass_a = m.tp[k] > 0.0 ? ass_a / m.tp[k] : 0.0;
     h.hota_at[static_cast<std::size_t>(k)] = std::sqrt(det_a * ass_a);
     hota_sum += h.hota_at[static_cast<std::size_t>(k)];
     det_sum += det_a;
     ass_sum += ass_a;
-    if (tp[k] > 0.0) {
-      loc_sum += loc[k] / tp[k];
+    if (m.tp[k] > 0.0) {
+      loc_sum += m.loc[k] / m.tp[k];
       ++loc_alphas;
     }
   }

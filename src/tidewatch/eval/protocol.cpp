@@ -163,24 +163,14 @@ void check_box(const cv::Rect2d& b, const char* what, std::size_t index) {
   }
 }
 
-}  // namespace
+double area(const cv::Rect2d& b) { return b.width * b.height; }
 
-FrameEvaluation evaluate_frame(const EvalFrame& frame, const EvalOptions& options, const BoxDepthFn& depth) {
-  options.validate();
-  const std::size_t n_gt = frame.ground_truth.size();
-  const std::size_t n_rep = frame.reported.size();
-  for (std::size_t i = 0; i < n_gt; ++i) check_box(frame.ground_truth[i].box_px, "ground-truth", i);
-  for (std::size_t i = 0; i < n_rep; ++i) check_box(frame.reported[i].box_px, "reported", i);
-  const bool use_sea_edge = options.sea_edge_rules && !frame.sea_edge_px.empty();
-
-  FrameEvaluation out;
-  out.gt_counted.assign(n_gt, 0);
-  out.reported_counted.assign(n_rep, 0);
-  const auto area = [](const cv::Rect2d& b) { return b.width * b.height; };
-
-  // Ground truth taking part: large enough, within range, fully below the sea edge (MODD2).
-  std::vector<char> gt_ignored(n_gt, 0);  // ignored (may absorb reports), as opposed to counted
-  for (std::size_t g = 0; g < n_gt; ++g) {
+// Ground truth taking part: large enough, within range, fully below the sea edge (MODD2). Sets
+// out.gt_counted and the counters; returns per box whether it is ignored (and so may absorb reports).
+std::vector<char> select_ground_truth(const EvalFrame& frame, const EvalOptions& options, const BoxDepthFn& depth,
+                                      bool use_sea_edge, FrameEvaluation& out) {
+  std::vector<char> gt_ignored(frame.ground_truth.size(), 0);
+  for (std::size_t g = 0; g < frame.ground_truth.size(); ++g) {
     const GroundTruthBox& gt = frame.ground_truth[g];
     bool counted = !gt.ignore && area(gt.box_px) >= options.min_box_area_px2;
     if (counted && options.max_distance_m > 0.0) {
@@ -200,9 +190,15 @@ FrameEvaluation evaluate_frame(const EvalFrame& frame, const EvalOptions& option
       ++out.ground_truth_ignored;
     }
   }
+  return gt_ignored;
+}
 
-  // Reported boxes: drop small ones and ones mostly inside a larger kept one; ignore ones above the sea edge.
-  std::vector<std::size_t> order(n_rep);
+// Reported boxes that may match: small ones and ones mostly inside a larger kept one are dropped, ones
+// mostly above the sea edge (MODD2) ignored. Returns per box whether it is a match candidate.
+std::vector<char> select_reported(const EvalFrame& frame, const EvalOptions& options, bool use_sea_edge,
+                                  FrameEvaluation& out) {
+  const std::size_t n_rep = frame.reported.size();
+  std::vector<std::size_t> order(n_rep);  // largest first
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     return area(frame.reported[a].box_px) > area(frame.reported[b].box_px);
@@ -231,84 +227,78 @@ FrameEvaluation evaluate_frame(const EvalFrame& frame, const EvalOptions& option
     }
     candidate[r] = 1;
   }
+  return candidate;
+}
 
-  // One-to-one matching of counted ground truth and candidate reports with IoU >= min_iou.
-  std::vector<int> gt_rows, rep_cols;
-  for (std::size_t g = 0; g < n_gt; ++g) {
-    if (out.gt_counted[g]) gt_rows.push_back(static_cast<int>(g));
-  }
-  for (std::size_t r = 0; r < n_rep; ++r) {
-    if (candidate[r]) rep_cols.push_back(static_cast<int>(r));
-  }
-  std::vector<int> rep_matched_gt(n_rep, -1);
-  std::vector<char> gt_matched(n_gt, 0);
-  auto add_match = [&](int g, int r, double iou) {
-    out.match_gt.push_back(g);
-    out.match_reported.push_back(r);
-    out.match_iou.push_back(iou);
-    rep_matched_gt[static_cast<std::size_t>(r)] = g;
-    gt_matched[static_cast<std::size_t>(g)] = 1;
-  };
-  if (options.matcher == "optimal") {
-    tracking::CostMatrix c(static_cast<int>(gt_rows.size()), static_cast<int>(rep_cols.size()));
-    for (std::size_t a = 0; a < gt_rows.size(); ++a) {
-      for (std::size_t b = 0; b < rep_cols.size(); ++b) {
-        const double iou = box_iou(frame.ground_truth[static_cast<std::size_t>(gt_rows[a])].box_px,
-                                   frame.reported[static_cast<std::size_t>(rep_cols[b])].box_px);
-        if (iou >= options.min_iou) c(static_cast<int>(a), static_cast<int>(b)) = 1.0 - iou;
-      }
-    }
-    const tracking::AssignmentResult res = tracking::HungarianSolver().solve(c);
-    for (std::size_t a = 0; a < gt_rows.size(); ++a) {
-      const int b = res.col_for_row[a];
-      if (b < 0) continue;
-      const int g = gt_rows[a];
-      const int r = rep_cols[static_cast<std::size_t>(b)];
-      add_match(g, r, box_iou(frame.ground_truth[static_cast<std::size_t>(g)].box_px,
-                              frame.reported[static_cast<std::size_t>(r)].box_px));
-    }
-  } else {
-    std::vector<std::tuple<double, int, int>> pairs;
-    for (int g : gt_rows) {
-      for (int r : rep_cols) {
-        const double iou = box_iou(frame.ground_truth[static_cast<std::size_t>(g)].box_px,
-                                   frame.reported[static_cast<std::size_t>(r)].box_px);
-        if (iou >= options.min_iou) pairs.emplace_back(-iou, g, r);
-      }
-    }
-    std::sort(pairs.begin(), pairs.end());
-    for (const auto& [neg_iou, g, r] : pairs) {
-      if (gt_matched[static_cast<std::size_t>(g)] || rep_matched_gt[static_cast<std::size_t>(r)] >= 0) continue;
-      add_match(g, r, -neg_iou);
-    }
-  }
-  // Keep the matches in ground-truth order for stable output.
-  {
-    std::vector<std::size_t> idx(out.match_gt.size());
-    std::iota(idx.begin(), idx.end(), 0);
-    std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return out.match_gt[a] < out.match_gt[b]; });
-    std::vector<int> mg, mr;
-    std::vector<double> mi;
-    for (std::size_t i : idx) {
-      mg.push_back(out.match_gt[i]);
-      mr.push_back(out.match_reported[i]);
-      mi.push_back(out.match_iou[i]);
-    }
-    out.match_gt = std::move(mg);
-    out.match_reported = std::move(mr);
-    out.match_iou = std::move(mi);
-  }
-  out.tp = static_cast<int>(out.match_gt.size());
+struct Match {
+  int gt;
+  int reported;
+  double iou;
+};
 
+double iou_of(const EvalFrame& frame, int g, int r) {
+  return box_iou(frame.ground_truth[static_cast<std::size_t>(g)].box_px,
+                 frame.reported[static_cast<std::size_t>(r)].box_px);
+}
+
+// Most matches with IoU >= min_iou, then the largest total IoU (Hungarian on 1 - IoU).
+std::vector<Match> match_optimal(const EvalFrame& frame, const std::vector<int>& gt_rows,
+                                 const std::vector<int>& rep_cols, double min_iou) {
+  tracking::CostMatrix c(static_cast<int>(gt_rows.size()), static_cast<int>(rep_cols.size()));
+  for (std::size_t a = 0; a < gt_rows.size(); ++a) {
+    for (std::size_t b = 0; b < rep_cols.size(); ++b) {
+      const double iou = iou_of(frame, gt_rows[a], rep_cols[b]);
+      if (iou >= min_iou) c(static_cast<int>(a), static_cast<int>(b)) = 1.0 - iou;
+    }
+  }
+  const tracking::AssignmentResult res = tracking::HungarianSolver().solve(c);
+  std::vector<Match> matches;
+  for (std::size_t a = 0; a < gt_rows.size(); ++a) {
+    const int b = res.col_for_row[a];
+    if (b < 0) continue;
+    const int g = gt_rows[a];
+    const int r = rep_cols[static_cast<std::size_t>(b)];
+    matches.push_back({g, r, iou_of(frame, g, r)});
+  }
+  return matches;
+}
+
+// Pairs with IoU >= min_iou taken by decreasing IoU, each box at most once.
+std::vector<Match> match_greedy(const EvalFrame& frame, const std::vector<int>& gt_rows,
+                                const std::vector<int>& rep_cols, double min_iou) {
+  std::vector<std::tuple<double, int, int>> pairs;
+  for (int g : gt_rows) {
+    for (int r : rep_cols) {
+      const double iou = iou_of(frame, g, r);
+      if (iou >= min_iou) pairs.emplace_back(-iou, g, r);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<char> gt_used(frame.ground_truth.size(), 0), rep_used(frame.reported.size(), 0);
+  std::vector<Match> matches;
+  for (const auto& [neg_iou, g, r] : pairs) {
+    if (gt_used[static_cast<std::size_t>(g)] || rep_used[static_cast<std::size_t>(r)]) continue;
+    gt_used[static_cast<std::size_t>(g)] = 1;
+    rep_used[static_cast<std::size_t>(r)] = 1;
+    matches.push_back({g, r, -neg_iou});
+  }
+  return matches;
+}
+
+// Unmatched candidate reports: ignored when they overlap (IoU >= min_iou) ignored ground truth or, with
+// duplicate_not_false_positive, already matched ground truth; false positives otherwise.
+void classify_unmatched_reports(const EvalFrame& frame, const EvalOptions& options, const std::vector<int>& rep_cols,
+                                const std::vector<char>& gt_ignored, const std::vector<char>& gt_matched,
+                                const std::vector<char>& rep_matched, FrameEvaluation& out) {
   for (int r : rep_cols) {
     const auto ru = static_cast<std::size_t>(r);
-    if (rep_matched_gt[ru] >= 0) {
+    if (rep_matched[ru]) {
       out.reported_counted[ru] = 1;
       continue;
     }
     const cv::Rect2d& b = frame.reported[ru].box_px;
     bool ignore = false;
-    for (std::size_t g = 0; g < n_gt && !ignore; ++g) {
+    for (std::size_t g = 0; g < frame.ground_truth.size() && !ignore; ++g) {
       const double iou = box_iou(b, frame.ground_truth[g].box_px);
       if (iou < options.min_iou) continue;
       if (options.ignored_ground_truth_absorbs && gt_ignored[g]) ignore = true;
@@ -321,6 +311,49 @@ FrameEvaluation evaluate_frame(const EvalFrame& frame, const EvalOptions& option
       out.false_positives.push_back(r);
     }
   }
+}
+
+std::vector<int> indices_of(const std::vector<char>& flags) {
+  std::vector<int> out;
+  for (std::size_t i = 0; i < flags.size(); ++i) {
+    if (flags[i]) out.push_back(static_cast<int>(i));
+  }
+  return out;
+}
+
+}  // namespace
+
+FrameEvaluation evaluate_frame(const EvalFrame& frame, const EvalOptions& options, const BoxDepthFn& depth) {
+  options.validate();
+  const std::size_t n_gt = frame.ground_truth.size();
+  const std::size_t n_rep = frame.reported.size();
+  for (std::size_t i = 0; i < n_gt; ++i) check_box(frame.ground_truth[i].box_px, "ground-truth", i);
+  for (std::size_t i = 0; i < n_rep; ++i) check_box(frame.reported[i].box_px, "reported", i);
+  const bool use_sea_edge = options.sea_edge_rules && !frame.sea_edge_px.empty();
+
+  FrameEvaluation out;
+  out.gt_counted.assign(n_gt, 0);
+  out.reported_counted.assign(n_rep, 0);
+  const std::vector<char> gt_ignored = select_ground_truth(frame, options, depth, use_sea_edge, out);
+  const std::vector<char> candidate = select_reported(frame, options, use_sea_edge, out);
+
+  // One-to-one matching of counted ground truth and candidate reports with IoU >= min_iou, in
+  // ground-truth order for stable output.
+  const std::vector<int> gt_rows = indices_of(out.gt_counted), rep_cols = indices_of(candidate);
+  std::vector<Match> matches = options.matcher == "optimal" ? match_optimal(frame, gt_rows, rep_cols, options.min_iou)
+                                                            : match_greedy(frame, gt_rows, rep_cols, options.min_iou);
+  std::sort(matches.begin(), matches.end(), [](const Match& a, const Match& b) { return a.gt < b.gt; });
+  std::vector<char> gt_matched(n_gt, 0), rep_matched(n_rep, 0);
+  for (const Match& m : matches) {
+    out.match_gt.push_back(m.gt);
+    out.match_reported.push_back(m.reported);
+    out.match_iou.push_back(m.iou);
+    gt_matched[static_cast<std::size_t>(m.gt)] = 1;
+    rep_matched[static_cast<std::size_t>(m.reported)] = 1;
+  }
+  out.tp = static_cast<int>(matches.size());
+
+  classify_unmatched_reports(frame, options, rep_cols, gt_ignored, gt_matched, rep_matched, out);
   for (int g : gt_rows) {
     if (!gt_matched[static_cast<std::size_t>(g)]) out.false_negatives.push_back(g);
   }
