@@ -55,27 +55,28 @@ cv::Mat slic_image_bgr(const cv::Mat& bgr, const SuperpixelConfig& config) {
   return out;
 }
 
-PrototypeFit fit_prototypes(const std::vector<cv::Vec3d>& points, int k, int max_iterations, std::uint32_t seed) {
-  if (points.empty()) throw std::invalid_argument("fit_prototypes: no points");
-  if (k < 1) throw std::invalid_argument("fit_prototypes: k = " + std::to_string(k) + ", expected >= 1");
-  // Fewer distinct points than k: as many centres as distinct points.
+namespace {
+
+int distinct_count(const std::vector<cv::Vec3d>& points) {
   std::vector<cv::Vec3d> distinct = points;
   std::sort(distinct.begin(), distinct.end(), [](const cv::Vec3d& a, const cv::Vec3d& b) {
     return std::lexicographical_compare(a.val, a.val + 3, b.val, b.val + 3);
   });
   distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
-  k = std::min<int>(k, static_cast<int>(distinct.size()));
+  return static_cast<int>(distinct.size());
+}
 
-  // k-means++ seeding.
-  std::mt19937 rng(seed);
-  PrototypeFit fit;
+// k-means++ seeding: each further centre drawn with probability proportional to its squared distance from
+// the nearest centre so far (never a duplicate of one).
+std::vector<cv::Vec3d> kmeans_plus_plus(const std::vector<cv::Vec3d>& points, int k, std::mt19937& rng) {
+  std::vector<cv::Vec3d> centres;
   std::uniform_int_distribution<std::size_t> first(0, points.size() - 1);
-  fit.centres.push_back(points[first(rng)]);
+  centres.push_back(points[first(rng)]);
   std::vector<double> d2(points.size());
-  while (static_cast<int>(fit.centres.size()) < k) {
+  while (static_cast<int>(centres.size()) < k) {
     double total = 0.0;
     for (std::size_t i = 0; i < points.size(); ++i) {
-      nearest(fit.centres, points[i], &d2[i]);
+      nearest(centres, points[i], &d2[i]);
       total += d2[i];
     }
     std::size_t pick = 0;
@@ -87,10 +88,50 @@ PrototypeFit fit_prototypes(const std::vector<cv::Vec3d>& points, int k, int max
       }
       while (d2[pick] == 0.0) pick = (pick + 1) % points.size();  // never a duplicate centre
     }
-    fit.centres.push_back(points[pick]);
+    centres.push_back(points[pick]);
   }
+  return centres;
+}
 
-  // Lloyd iterations.
+// Each centre moved to the mean of its points; an empty cluster's centre becomes the point farthest from
+// its own centre.
+void update_centres(const std::vector<cv::Vec3d>& points, PrototypeFit& fit) {
+  std::vector<cv::Vec3d> sum(fit.centres.size(), cv::Vec3d(0, 0, 0));
+  std::vector<long> n(fit.centres.size(), 0);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    sum[static_cast<std::size_t>(fit.assignment[i])] += points[i];
+    ++n[static_cast<std::size_t>(fit.assignment[i])];
+  }
+  for (std::size_t c = 0; c < fit.centres.size(); ++c) {
+    if (n[c] > 0) {
+      fit.centres[c] = sum[c] * (1.0 / static_cast<double>(n[c]));
+      continue;
+    }
+    std::size_t far = 0;
+    double far_d = -1.0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const double d = ssd(points[i], fit.centres[static_cast<std::size_t>(fit.assignment[i])]);
+      if (d > far_d) {
+        far_d = d;
+        far = i;
+      }
+    }
+    fit.centres[c] = points[far];
+  }
+}
+
+}  // namespace
+
+PrototypeFit fit_prototypes(const std::vector<cv::Vec3d>& points, int k, int max_iterations, std::uint32_t seed) {
+  if (points.empty()) throw std::invalid_argument("fit_prototypes: no points");
+  if (k < 1) throw std::invalid_argument("fit_prototypes: k = " + std::to_string(k) + ", expected >= 1");
+  // Fewer distinct points than k: as many centres as distinct points.
+  k = std::min<int>(k, distinct_count(points));
+  std::mt19937 rng(seed);
+  PrototypeFit fit;
+  fit.centres = kmeans_plus_plus(points, k, rng);
+
+  // Lloyd iterations until no assignment changes.
   fit.assignment.assign(points.size(), -1);
   for (fit.iterations = 0; fit.iterations < max_iterations; ++fit.iterations) {
     bool changed = false;
@@ -105,29 +146,7 @@ PrototypeFit fit_prototypes(const std::vector<cv::Vec3d>& points, int k, int max
       fit.converged = true;
       break;
     }
-    std::vector<cv::Vec3d> sum(fit.centres.size(), cv::Vec3d(0, 0, 0));
-    std::vector<long> n(fit.centres.size(), 0);
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      sum[static_cast<std::size_t>(fit.assignment[i])] += points[i];
-      ++n[static_cast<std::size_t>(fit.assignment[i])];
-    }
-    for (std::size_t c = 0; c < fit.centres.size(); ++c) {
-      if (n[c] > 0) {
-        fit.centres[c] = sum[c] * (1.0 / static_cast<double>(n[c]));
-        continue;
-      }
-      // Empty cluster: the point farthest from its own centre becomes this centre.
-      std::size_t far = 0;
-      double far_d = -1.0;
-      for (std::size_t i = 0; i < points.size(); ++i) {
-        const double d = ssd(points[i], fit.centres[static_cast<std::size_t>(fit.assignment[i])]);
-        if (d > far_d) {
-          far_d = d;
-          far = i;
-        }
-      }
-      fit.centres[c] = points[far];
-    }
+    update_centres(points, fit);
   }
   fit.inertia = 0.0;
   for (std::size_t i = 0; i < points.size(); ++i) {
