@@ -14,8 +14,9 @@
 #include <set>
 
 #include "cli.hpp"
-#include "output_files.hpp"
 #include "inputs.hpp"
+#include "interrupt.hpp"
+#include "output_files.hpp"
 #include "tidewatch/baseline/config.hpp"
 #include "tidewatch/baseline/detector.hpp"
 #include "tidewatch/baseline/draw.hpp"
@@ -119,10 +120,23 @@ void check_output_file(const std::string& path, bool overwrite) {
   }
 }
 
-int run_train(const LabelledInputs& in, const std::string& output, bool overwrite) {
-  const auto config = load_baseline_config(in.config);
-  check_output_file(output, overwrite);
-  const auto samples = load_labelled(in);
+struct TrainOptions {
+  LabelledInputs in;
+  std::string output;
+  bool overwrite = false;
+};
+
+struct EvalOptions {
+  LabelledInputs in;
+  std::string model;
+  std::string draw;
+  bool overwrite = false;
+};
+
+int run_train(const TrainOptions& o) {
+  const auto config = load_baseline_config(o.in.config);
+  check_output_file(o.output, o.overwrite);
+  const auto samples = load_labelled(o.in);
   baseline::TrainingResult result;
   try {
     result = baseline::train_water_model(samples, config);
@@ -130,90 +144,101 @@ int run_train(const LabelledInputs& in, const std::string& output, bool overwrit
     throw UserError(kExitInput, e.what());
   }
   try {
-    baseline::save_model(result.model, output);
+    write_file_atomic(o.output, baseline::model_to_yaml(result.model));
   } catch (const baseline::ModelError& e) {
-    throw UserError(kExitOutput, e.what());
+    throw UserError(kExitOutput, o.output + ": " + e.what());
+  } catch (const cv::Exception& e) {
+    throw UserError(kExitOutput, o.output + ": cannot write: " + e.err);
   }
   const auto& t = result.model.training;
   std::printf("trained on %d images (%s masks, paired by %s): %d free, %d obstacle, %d mixed superpixels\n", t.images,
-              in.mask_kind.c_str(), in.pair.c_str(), t.free_examples, t.obstacle_examples, t.ignored_examples);
+              o.in.mask_kind.c_str(), o.in.pair.c_str(), t.free_examples, t.obstacle_examples, t.ignored_examples);
   std::printf("%zu water prototypes, SSD threshold %.3f; on the training superpixels: free %.3f, obstacle %.3f, "
               "balanced accuracy %.3f\n",
               result.model.prototypes.size(), result.model.ssd_threshold, t.true_free_rate, t.true_obstacle_rate,
               t.balanced_accuracy);
-  std::printf("wrote %s\n", output.c_str());
+  std::printf("wrote %s\n", o.output.c_str());
   return kExitOk;
 }
 
-int run_eval(const LabelledInputs& in, const std::string& model_path, const std::string& draw_dir, bool overwrite) {
-  const auto config = load_baseline_config(in.config);
+// Sums of the per-image scores of `baseline eval`.
+struct EvalTotals {
+  int images = 0, safe = 0, none = 0;
+  double balanced_accuracy = 0.0, sum_ms = 0.0, sum_ms2 = 0.0;
+
+  void add(const baseline::FrameScore& score, double ms) {
+    ++images;
+    safe += score.safe_escape ? 1 : 0;
+    none += score.escape_found ? 0 : 1;
+    balanced_accuracy += score.balanced_accuracy;
+    sum_ms += ms;
+    sum_ms2 += ms * ms;
+  }
+  void print(std::size_t of, bool interrupted) const {
+    const double n = static_cast<double>(images);
+    const double mean = n > 0 ? sum_ms / n : 0.0;
+    const double sd = n > 0 ? std::sqrt(std::max(0.0, sum_ms2 / n - mean * mean)) : 0.0;
+    const std::string note =
+        interrupted ? " (interrupted after " + std::to_string(images) + " of " + std::to_string(of) + " images)" : "";
+    std::printf("\n%d images: safe escape %d/%d (%.0f %%), no escape %d/%d, mean pixel balanced accuracy %.3f, "
+                "%.1f +- %.1f ms per frame%s\n",
+                images, safe, images, n > 0 ? 100.0 * safe / n : 0.0, none, images, n > 0 ? balanced_accuracy / n : 0.0,
+                mean, sd, note.c_str());
+  }
+};
+
+int run_eval(const EvalOptions& o) {
+  const auto config = load_baseline_config(o.in.config);
   baseline::WaterModel model;
   try {
-    model = baseline::load_model(model_path);
+    model = baseline::load_model(o.model);
   } catch (const baseline::ModelError& e) {
     throw UserError(kExitInput, e.what());
   }
-  const auto samples = load_labelled(in);
-  if (!draw_dir.empty()) prepare_output_dir(draw_dir, overwrite);
+  const auto samples = load_labelled(o.in);
+  if (!o.draw.empty()) prepare_output_dir(o.draw, o.overwrite);
+  install_interrupt_handlers();
   const baseline::SuperpixelDetector detector(config, model);
   std::printf("| image | truth free %% | said free %% | pixel balanced accuracy | escape | safe | ms |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
-  int safe = 0, none = 0;
-  double ba = 0.0, sum_ms = 0.0, sum_ms2 = 0.0;
+  EvalTotals totals;
   for (const auto& s : samples) {
+    if (interrupt_requested()) break;
     const baseline::SuperpixelFrameResult r = detector.process(s.bgr);
     const baseline::FrameScore score = baseline::score_frame(r.frame, s.free_mask);
     const double ms = r.frame.total_ms();
     std::printf("| %s | %.1f | %.1f | %.3f | %s | %s | %.1f |\n", fs::path(s.name).filename().string().c_str(),
                 100.0 * score.free_share_truth, 100.0 * score.free_share_said, score.balanced_accuracy,
                 score.escape_found ? "found" : "upward", score.safe_escape ? "yes" : "no", ms);
-    safe += score.safe_escape ? 1 : 0;
-    none += score.escape_found ? 0 : 1;
-    ba += score.balanced_accuracy;
-    sum_ms += ms;
-    sum_ms2 += ms * ms;
-    if (!draw_dir.empty()) {
-      const fs::path out = fs::path(draw_dir) / (fs::path(s.name).stem().string() + ".png");
-      if (!cv::imwrite(out.string(), baseline::draw_superpixel_result(s.bgr, r))) {
-        throw UserError(kExitOutput, out.string() + ": cannot write");
-      }
+    std::fflush(stdout);
+    totals.add(score, ms);
+    if (!o.draw.empty()) {
+      const fs::path out = fs::path(o.draw) / (fs::path(s.name).stem().string() + ".png");
+      write_image_atomic(out.string(), baseline::draw_superpixel_result(s.bgr, r));
     }
   }
-  const double n = static_cast<double>(samples.size());
-  const double mean = sum_ms / n;
-  const double sd = std::sqrt(std::max(0.0, sum_ms2 / n - mean * mean));
-  std::printf("\n%zu images: safe escape %d/%zu (%.0f %%), no escape %d/%zu, mean pixel balanced accuracy %.3f, "
-              "%.1f +- %.1f ms per frame\n",
-              samples.size(), safe, samples.size(), 100.0 * safe / n, none, samples.size(), ba / n, mean, sd);
-  return kExitOk;
+  totals.print(samples.size(), interrupt_requested());
+  return interrupt_requested() ? interrupted_exit_code() : kExitOk;
 }
 
 const bool kRegistered = register_command([](CLI::App& app) {
   auto* group = app.add_subcommand("baseline", "the superpixel baseline of paper 000 ([12], Rodriguez-Teiles et al.)");
   group->require_subcommand(1);
-  struct Opts {
-    LabelledInputs train_in;
-    std::string output;
-    bool train_overwrite = false;
-    LabelledInputs eval_in;
-    std::string model;
-    std::string draw;
-    bool eval_overwrite = false;
-  };
-  auto opts = std::make_shared<Opts>();
+  auto train_options = std::make_shared<TrainOptions>();
   auto* train = group->add_subcommand("train", "learn the water colour model from images and free-space masks");
-  opts->train_in.add_to(*train, "training");
-  train->add_option("-o,--output", opts->output, "model file to write (YAML)")->required();
-  train->add_flag("--overwrite", opts->train_overwrite, "replace an existing model file");
+  train_options->in.add_to(*train, "training");
+  train->add_option("-o,--output", train_options->output, "model file to write (YAML)")->required();
+  train->add_flag("--overwrite", train_options->overwrite, "replace an existing model file");
+  auto eval_options = std::make_shared<EvalOptions>();
   auto* eval = group->add_subcommand("eval", "run a model on labelled images: safe-escape share, accuracy, time");
-  opts->eval_in.add_to(*eval, "test");
-  eval->add_option("-m,--model", opts->model, "model file from `tidewatch baseline train`")->required();
-  eval->add_option("--draw", opts->draw, "write a picture per image (superpixels, classes, escape) to this directory");
-  eval->add_flag("--overwrite", opts->eval_overwrite, "allow a non-empty --draw directory");
+  eval_options->in.add_to(*eval, "test");
+  eval->add_option("-m,--model", eval_options->model, "model file from `tidewatch baseline train`")->required();
+  eval->add_option("--draw", eval_options->draw, "write a picture per image (superpixels, classes, escape) to this directory");
+  eval->add_flag("--overwrite", eval_options->overwrite, "allow a non-empty --draw directory");
 
-  return [opts, train, eval]() -> int {
-    if (train->parsed()) return run_train(opts->train_in, opts->output, opts->train_overwrite);
-    if (eval->parsed()) return run_eval(opts->eval_in, opts->model, opts->draw, opts->eval_overwrite);
+  return [train_options, eval_options, train, eval]() -> int {
+    if (train->parsed()) return run_train(*train_options);
+    if (eval->parsed()) return run_eval(*eval_options);
     throw UserError(kExitUsage, "baseline: expected a subcommand (train or eval)");
   };
 });

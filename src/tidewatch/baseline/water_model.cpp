@@ -64,40 +64,49 @@ void WaterModel::validate(const std::string& where) const {
   }
 }
 
-void save_model(const WaterModel& model, const std::string& path) {
-  model.validate("model to save as '" + path + "'");
+std::string model_to_yaml(const WaterModel& model) {
+  model.validate("model to save");
   cv::Mat centres(static_cast<int>(model.prototypes.size()), 3, CV_64F);
   for (int k = 0; k < centres.rows; ++k) {
     for (int i = 0; i < 3; ++i) centres.at<double>(k, i) = model.prototypes[static_cast<std::size_t>(k)][i];
   }
+  cv::FileStorage fs("model.yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  fs << "kind" << kWaterModelKind;
+  fs << "version" << kWaterModelVersion;
+  fs << "feature" << "lab_mean";
+  fs << "lightness_weight" << model.lightness_weight;
+  fs << "ssd_threshold" << model.ssd_threshold;
+  fs << "prototypes" << centres;
+  const TrainingSummary& t = model.training;
+  fs << "training" << "{";
+  fs << "images" << t.images << "free_examples" << t.free_examples << "obstacle_examples" << t.obstacle_examples
+     << "ignored_examples" << t.ignored_examples << "true_free_rate" << t.true_free_rate << "true_obstacle_rate"
+     << t.true_obstacle_rate << "balanced_accuracy" << t.balanced_accuracy << "slic_algorithm"
+     << (t.slic_algorithm.empty() ? std::string("unknown") : t.slic_algorithm) << "region_size_px"
+     << t.region_size_px << "slic_scale" << t.slic_scale << "width_px" << t.width_px << "height_px" << t.height_px;
+  fs << "}";
+  fs << kEndMarker << 1;
+  return fs.releaseAndGetString();
+}
+
+void save_model(const WaterModel& model, const std::string& path) {
+  model.validate("model to save as '" + path + "'");
   std::error_code ec;
   const std::filesystem::path parent = std::filesystem::path(path).parent_path();
   if (!parent.empty() && !std::filesystem::is_directory(parent, ec)) {
     fail(path, "directory '" + parent.string() + "' does not exist");
   }
+  std::string text;
   try {
-    cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
-    if (!fs.isOpened()) fail(path, "cannot open for writing");
-    fs << "kind" << kWaterModelKind;
-    fs << "version" << kWaterModelVersion;
-    fs << "feature" << "lab_mean";
-    fs << "lightness_weight" << model.lightness_weight;
-    fs << "ssd_threshold" << model.ssd_threshold;
-    fs << "prototypes" << centres;
-    const TrainingSummary& t = model.training;
-    fs << "training" << "{";
-    fs << "images" << t.images << "free_examples" << t.free_examples << "obstacle_examples" << t.obstacle_examples
-       << "ignored_examples" << t.ignored_examples << "true_free_rate" << t.true_free_rate << "true_obstacle_rate"
-       << t.true_obstacle_rate << "balanced_accuracy" << t.balanced_accuracy << "slic_algorithm"
-       << (t.slic_algorithm.empty() ? std::string("unknown") : t.slic_algorithm) << "region_size_px"
-       << t.region_size_px << "slic_scale" << t.slic_scale << "width_px" << t.width_px << "height_px" << t.height_px;
-    fs << "}";
-    fs << kEndMarker << 1;
-    fs.release();
+    text = model_to_yaml(model);
   } catch (const cv::Exception& e) {
     fail(path, std::string("cannot write: ") + e.err);
   }
-  if (!std::filesystem::is_regular_file(path, ec)) fail(path, "was not written");
+  std::ofstream out(path, std::ios::binary);
+  if (!out) fail(path, "cannot open for writing");
+  out << text;
+  out.close();
+  if (!out) fail(path, "cannot write (disk full?)");
 }
 
 WaterModel load_model(const std::string& path) {

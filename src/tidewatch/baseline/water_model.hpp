@@ -50,6 +50,8 @@ struct WaterModel {
   void validate(const std::string& where) const;
 };
 
+/// The model file's text (OpenCV FileStorage YAML); throws ModelError for an invalid model.
+std::string model_to_yaml(const WaterModel& model);
 /// Writes the model; throws ModelError naming the path if it cannot be written.
 void save_model(const WaterModel& model, const std::string& path);
 /// Reads a model written by save_model. Throws ModelError naming the path and what was expected for a
