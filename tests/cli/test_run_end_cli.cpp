@@ -18,13 +18,18 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "support/cli_process.hpp"
 #include "support/cli_run.hpp"
 #include "tidewatch/link/mavlink.hpp"
 #include "tidewatch/link/udp.hpp"
 
 namespace {
 namespace fs = std::filesystem;
+using tidewatch::testing::count_lines;
 using tidewatch::testing::run_cli;
+using tidewatch::testing::start_cli;
+using tidewatch::testing::wait_exit_code;
+using tidewatch::testing::wait_for_lines;
 
 class RunEnd : public ::testing::Test {
  protected:
@@ -36,45 +41,6 @@ class RunEnd : public ::testing::Test {
   std::string p(const std::string& name) const { return (dir_ / name).string(); }
   fs::path dir_;
 };
-
-/// Starts `tidewatch ARGS` with its output in `log`; returns the child's pid.
-pid_t start_cli(const std::vector<std::string>& args, const std::string& log) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::vector<char*> argv;
-    static std::string cli = TIDEWATCH_CLI_PATH;
-    argv.push_back(cli.data());
-    std::vector<std::string> copy = args;
-    for (auto& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    if (!freopen(log.c_str(), "w", stderr)) _exit(97);
-    execv(cli.c_str(), argv.data());
-    _exit(98);
-  }
-  return pid;
-}
-
-long count_lines(const std::string& path) {
-  std::ifstream in(path);
-  long n = 0;
-  std::string line;
-  while (std::getline(in, line)) ++n;
-  return n;
-}
-
-/// Waits until `path` has at least `lines` lines (or 60 s).
-void wait_for_lines(const std::string& path, long lines) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (count_lines(path) < lines && std::chrono::steady_clock::now() < end) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-}
-
-int wait_exit_code(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
 
 long video_frames(const std::string& path) {
   cv::VideoCapture video(path, cv::CAP_FFMPEG);
