@@ -113,24 +113,17 @@ void BM_Pipeline_DefaultGuided(benchmark::State& st) { run_default_pipeline(st, 
 
 void BM_Pipeline_FastCold(benchmark::State& st) { run_fast_pipeline(st, true); }
 // frame.analysis_step = 2 / 4: the stages after the patch minimum on every 2nd / 4th pixel.
-void BM_Pipeline_FastStep2(benchmark::State& st) {
+void run_pipeline_with_step(benchmark::State& st, int analysis_step) {
   const int w = static_cast<int>(st.range(0));
   auto c = config_for(w);
-  c.frame.analysis_step = 2;
+  c.frame.analysis_step = analysis_step;
   underwater::UnderwaterPipeline p(c);
   underwater::UnderwaterFrameResult r;
   const cv::Mat& f = frame_for(w);
   for (auto _ : st) p.process(f, r);
 }
-void BM_Pipeline_FastStep4(benchmark::State& st) {
-  const int w = static_cast<int>(st.range(0));
-  auto c = config_for(w);
-  c.frame.analysis_step = 4;
-  underwater::UnderwaterPipeline p(c);
-  underwater::UnderwaterFrameResult r;
-  const cv::Mat& f = frame_for(w);
-  for (auto _ : st) p.process(f, r);
-}
+void BM_Pipeline_FastStep2(benchmark::State& st) { run_pipeline_with_step(st, 2); }
+void BM_Pipeline_FastStep4(benchmark::State& st) { run_pipeline_with_step(st, 4); }
 void BM_Pipeline_OpenCVCold(benchmark::State& st) {
   const int w = static_cast<int>(st.range(0));
   const auto c = config_for(w);
