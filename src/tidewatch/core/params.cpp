@@ -3,12 +3,14 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <map>
 #include <sstream>
+#include <vector>
 
 namespace tidewatch {
 namespace {
@@ -60,30 +62,87 @@ std::string line_of(const YAML::Node& node) {
   return m.line >= 0 ? "line " + std::to_string(m.line + 1) : "?";
 }
 
+/// An included file larger than this is refused (a config file is a few kilobytes).
+constexpr std::uintmax_t kMaxIncludeBytes = 1 << 20;
+
+/// Where a YAML mapping being flattened comes from: its name in messages, the directory `!include` paths
+/// are relative to, and the files being read (outermost first), against cyclic includes.
+struct YamlSource {
+  std::string name;
+  std::filesystem::path dir;
+  std::vector<std::filesystem::path>* reading;
+};
+
+/// A value of the flattened mapping and the file it was read from.
+struct FlatValue {
+  YAML::Node node;
+  std::string source;
+};
+using FlatMap = std::map<std::string, FlatValue>;
+
+void flatten(const YAML::Node& node, const std::string& prefix, FlatMap& out,
+             const YamlSource& source, int depth = 0);
+
+/// `key: !include FILE`: the mapping of FILE (relative to the including file's directory) becomes the
+/// section `key`, as if written there. Errors name the including file, its line and the included path.
+void flatten_include(const YAML::Node& value, const std::string& key, FlatMap& out,
+                     const YamlSource& source, int depth) {
+  namespace fs = std::filesystem;
+  const std::string where = source.name + ": " + line_of(value) + ": '" + key + ": !include";
+  if (!value.IsScalar() || value.as<std::string>().empty()) {
+    throw ConfigError(where + "' expects a file name");
+  }
+  const std::string name = value.as<std::string>();
+  const fs::path path = fs::path(name).is_absolute() ? fs::path(name) : source.dir / name;
+  const std::string what = where + " " + name + "': " + path.string();
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw ConfigError(what + " does not exist or is not a regular file");
+  if (fs::file_size(path, ec) > kMaxIncludeBytes) throw ConfigError(what + " is larger than 1 MiB");
+  const fs::path canonical = fs::weakly_canonical(path, ec);
+  for (const fs::path& being_read : *source.reading) {
+    if (being_read == canonical) throw ConfigError(what + " is already being read (cyclic include)");
+  }
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (!in || in.bad()) throw ConfigError(what + " cannot be read");
+  YAML::Node root;
+  try {
+    root = YAML::Load(text.str());
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(path.string() + " (included by " + source.name + "): not valid YAML: " + e.what());
+  }
+  source.reading->push_back(canonical);
+  flatten(root, key, out, {path.string(), path.parent_path(), source.reading}, depth + 1);
+  source.reading->pop_back();
+}
+
 /// Nested mappings become dotted keys. A key given twice in one mapping, or twice through nesting and
-/// a dotted spelling ("udcp: {a: 1}" and "udcp.a: 2"), is an error: with the last one winning silently,
-/// a typo in a long file would go unnoticed.
-void flatten(const YAML::Node& node, const std::string& prefix, std::map<std::string, YAML::Node>& out,
-             const std::string& source, int depth = 0) {
-  if (!node.IsMap()) throw ConfigError(source + ": expected a mapping at '" + prefix + "'");
-  if (depth > kMaxYamlDepth) throw ConfigError(source + ": '" + prefix + "' is nested too deeply");
+/// a dotted spelling ("udcp: {a: 1}" and "udcp.a: 2"), or through an included file and the includer, is
+/// an error: with the last one winning silently, a typo in a long file would go unnoticed.
+void flatten(const YAML::Node& node, const std::string& prefix, FlatMap& out,
+             const YamlSource& source, int depth) {
+  if (!node.IsMap()) throw ConfigError(source.name + ": expected a mapping at '" + prefix + "'");
+  if (depth > kMaxYamlDepth) throw ConfigError(source.name + ": '" + prefix + "' is nested too deeply");
   std::map<std::string, YAML::Node> here;
   for (const auto& kv : node) {
     if (!kv.first.IsScalar()) {
-      throw ConfigError(source + ": " + line_of(kv.first) + ": a key must be a plain name" +
+      throw ConfigError(source.name + ": " + line_of(kv.first) + ": a key must be a plain name" +
                         (prefix.empty() ? std::string() : " (in '" + prefix + "')"));
     }
     const std::string name = kv.first.as<std::string>();
     const std::string key = prefix.empty() ? name : prefix + "." + name;
     const auto seen = here.emplace(name, kv.first);
     if (!seen.second) {
-      throw ConfigError(source + ": key '" + key + "' appears twice (" + line_of(seen.first->second) + " and " +
+      throw ConfigError(source.name + ": key '" + key + "' appears twice (" + line_of(seen.first->second) + " and " +
                         line_of(kv.first) + ")");
     }
-    if (kv.second.IsMap()) {
+    if (kv.second.Tag() == "!include") {
+      flatten_include(kv.second, key, out, source, depth);
+    } else if (kv.second.IsMap()) {
       flatten(kv.second, key, out, source, depth + 1);
-    } else if (!out.emplace(key, kv.second).second) {
-      throw ConfigError(source + ": key '" + key + "' is given twice (" + line_of(kv.first) + ")");
+    } else if (!out.emplace(key, FlatValue{kv.second, source.name}).second) {
+      throw ConfigError(source.name + ": key '" + key + "' is given twice (" + line_of(kv.first) + ")");
     }
   }
 }
@@ -246,21 +305,26 @@ void ParamList::load_yaml_text(const std::string& text, const std::string& sourc
     throw ConfigError(source_name + ": not valid YAML: " + e.what());
   }
   if (root.IsNull()) return;  // an empty file changes nothing
-  std::map<std::string, YAML::Node> flat;
-  flatten(root, "", flat, source_name);
-  for (const auto& [key, node] : flat) {
+  FlatMap flat;
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  std::vector<fs::path> reading;
+  if (fs::is_regular_file(source_name, ec)) reading.push_back(fs::weakly_canonical(source_name, ec));
+  flatten(root, "", flat, {source_name, fs::path(source_name).parent_path(), &reading});
+  for (const auto& [key, flat_value] : flat) {
+    const YAML::Node& node = flat_value.node;
     std::string value;
     if (node.IsSequence()) {
       for (std::size_t i = 0; i < node.size(); ++i) {
-        if (!node[i].IsScalar()) throw ConfigError(source_name + ": " + key + ": nested lists not allowed");
+        if (!node[i].IsScalar()) throw ConfigError(flat_value.source + ": " + key + ": nested lists not allowed");
         value += (i ? "," : "") + node[i].as<std::string>();
       }
     } else if (node.IsScalar()) {
       value = node.as<std::string>();
     } else {
-      throw ConfigError(source_name + ": " + key + ": expected a value");
+      throw ConfigError(flat_value.source + ": " + key + ": expected a value");
     }
-    set(key, value, source_name);
+    set(key, value, flat_value.source);
   }
 }
 

@@ -62,7 +62,14 @@ class ParamList {
   /// key and the line): unknown keys, a key given twice (in one mapping, or nested and dotted), a section
   /// given a value ("udcp: 5") or a value given a section, non-scalar keys, nesting deeper than 16, and a
   /// path that is a directory or cannot be read.
+  /// `section: !include FILE` reads FILE's mapping as the section `section` (config/track.yaml includes
+  /// the files of its parts); FILE is relative to the including file's directory. An include that is
+  /// missing, not a regular file, larger than 1 MiB, not valid YAML or already being read (cyclic) is an
+  /// error naming the including file, its line and the included path; a key set by an included file and
+  /// again by the includer is given twice.
   void load_yaml_file(const std::string& path);
+  /// The same from text; `source_name` names it in messages and, when it is a file's path, includes are
+  /// relative to that file's directory (else to the working directory).
   void load_yaml_text(const std::string& text, const std::string& source_name);
   /// Checks every value against its range (used after programmatic edits).
   void validate() const;
