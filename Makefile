@@ -33,11 +33,12 @@ pcl-bench:
 	$(BUILD_DIR)-pcl/bench_surface_pcl --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
 # config/NAME.yaml and docs/config/NAME.md are generated from the config structs' describe(); a test
-# fails when a committed file differs from what this writes.
+# fails when a committed file differs from what this writes. config/track.yaml includes the files of its
+# parts (`surface: !include surface.yaml`, ...).
 config-files: build
 	@mkdir -p docs/config
 	@for name in $$($(BUILD_DIR)/tidewatch config --list); do \
-	  [ "$$name" = track ] || $(BUILD_DIR)/tidewatch config --dump $$name > config/$$name.yaml; \
+	  $(BUILD_DIR)/tidewatch config --dump $$name --composed > config/$$name.yaml; \
 	  $(BUILD_DIR)/tidewatch config --markdown $$name > docs/config/$$name.md; \
 	done
 
