@@ -4,14 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/videoio.hpp>
 
 #include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <regex>
-#include <sstream>
 #include <string>
 
 #include "support/cli_process.hpp"
@@ -23,17 +20,14 @@ using tidewatch::testing::count_files;
 using tidewatch::testing::count_lines;
 using tidewatch::testing::run_cli;
 using tidewatch::testing::start_cli;
+using tidewatch::testing::read_text;
+using tidewatch::testing::video_frames;
 using tidewatch::testing::wait_exit_code;
 using tidewatch::testing::wait_until;
 
-class CommandInterrupt : public ::testing::Test {
+class CommandInterrupt : public tidewatch::testing::RunDirTest {
  protected:
-  void SetUp() override {
-    dir_ = tidewatch::testing::fresh_temp_dir(std::string("int_") +
-                                              ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string p(const std::string& name) const { return (dir_ / name).string(); }
+  CommandInterrupt() : RunDirTest("int_") {}
 
   // Labelled frames as `sim underwater` writes them (small, so they render fast), and a baseline model
   // trained on the first few.
@@ -45,29 +39,12 @@ class CommandInterrupt : public ::testing::Test {
                 " --mask-kind binary -o " + p("model.yml"));
     ASSERT_EQ(r.code, 0) << r.output;
   }
-
-  fs::path dir_;
 };
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 void expect_no_partial_files(const std::string& dir) {
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
     EXPECT_EQ(e.path().string().find(".partial"), std::string::npos) << e.path();
   }
-}
-
-long video_frames(const std::string& path) {
-  cv::VideoCapture video(path, cv::CAP_FFMPEG);
-  long n = 0;
-  cv::Mat f;
-  while (video.read(f)) ++n;
-  return n;
 }
 
 TEST_F(CommandInterrupt, SimUnderwaterKeepsEveryFrameItWrote) {
@@ -76,7 +53,7 @@ TEST_F(CommandInterrupt, SimUnderwaterKeepsEveryFrameItWrote) {
                               p("log"));
   tidewatch::testing::wait_for_lines(p("out/frames.partial.jsonl"), 5);
   kill(pid, SIGINT);
-  EXPECT_EQ(wait_exit_code(pid), 130) << slurp(p("log"));
+  EXPECT_EQ(wait_exit_code(pid), 130) << read_text(p("log"));
   const long frames = count_lines(p("out/frames.jsonl"));
   EXPECT_GE(frames, 5);
   EXPECT_LT(frames, 100000);
@@ -86,7 +63,7 @@ TEST_F(CommandInterrupt, SimUnderwaterKeepsEveryFrameItWrote) {
   std::ifstream world(p("out/world.json"));
   EXPECT_TRUE(nlohmann::json::accept(world));
   expect_no_partial_files(p("out"));
-  EXPECT_NE(slurp(p("log")).find("(interrupted)"), std::string::npos) << slurp(p("log"));
+  EXPECT_NE(read_text(p("log")).find("(interrupted)"), std::string::npos) << read_text(p("log"));
 }
 
 TEST_F(CommandInterrupt, BaselineEvalReportsTheImagesDone) {
@@ -96,8 +73,8 @@ TEST_F(CommandInterrupt, BaselineEvalReportsTheImagesDone) {
                               p("log"), p("stdout"));
   wait_until([&] { return count_files(p("pics"), ".png") >= 3; });
   kill(pid, SIGTERM);
-  EXPECT_EQ(wait_exit_code(pid), 143) << slurp(p("log"));
-  const std::string out = slurp(p("stdout"));
+  EXPECT_EQ(wait_exit_code(pid), 143) << read_text(p("log"));
+  const std::string out = read_text(p("stdout"));
   const long drawn = count_files(p("pics"), ".png");
   EXPECT_GE(drawn, 3);
   EXPECT_LT(drawn, 300);
@@ -115,8 +92,8 @@ TEST_F(CommandInterrupt, CompareWritesTheTableAndVideoOfTheFramesDone) {
                               p("log"), p("stdout"));
   wait_until([&] { return fs::exists(p("out/compare.partial.mp4")); });
   kill(pid, SIGINT);
-  EXPECT_EQ(wait_exit_code(pid), 130) << slurp(p("log"));
-  const std::string md = slurp(p("out/compare.md"));
+  EXPECT_EQ(wait_exit_code(pid), 130) << read_text(p("log"));
+  const std::string md = read_text(p("out/compare.md"));
   std::smatch m;
   ASSERT_TRUE(std::regex_search(md, m, std::regex(R"(Interrupted: the figures cover the (\d+) test frames done)"))) << md;
   const long frames = std::stol(m[1]);
@@ -125,7 +102,7 @@ TEST_F(CommandInterrupt, CompareWritesTheTableAndVideoOfTheFramesDone) {
   EXPECT_NE(md.find("| Rodriguez-Teiles et al. [12] (superpixel baseline) | "), std::string::npos) << md;
   EXPECT_NE(md.find(" | " + std::to_string(frames) + " |\n"), std::string::npos) << "the frame column\n" << md;
   EXPECT_EQ(video_frames(p("out/compare.mp4")), frames);
-  EXPECT_EQ(slurp(p("stdout")), md);
+  EXPECT_EQ(read_text(p("stdout")), md);
   expect_no_partial_files(p("out"));
 }
 

@@ -28,27 +28,14 @@ namespace fs = std::filesystem;
 using tidewatch::testing::count_lines;
 using tidewatch::testing::run_cli;
 using tidewatch::testing::start_cli;
+using tidewatch::testing::video_frames;
 using tidewatch::testing::wait_exit_code;
 using tidewatch::testing::wait_for_lines;
 
-class RunEnd : public ::testing::Test {
+class RunEnd : public tidewatch::testing::RunDirTest {
  protected:
-  void SetUp() override {
-    dir_ = tidewatch::testing::fresh_temp_dir(std::string("end_") +
-                                              ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string p(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
+  RunEnd() : RunDirTest("end_") {}
 };
-
-long video_frames(const std::string& path) {
-  cv::VideoCapture video(path, cv::CAP_FFMPEG);
-  long n = 0;
-  cv::Mat f;
-  while (video.read(f)) ++n;
-  return n;
-}
 
 void expect_interrupted_run_is_valid(const std::string& out) {
   std::ifstream in(out + "/summary.json");

@@ -1,16 +1,25 @@
 #pragma once
 // Running the real `tidewatch` executable as a child process a test can signal: start it, wait until its
-// output shows progress, send SIGINT / SIGTERM, collect the exit code.
+// output shows progress, send SIGINT / SIGTERM, collect the exit code; a fixture with a fresh directory
+// per test and readers of what the run left.
+#include <gtest/gtest.h>
+
+#include <opencv2/videoio.hpp>
+
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include "support/cli_run.hpp"
 
 namespace tidewatch::testing {
 
@@ -71,5 +80,38 @@ inline int wait_exit_code(pid_t pid) {
   waitpid(pid, &status, 0);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
+
+/// The whole text of a file ("" when it cannot be read).
+inline std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// Frames of a video that can be decoded.
+inline long video_frames(const std::string& path) {
+  cv::VideoCapture video(path, cv::CAP_FFMPEG);
+  long n = 0;
+  cv::Mat f;
+  while (video.read(f)) ++n;
+  return n;
+}
+
+/// A fresh temporary directory per test, named by `tag` and the test, removed after it; p(name) is a path
+/// in it.
+class RunDirTest : public ::testing::Test {
+ protected:
+  explicit RunDirTest(std::string tag) : tag_(std::move(tag)) {}
+  void SetUp() override {
+    dir_ = fresh_temp_dir(tag_ + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string p(const std::string& name) const { return (dir_ / name).string(); }
+  std::filesystem::path dir_;
+
+ private:
+  std::string tag_;
+};
 
 }  // namespace tidewatch::testing
