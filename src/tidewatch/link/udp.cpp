@@ -110,13 +110,16 @@ UdpSocket::~UdpSocket() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-UdpSocket::UdpSocket(UdpSocket&& other) noexcept : fd_(other.fd_), stats_(other.stats_) { other.fd_ = -1; }
+UdpSocket::UdpSocket(UdpSocket&& other) noexcept : fd_(other.fd_), stats_(other.stats_), buffer_(std::move(other.buffer_)) {
+  other.fd_ = -1;
+}
 
 UdpSocket& UdpSocket::operator=(UdpSocket&& other) noexcept {
   if (this != &other) {
     if (fd_ >= 0) ::close(fd_);
     fd_ = other.fd_;
     stats_ = other.stats_;
+    buffer_ = std::move(other.buffer_);
     other.fd_ = -1;
   }
   return *this;
@@ -152,11 +155,12 @@ std::optional<Datagram> UdpSocket::receive(double timeout_s) {
     }
     return std::nullopt;
   }
-  Datagram d;
-  d.bytes.resize(65536);
+  // One receive buffer per socket, sized for the largest datagram: a datagram costs a copy of its own
+  // bytes, not a 64 kB allocation (a flood of small datagrams must stay cheap to drain).
+  if (buffer_.size() != kMaxDatagramBytes) buffer_.resize(kMaxDatagramBytes);
   sockaddr_in from{};
   socklen_t from_len = sizeof(from);
-  const ssize_t n = ::recvfrom(fd_, d.bytes.data(), d.bytes.size(), MSG_DONTWAIT, reinterpret_cast<sockaddr*>(&from),
+  const ssize_t n = ::recvfrom(fd_, buffer_.data(), buffer_.size(), MSG_DONTWAIT, reinterpret_cast<sockaddr*>(&from),
                                &from_len);
   if (n < 0) {
     // ECONNREFUSED here reports an earlier datagram nobody was listening for.
@@ -166,7 +170,8 @@ std::optional<Datagram> UdpSocket::receive(double timeout_s) {
     }
     return std::nullopt;
   }
-  d.bytes.resize(static_cast<std::size_t>(n));
+  Datagram d;
+  d.bytes.assign(buffer_.begin(), buffer_.begin() + n);
   d.from = from_sockaddr(from);
   ++stats_.datagrams_received;
   return d;

@@ -12,6 +12,9 @@
 
 namespace tidewatch::link {
 
+/// The largest UDP payload over IPv4.
+inline constexpr std::size_t kMaxDatagramBytes = 65507;
+
 /// A link problem (bad endpoint text, socket failure); the message names the endpoint and the cause.
 class LinkError : public std::runtime_error {
  public:
@@ -92,6 +95,7 @@ class UdpSocket {
  private:
   int fd_ = -1;
   UdpStats stats_;
+  std::vector<std::uint8_t> buffer_;  ///< receive buffer, kMaxDatagramBytes once used
 };
 
 }  // namespace tidewatch::link
