@@ -50,6 +50,77 @@ TEST(FrameTransport, FramesArriveWholeAndInOrder) {
   EXPECT_EQ(server.stats().frames_dropped, 1u);
 }
 
+cv::Mat big_frame(int value) { return cv::Mat(360, 640, CV_8UC3, cv::Scalar(value, value, value)); }
+
+// A controller that stops reading (stopped, frozen) is kept: the frame it did not take stays queued and
+// whole, frames rendered meanwhile are skipped, and when it reads again every frame it gets is intact.
+TEST(FrameTransport, AStalledClientIsKeptAndItsFramesStayWhole) {
+  FrameServer server(tcp_at(0));
+  FrameClient client(tcp_at(server.local_address().port), 5.0);
+  ASSERT_TRUE(server.wait_for_client(5.0));
+  std::uint32_t k = 0;
+  int stalled_at = -1;
+  for (; k < 200; ++k) {
+    if (!server.send(FrameMessage{k, 0.1 * k, big_frame(static_cast<int>(k % 256))}, 0.02)) {
+      stalled_at = static_cast<int>(k);
+      break;
+    }
+  }
+  ASSERT_GE(stalled_at, 0) << "the socket buffers took 200 frames of 691 kB";
+  EXPECT_GT(server.queued_bytes(), 0u);
+  for (std::uint32_t i = 1; i <= 5; ++i) EXPECT_FALSE(server.send(FrameMessage{k + i, 0.0, big_frame(1)}, 0.0));
+  EXPECT_TRUE(server.has_client());
+  EXPECT_EQ(server.stats().stalls, 1u);
+  EXPECT_EQ(server.stats().frames_dropped, 5u);
+  EXPECT_EQ(server.stats().disconnects, 0u);
+  // The client reads again: frames 0 .. stalled_at arrive whole and in order, then the next frame sent.
+  std::uint32_t expect = 0;
+  bool resumed = false;
+  for (int tries = 0; tries < 1000 && expect <= static_cast<std::uint32_t>(stalled_at); ++tries) {
+    auto f = client.receive(0.01);
+    if (!f) {
+      if (!resumed) resumed = server.send(FrameMessage{500, 50.0, big_frame(200)}, 0.01);
+      continue;
+    }
+    ASSERT_EQ(f->index, expect);
+    ASSERT_EQ(f->image.size(), cv::Size(640, 360));
+    EXPECT_EQ(cv::norm(f->image, big_frame(static_cast<int>(expect % 256)), cv::NORM_INF), 0.0) << expect;
+    ++expect;
+  }
+  EXPECT_EQ(expect, static_cast<std::uint32_t>(stalled_at) + 1);
+  for (int tries = 0; tries < 100 && !resumed; ++tries) resumed = server.send(FrameMessage{500, 50.0, big_frame(200)}, 0.05);
+  ASSERT_TRUE(resumed);
+  auto next = client.receive(5.0);
+  ASSERT_TRUE(next.has_value());
+  EXPECT_EQ(next->index, 500u);
+  EXPECT_EQ(cv::norm(next->image, big_frame(200), cv::NORM_INF), 0.0);
+}
+
+// A controller that closed (or died) is dropped, and a new one can connect and get frames.
+TEST(FrameTransport, AClosedClientIsDroppedAndANewOneCanConnect) {
+  FrameServer server(tcp_at(0));
+  const std::uint16_t port = server.local_address().port;
+  {
+    FrameClient first(tcp_at(port), 5.0);
+    ASSERT_TRUE(server.wait_for_client(5.0));
+    ASSERT_TRUE(server.send(FrameMessage{0, 0.0, big_frame(3)}, 1.0));
+    ASSERT_TRUE(first.receive(5.0).has_value());
+  }
+  // The first sends after the close may still be taken by the kernel; a reset follows.
+  bool dropped = false;
+  for (std::uint32_t k = 1; k < 50 && !dropped; ++k) dropped = !server.send(FrameMessage{k, 0.0, big_frame(4)}, 0.2);
+  ASSERT_TRUE(dropped);
+  EXPECT_FALSE(server.has_client());
+  EXPECT_EQ(server.stats().disconnects, 1u);
+  FrameClient second(tcp_at(port), 5.0);
+  ASSERT_TRUE(server.wait_for_client(5.0));
+  ASSERT_TRUE(server.send(FrameMessage{77, 7.7, big_frame(9)}, 1.0));
+  auto f = second.receive(5.0);
+  ASSERT_TRUE(f.has_value());
+  EXPECT_EQ(f->index, 77u);
+  EXPECT_EQ(server.stats().clients_accepted, 2u);
+}
+
 TEST(FrameTransport, HeaderLayout) {
   FrameMessage f{7, 0.5, cv::Mat(2, 3, CV_8UC3)};
   const auto h = frame_header(f);

@@ -20,7 +20,7 @@ namespace tidewatch::link {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using Clock = FrameServer::Clock;
 
 Clock::time_point deadline_after(double timeout_s) {
   const double t = std::isfinite(timeout_s) && timeout_s > 0 ? std::min(timeout_s, 3600.0) : 0.0;
@@ -101,6 +101,8 @@ FrameServer::~FrameServer() {
 void FrameServer::drop_client() {
   if (client_ >= 0) ::close(client_);
   client_ = -1;
+  tail_.clear();
+  tail_sent_ = 0;
 }
 
 bool FrameServer::wait_for_client(double timeout_s) {
@@ -116,38 +118,60 @@ bool FrameServer::wait_for_client(double timeout_s) {
   return true;
 }
 
+FrameServer::Flush FrameServer::flush(Clock::time_point deadline) {
+  while (tail_sent_ < tail_.size()) {
+    const ssize_t n = ::send(client_, tail_.data() + tail_sent_, tail_.size() - tail_sent_, MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (n > 0) {
+      tail_sent_ += static_cast<std::size_t>(n);
+      continue;
+    }
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+      pollfd p{client_, POLLOUT, 0};
+      if (::poll(&p, 1, remaining_ms(deadline)) > 0) continue;  // writable, or an error the next send reports
+      return Flush::kStalled;  // the client does not read: keep the rest of the frame for later
+    }
+    return Flush::kGone;  // EPIPE, ECONNRESET, ...: the controller closed or died
+  }
+  if (!tail_.empty()) ++stats_.frames_sent;  // the frame in flight is now complete
+  tail_.clear();
+  tail_sent_ = 0;
+  return Flush::kDone;
+}
+
 bool FrameServer::send(const FrameMessage& frame, double timeout_s) {
+  const std::vector<std::uint8_t> header = frame_header(frame);  // throws for a bad image before anything changes
   if (client_ < 0) {
     ++stats_.frames_dropped;
     return false;
   }
-  const std::vector<std::uint8_t> header = frame_header(frame);
-  const cv::Mat image = frame.image.isContinuous() ? frame.image : frame.image.clone();
-  const std::uint8_t* parts[2] = {header.data(), image.data};
-  const std::size_t sizes[2] = {header.size(), image.total() * image.elemSize()};
   const auto deadline = deadline_after(timeout_s);
-  for (int part = 0; part < 2; ++part) {
-    std::size_t done = 0;
-    while (done < sizes[part]) {
-      const ssize_t n = ::send(client_, parts[part] + done, sizes[part] - done, MSG_NOSIGNAL | MSG_DONTWAIT);
-      if (n > 0) {
-        done += static_cast<std::size_t>(n);
-        continue;
-      }
-      if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
-        pollfd p{client_, POLLOUT, 0};
-        if (::poll(&p, 1, remaining_ms(deadline)) > 0) continue;
-      } else if (n < 0 && errno == EINTR) {
-        continue;
-      }
-      // Disconnected, failed, or stalled past the deadline (the stream is now unusable).
-      drop_client();
-      ++stats_.frames_dropped;
+  // 1. The rest of an earlier frame first: the stream must stay framed.
+  Flush f = flush(deadline);
+  if (f == Flush::kStalled) {
+    ++stats_.frames_dropped;  // still busy with the previous frame: this one is skipped
+    return false;
+  }
+  if (f == Flush::kDone) {
+    // 2. This frame, as one buffer, so whatever the socket does not take in time stays queued.
+    const cv::Mat image = frame.image.isContinuous() ? frame.image : frame.image.clone();
+    const std::size_t image_bytes = image.total() * image.elemSize();
+    tail_.resize(header.size() + image_bytes);
+    std::memcpy(tail_.data(), header.data(), header.size());
+    std::memcpy(tail_.data() + header.size(), image.data, image_bytes);
+    tail_sent_ = 0;
+    f = flush(deadline);
+    if (f == Flush::kDone) return true;
+    if (f == Flush::kStalled) {
+      ++stats_.stalls;
       return false;
     }
   }
-  ++stats_.frames_sent;
-  return true;
+  // The controller went away (closed, reset or died); a new one may connect (accept_client).
+  drop_client();
+  ++stats_.frames_dropped;
+  ++stats_.disconnects;
+  return false;
 }
 
 SocketAddress FrameServer::local_address() const {

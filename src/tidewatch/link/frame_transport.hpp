@@ -12,6 +12,7 @@
 // TCP keeps the frames whole and in order; the controller's MAVLink commands go back over UDP.
 #include <opencv2/core.hpp>
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -35,14 +36,21 @@ struct FrameMessage {
 std::vector<std::uint8_t> frame_header(const FrameMessage& frame);
 
 struct FrameServerStats {
-  std::uint64_t frames_sent = 0;
-  std::uint64_t frames_dropped = 0;  ///< no client, client gone, or it did not take the frame in time
+  std::uint64_t frames_sent = 0;     ///< frames handed to the socket completely
+  std::uint64_t frames_dropped = 0;  ///< not sent: no client, the client went away, or an earlier frame was still in flight
+  std::uint64_t stalls = 0;          ///< frames the client did not take within the timeout (finished later or dropped)
   std::uint64_t clients_accepted = 0;
+  std::uint64_t disconnects = 0;     ///< clients lost on a send (closed, reset, died)
 };
 
-/// Serves frames to one controller at a time.
+/// Serves frames to one controller at a time. A controller that stops reading (stopped, frozen, too
+/// slow) is not dropped: the frame it did not take in time stays queued and is finished before the next
+/// one, and frames rendered meanwhile are skipped. A controller that closed or died is dropped, and a
+/// new one may connect.
 class FrameServer {
  public:
+  using Clock = std::chrono::steady_clock;
+
   /// Listens on `endpoint` (tcp:HOST:PORT, port 0 = ephemeral); throws LinkError.
   explicit FrameServer(const UdpEndpoint& endpoint);
   ~FrameServer();
@@ -52,16 +60,25 @@ class FrameServer {
   /// Accepts a controller if one is waiting, waiting at most `timeout_s`. True when one is connected.
   bool wait_for_client(double timeout_s);
   bool has_client() const { return client_ >= 0; }
-  /// Sends one frame, waiting at most `timeout_s` for the socket to take all of it. Returns false (and
-  /// counts a drop) without a client; a client that disconnected or stalled is dropped.
+  /// Sends one frame, waiting at most `timeout_s` for the socket to take it. True when the whole frame
+  /// was handed over. False when there is no client (dropped), the client went away (dropped, the
+  /// client is closed), the previous frame is still not taken (this one is dropped), or this frame was
+  /// not taken completely in time (a stall: its rest is sent before the next frame).
+  /// Throws std::invalid_argument for an unsupported image type.
   bool send(const FrameMessage& frame, double timeout_s);
+  /// Bytes of a frame still waiting for the client.
+  std::size_t queued_bytes() const { return tail_.size() - tail_sent_; }
   SocketAddress local_address() const;
   const FrameServerStats& stats() const { return stats_; }
 
  private:
+  enum class Flush { kDone, kStalled, kGone };
+  Flush flush(Clock::time_point deadline);
   void drop_client();
   int listen_fd_ = -1;
   int client_ = -1;
+  std::vector<std::uint8_t> tail_;  ///< the frame in flight
+  std::size_t tail_sent_ = 0;
   FrameServerStats stats_;
 };
 
