@@ -201,6 +201,57 @@ TEST(VehicleLink, UntrustedCommandsAreNeutral) {
   EXPECT_EQ(rcs[6].chan_raw[2], 1740);  // upward: throttle 1500 + 400 * 0.6
 }
 
+// The end of a run: the last commands on the link are neutral copies, and nothing follows them.
+TEST(VehicleLink, StopNeutralIsTheLastCommand) {
+  for (bool rc : {false, true}) {
+    std::vector<Bytes> sent;
+    VehicleLinkOptions o;
+    o.rc_override = rc;
+    VehicleLink link(o, std::make_unique<Recorder>(&sent));
+    link.send_setpoints(0.0, {0.9, 0.5, 0.5});  // a climb at full ahead is in force
+    const LinkCommand last = link.stop_neutral(0.05);
+    EXPECT_TRUE(last.sent);
+    EXPECT_TRUE(last.neutral);
+    EXPECT_TRUE(link.stopped());
+    const std::size_t at_stop = sent.size();
+    // After the stop nothing is sent, whatever is asked and however much time passes.
+    EXPECT_FALSE(link.send_setpoints(0.1, {1.0, 0.0, 0.0}).sent);
+    ControlOutput go;
+    go.setpoints = {1.0, 0.0, 0.0};
+    go.source = EscapeSource::kRoi;
+    EXPECT_FALSE(link.send_control(2.0, go).sent);
+    EXPECT_FALSE(link.send_neutral(3.0, CommandTrust::kNoFrame).sent);
+    link.tick(5.0);
+    EXPECT_FALSE(link.stop_neutral(6.0).sent);
+    EXPECT_EQ(sent.size(), at_stop);
+    EXPECT_EQ(link.stats().commands_after_stop, 4u);
+
+    FrameParser p;
+    std::vector<ManualControl> mcs;
+    std::vector<RcChannelsOverride> rcs;
+    for (const Frame& f : parse_all(sent, p)) {
+      if (auto mc = decode<ManualControl>(f)) mcs.push_back(*mc);
+      if (auto r = decode<RcChannelsOverride>(f)) rcs.push_back(*r);
+    }
+    ASSERT_EQ(mcs.size(), 1u + 3u);  // the climb, then three neutral copies
+    EXPECT_EQ(mcs[0].x, 900);
+    for (std::size_t i = 1; i < mcs.size(); ++i) {
+      EXPECT_EQ(mcs[i].x, 0);
+      EXPECT_EQ(mcs[i].y, 0);
+      EXPECT_EQ(mcs[i].z, 500);
+      EXPECT_EQ(mcs[i].r, 0);
+    }
+    ASSERT_EQ(rcs.size(), rc ? 4u : 0u);
+    for (std::size_t i = 1; i < rcs.size(); ++i) {
+      for (int ch = 0; ch < 6; ++ch) EXPECT_EQ(rcs[i].chan_raw[static_cast<std::size_t>(ch)], 1500) << "channel " << ch + 1;
+    }
+  }
+  VehicleLinkOptions bad;
+  bad.final_neutral_copies = 0;
+  std::vector<Bytes> sink;
+  EXPECT_THROW(VehicleLink(bad, std::make_unique<Recorder>(&sink)), std::invalid_argument);
+}
+
 TEST(VehicleLink, FullSocketDropsAndCounts) {
   std::vector<Bytes> sent;
   VehicleLink link(VehicleLinkOptions{}, std::make_unique<Recorder>(&sent, SendStatus::kWouldBlock));

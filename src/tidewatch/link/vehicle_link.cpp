@@ -24,6 +24,8 @@ void VehicleLinkOptions::describe(ParamList& list) {
   list.add("target_component", &target_component, 0, 255, "1", "the vehicle's autopilot component id");
   list.add("heartbeat_period_s", &heartbeat_period_s, 0.05, 10.0, "s", "HEARTBEAT interval (1 Hz)");
   list.add("rc_override", &rc_override, "also send RC_CHANNELS_OVERRIDE (1100-1900 us) with each MANUAL_CONTROL");
+  list.add("final_neutral_copies", &final_neutral_copies, 1, 10, "1",
+           "copies of the final neutral command when the link stops (one may be lost over UDP)");
 }
 
 ArduSubMapping VehicleLinkOptions::mapping() const {
@@ -63,6 +65,10 @@ VehicleLink::VehicleLink(const VehicleLinkOptions& options, std::unique_ptr<Data
                                 "; expected a positive number of seconds");
   }
   if (!transport_) throw std::invalid_argument("vehicle link: no transport");
+  if (options_.final_neutral_copies < 1 || options_.final_neutral_copies > 10) {
+    throw std::invalid_argument("vehicle link: final_neutral_copies = " + std::to_string(options_.final_neutral_copies) +
+                                "; expected 1..10");
+  }
 }
 
 VehicleLink VehicleLink::open_udp(const std::string& endpoint, const VehicleLinkOptions& options) {
@@ -77,6 +83,7 @@ SendStatus VehicleLink::send(const std::vector<std::uint8_t>& datagram) {
 }
 
 void VehicleLink::tick(double now_s) {
+  if (stopped_) return;
   // Due after a full period; also when the caller's clock went backwards (a restarted clock).
   const bool due = !last_heartbeat_s_ || now_s - *last_heartbeat_s_ >= options_.heartbeat_period_s ||
                    now_s < *last_heartbeat_s_ || !std::isfinite(now_s);
@@ -88,6 +95,13 @@ void VehicleLink::tick(double now_s) {
 }
 
 LinkCommand VehicleLink::send_setpoints(double now_s, const Setpoints& u, CommandTrust trust) {
+  if (stopped_) {
+    ++stats_.commands_after_stop;
+    LinkCommand none;
+    none.sent = false;
+    none.status = SendStatus::kError;
+    return none;
+  }
   tick(now_s);
   const bool finite = std::isfinite(u.surge) && std::isfinite(u.yaw) && std::isfinite(u.heave);
   if (trust == CommandTrust::kTrusted && !finite) trust = CommandTrust::kPipelineFailure;
@@ -118,6 +132,14 @@ LinkCommand VehicleLink::send_control(double now_s, const ControlOutput& control
 LinkCommand VehicleLink::send_neutral(double now_s, CommandTrust why) {
   if (why == CommandTrust::kTrusted) why = CommandTrust::kNoFrame;
   return send_setpoints(now_s, Setpoints{}, why);
+}
+
+LinkCommand VehicleLink::stop_neutral(double now_s) {
+  if (stopped_) return send_neutral(now_s, CommandTrust::kNoFrame);  // counted, not sent
+  LinkCommand last;
+  for (int i = 0; i < options_.final_neutral_copies; ++i) last = send_neutral(now_s, CommandTrust::kNoFrame);
+  stopped_ = true;
+  return last;
 }
 
 void VehicleLink::poll() {

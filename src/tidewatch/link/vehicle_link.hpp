@@ -26,6 +26,9 @@ struct VehicleLinkOptions {
   int target_component = 1;  ///< the vehicle's autopilot component (RC_CHANNELS_OVERRIDE)
   double heartbeat_period_s = 1.0;  ///< HEARTBEAT interval
   bool rc_override = false;  ///< also send RC_CHANNELS_OVERRIDE with every MANUAL_CONTROL
+  /// Copies of the final neutral command (stop_neutral()): over UDP one may be lost, and the vehicle
+  /// would then hold the last command until its failsafe. Duplicates of a state message are harmless.
+  int final_neutral_copies = 3;
 
   void describe(ParamList& list);
   ArduSubMapping mapping() const;
@@ -68,7 +71,8 @@ struct LinkCommand {
   ManualControl manual_control;
   bool neutral = true;  ///< the command sent is the neutral one
   CommandTrust trust = CommandTrust::kNoFrame;
-  SendStatus status = SendStatus::kSent;  ///< of the MANUAL_CONTROL datagram
+  SendStatus status = SendStatus::kSent;  ///< of the MANUAL_CONTROL datagram (the last copy for stop_neutral)
+  bool sent = true;  ///< false: the link was stopped, nothing was put on it
 };
 
 struct VehicleLinkStats {
@@ -79,6 +83,7 @@ struct VehicleLinkStats {
   std::uint64_t dropped_would_block = 0;
   std::uint64_t send_errors = 0;
   std::uint64_t vehicle_heartbeats = 0;  ///< HEARTBEATs received from the vehicle (poll())
+  std::uint64_t commands_after_stop = 0;  ///< send_* calls after stop_neutral(), not sent
 };
 
 class VehicleLink {
@@ -97,6 +102,13 @@ class VehicleLink {
   LinkCommand send_control(double now_s, const ControlOutput& control);
   /// Sends the neutral command.
   LinkCommand send_neutral(double now_s, CommandTrust why);
+  /// Ends the link's commanding: HEARTBEAT when due, then the neutral command final_neutral_copies
+  /// times, and from then on send_setpoints / send_control / send_neutral / tick put nothing on the
+  /// link (they return sent = false), so no command can follow the final neutral one. poll() still
+  /// reads. A second call sends nothing. Meant for the end of a run, normal or interrupted: call it
+  /// from the frame loop (not from a signal handler) once the loop has stopped.
+  LinkCommand stop_neutral(double now_s);
+  bool stopped() const { return stopped_; }
   /// Reads datagrams that already arrived (never waits) and counts the vehicle's HEARTBEATs.
   void poll();
 
@@ -116,6 +128,7 @@ class VehicleLink {
   std::optional<double> last_heartbeat_s_;
   std::optional<Heartbeat> vehicle_heartbeat_;
   VehicleLinkStats stats_;
+  bool stopped_ = false;
 };
 
 }  // namespace tidewatch::link
