@@ -244,7 +244,10 @@ bool SimulatedRov::failsafe_active() const {
 
 void SimulatedRov::step() {
   const bool failsafe = failsafe_active();
-  if (failsafe && !was_failsafe_) ++failsafe_trips_;
+  if (failsafe && !was_failsafe_) {
+    ++failsafe_trips_;
+    last_trip_s_ = time_s();
+  }
   was_failsafe_ = failsafe;
   command_ = failsafe ? mixer_.neutral() : mixer_.mix(setpoints_);
   dynamics_.set_thrust(command_.thrust);

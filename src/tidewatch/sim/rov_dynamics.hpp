@@ -23,6 +23,7 @@
 // vehicle right), F_w += a_h F_i. For the OpenROV default (left = u_s + u_y, right = u_s - u_y,
 // vertical = u_h) this is exact: two horizontal thrusters yaw_arm_m either side of the centre line.
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "tidewatch/core/params.hpp"
@@ -156,6 +157,10 @@ class SimulatedRov {
   /// True before the first pilot input and whenever the last one is older than the timeout.
   bool failsafe_active() const;
   std::uint64_t failsafe_trips() const { return failsafe_trips_; }  ///< inactive -> active transitions
+  /// Vehicle time of the step that last went into the failsafe after pilot input (none before a trip).
+  std::optional<double> last_failsafe_trip_s() const { return last_trip_s_; }
+  /// Vehicle time of the last pilot input (none before the first).
+  std::optional<double> last_input_s() const { return had_input_ ? std::optional<double>(last_input_s_) : std::nullopt; }
   std::uint64_t pilot_inputs() const { return pilot_inputs_; }
   const Setpoints& setpoints() const { return setpoints_; }  ///< last pilot input
   const ThrusterCommand& thrusters() const { return command_; }  ///< applied in the last step
@@ -172,6 +177,7 @@ class SimulatedRov {
   bool had_input_ = false;
   bool was_failsafe_ = true;
   std::uint64_t failsafe_trips_ = 0;
+  std::optional<double> last_trip_s_;
   std::uint64_t pilot_inputs_ = 0;
 };
 
