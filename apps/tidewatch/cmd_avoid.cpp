@@ -18,6 +18,7 @@
 #include "methods.hpp"
 #include "output_files.hpp"
 #include "tidewatch/baseline/water_model.hpp"
+#include "tidewatch/core/quantile_histogram.hpp"
 #include "tidewatch/link/udp.hpp"
 #include "tidewatch/link/vehicle_link.hpp"
 
@@ -41,11 +42,6 @@ struct AvoidOptions {
   int frames = 0;
 };
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
 
 std::unique_ptr<AvoidMethod> make_method(const AvoidOptions& o) {
   const auto config = load_config<underwater::UnderwaterConfig>(o.config);
@@ -103,8 +99,9 @@ int run_avoid(const AvoidOptions& o) {
                                   : source->size_hint();
   Progress progress("avoid", total, !o.quiet);
   long done = 0, processed = 0, valid = 0, fallback = 0, neutral = 0;
-  std::vector<double> total_ms;
-  std::map<std::string, std::vector<double>> stage_ms;
+  // Medians in fixed memory (a camera stream never ends): to 0.25 %.
+  QuantileHistogram total_ms;
+  std::map<std::string, QuantileHistogram> stage_ms;
   io::Frame frame;
   while ((o.frames <= 0 || done < o.frames) && !interrupt_requested() && source->read(frame)) {
     if (o.independent) method->reset();
@@ -114,9 +111,9 @@ int run_avoid(const AvoidOptions& o) {
     valid += result.control.source == EscapeSource::kRoi;
     neutral += result.control.source == EscapeSource::kNeutral;
     fallback += result.control.source == EscapeSource::kUpwardFallback;
-    total_ms.push_back(result.total_ms);
+    total_ms.add(result.total_ms);
     for (const auto& [k, v] : result.json["times_ms"].items()) {
-      if (v.is_number()) stage_ms[k].push_back(v.get<double>());
+      if (v.is_number()) stage_ms[k].add(v.get<double>());
     }
     if (vehicle) {
       vehicle->poll();
@@ -157,8 +154,8 @@ int run_avoid(const AvoidOptions& o) {
   summary["problems"] = source->problems();
   summary["wall_s"] = wall_s;
   summary["frames_per_s"] = wall_s > 0 ? done / wall_s : 0.0;
-  summary["pipeline_ms_median"] = median(total_ms);
-  for (const auto& [k, v] : stage_ms) summary["stage_ms_median"][k] = median(v);
+  summary["pipeline_ms_median"] = total_ms.median();
+  for (const auto& [k, v] : stage_ms) summary["stage_ms_median"][k] = v.median();
   if (vehicle) {
     const auto& ls = vehicle->stats();
     summary["mavlink"] = {{"endpoint", o.mavlink},
@@ -176,7 +173,7 @@ int run_avoid(const AvoidOptions& o) {
                "avoid (%s): %ld frames from %s: %ld valid escape, %ld upward fallback, %ld neutral; %d skipped\n"
                "avoid: per-frame median %.3f ms; %.1f frames/s end to end (incl. decoding and video); wrote %s%s\n",
                method->name().c_str(), done, source->name().c_str(), valid, fallback, neutral, source->skipped(),
-               median(total_ms), wall_s > 0 ? done / wall_s : 0.0, o.out.c_str(),
+               total_ms.median(), wall_s > 0 ? done / wall_s : 0.0, o.out.c_str(),
                interrupt_requested() ? " (interrupted)" : "");
   for (const auto& p : source->problems()) std::fprintf(stderr, "avoid: skipped: %s\n", p.c_str());
   if (interrupt_requested()) return interrupted_exit_code();

@@ -35,6 +35,7 @@
 #include "tidewatch/io/point_cloud_sequence.hpp"
 #include "tidewatch/io/stereo_calibration.hpp"
 #include "tidewatch/io/stereo_sequence.hpp"
+#include "tidewatch/core/quantile_histogram.hpp"
 #include "tidewatch/sim/maritime_config.hpp"
 #include "tidewatch/sim/maritime_renderer.hpp"
 #include "tidewatch/sim/maritime_score.hpp"
@@ -279,7 +280,7 @@ struct Options {
 struct Summary {
   long frames = 0, skipped = 0, imu_missing = 0, imu_unreadable = 0, imu_fallbacks = 0, level_fallbacks = 0, obstacles = 0, boxes = 0;
   long dropped_nonfinite = 0, empty_clouds = 0;
-  std::vector<double> post_stereo_ms, stereo_ms, total_ms;
+  QuantileHistogram post_stereo_ms, stereo_ms, total_ms;  ///< medians in fixed memory, to 0.25 %
   // --score
   sim::ScoreTotals score;
   long scored_frames_without_truth = 0;
@@ -316,11 +317,6 @@ json score_json(const sim::MaritimeFrameTruth& truth, const sim::FrameScore& s, 
           {"fp_on_distractors", s.fp_on_distractors}, {"detection_match", s.detection_match}, {"truth", obs}};
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
 
 int run(const Options& opts) {
   surface::SurfaceConfig config = load_config<surface::SurfaceConfig>(opts.config);
@@ -482,9 +478,9 @@ int run(const Options& opts) {
     sum.obstacles += static_cast<long>(r.obstacles.size());
     for (bool k : r.boxes.kept) sum.boxes += k ? 1 : 0;
     sum.dropped_nonfinite += dropped;
-    sum.post_stereo_ms.push_back(r.times.post_stereo_ms());
-    sum.stereo_ms.push_back(r.times.rectify_ms + r.times.stereo_ms + r.times.reproject_ms);
-    sum.total_ms.push_back(r.times.total_ms());
+    sum.post_stereo_ms.add(r.times.post_stereo_ms());
+    sum.stereo_ms.add(r.times.rectify_ms + r.times.stereo_ms + r.times.reproject_ms);
+    sum.total_ms.add(r.times.total_ms());
     json line = frame_json(i, name, r, dropped, imu_missing, imu_error);
     if (opts.score) {
       if (truth) {
@@ -534,9 +530,9 @@ int run(const Options& opts) {
                "detect: median ms/frame: stereo %.1f, after stereo %.2f, total %.1f (%.1f frames/s)\n",
                sum.frames, sum.skipped, sum.frames ? double(sum.obstacles) / sum.frames : 0.0,
                sum.frames ? double(sum.boxes) / sum.frames : 0.0, sum.imu_fallbacks, sum.level_fallbacks,
-               sum.imu_missing, sum.imu_unreadable, sum.dropped_nonfinite, sum.empty_clouds, median(sum.stereo_ms),
-               median(sum.post_stereo_ms), median(sum.total_ms),
-               median(sum.total_ms) > 0 ? 1000.0 / median(sum.total_ms) : 0.0);
+               sum.imu_missing, sum.imu_unreadable, sum.dropped_nonfinite, sum.empty_clouds, sum.stereo_ms.median(),
+               sum.post_stereo_ms.median(), sum.total_ms.median(),
+               sum.total_ms.median() > 0 ? 1000.0 / sum.total_ms.median() : 0.0);
   if (opts.score) {
     const auto& t = sum.score;
     std::fprintf(stderr,
