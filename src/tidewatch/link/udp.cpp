@@ -146,14 +146,16 @@ SendStatus UdpSocket::send_to(const std::uint8_t* data, std::size_t n, const Soc
 std::optional<Datagram> UdpSocket::receive(double timeout_s) {
   const int timeout_ms =
       std::isfinite(timeout_s) && timeout_s > 0 ? static_cast<int>(std::ceil(std::min(timeout_s, 3600.0) * 1000.0)) : 0;
-  pollfd p{fd_, POLLIN, 0};
-  const int ready = ::poll(&p, 1, timeout_ms);
-  if (ready <= 0) {
-    if (ready < 0 && errno != EINTR) {
-      ++stats_.receive_errors;
-      stats_.last_errno = errno;
+  if (timeout_ms > 0) {  // without a wait the non-blocking recvfrom alone answers (one system call per datagram)
+    pollfd p{fd_, POLLIN, 0};
+    const int ready = ::poll(&p, 1, timeout_ms);
+    if (ready <= 0) {
+      if (ready < 0 && errno != EINTR) {
+        ++stats_.receive_errors;
+        stats_.last_errno = errno;
+      }
+      return std::nullopt;
     }
-    return std::nullopt;
   }
   // One receive buffer per socket, sized for the largest datagram: a datagram costs a copy of its own
   // bytes, not a 64 kB allocation (a flood of small datagrams must stay cheap to drain).
