@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build test demo bench clean pcl-bench config-files test-asan fuzz fuzz-ci
+.PHONY: all deps configure build test demo bench clean pcl-bench config-files test-asan fuzz fuzz-ci soak soak-short
 
 all: build
 
@@ -24,6 +24,13 @@ demo: build
 
 bench: build
 	@for b in $(BUILD_DIR)/bench_*; do echo "== $$b"; $$b --benchmark_min_time=0.2; done
+
+# Long runs with resident memory sampled (scripts/soak.py): growth after warm-up must stay under 1 MB.
+soak: build
+	/usr/bin/python3 scripts/soak.py --cli $(BUILD_DIR)/tidewatch $(SOAK_ARGS)
+
+soak-short: build
+	/usr/bin/python3 scripts/soak.py --cli $(BUILD_DIR)/tidewatch --avoid-frames 5000 --detect-frames 500 $(SOAK_ARGS)
 
 # The surface detector against PCL (issue 3); a separate build tree, so the default one never needs PCL.
 pcl-bench:
