@@ -89,3 +89,8 @@ frame_rate_hz: 10  # camera frames per second of simulated time [Hz]; a number i
 vehicle_radius_m: 0.25  # collision sphere radius [m]; a number in [0.01, 5]
 camera_forward_m: 0.15  # camera position ahead of the vehicle centre [m]; a number in [-1, 1]
 goal_radius_m: 1  # reaching the goal within this ends the run [m]; a number in [0.05, 100]
+link:
+  max_senders: 16  # MAVLink senders with their own parser at once; the least recently heard unverified one is evicted first; an integer in [1, 1024]
+  max_datagrams_per_frame: 4096  # MAVLink datagrams read per frame at most (a flood cannot hold the frame loop); an integer in [1, 1048576]
+rest_speed_mps: 0.01  # at rest (ends a run in the failsafe): speed below this [m/s]; a number in [0, 1]
+rest_yaw_rate_radps: 0.01  # at rest (ends a run in the failsafe): yaw rate below this [rad/s]; a number in [0, 1]
