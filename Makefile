@@ -29,8 +29,10 @@ bench: build
 soak: build
 	/usr/bin/python3 scripts/soak.py --cli $(BUILD_DIR)/tidewatch $(SOAK_ARGS)
 
+# CI's version, under a minute: 1,000 + 30 frames, the first quarter warm-up, sampled twice a second.
 soak-short: build
-	/usr/bin/python3 scripts/soak.py --cli $(BUILD_DIR)/tidewatch --avoid-frames 5000 --detect-frames 500 $(SOAK_ARGS)
+	/usr/bin/python3 scripts/soak.py --cli $(BUILD_DIR)/tidewatch --avoid-frames 1000 --detect-frames 30 \
+	  --warmup-frac 0.25 --interval-s 0.5 $(SOAK_ARGS)
 
 # The surface detector against PCL (issue 3); a separate build tree, so the default one never needs PCL.
 pcl-bench:

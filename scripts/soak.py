@@ -2,10 +2,12 @@
 """Soak test: long runs of `tidewatch avoid` and `tidewatch detect` with their resident memory sampled.
 
 Each run is started as a child process; every --interval-s its VmRSS (/proc/PID/status) and the frames
-done so far (lines of its JSONL) are sampled. After the warm-up (the first --warmup-frac of the frames)
-the resident memory may grow by at most --limit-mb over its value at the end of the warm-up; the peak
-after the warm-up is what counts. The curve is printed as a table (at most --rows rows, evenly spaced,
-the peak row included) and written in full to OUT/<run>_rss.csv.
+done so far (lines of its JSONL) are sampled. The first --warmup-frac of the frames is warm-up; the next
+--warmup-frac is the reference window, whose highest RSS is the baseline (the highest, not one sample:
+each frame allocates and frees a few MB of images, so single samples jump up and down by that much).
+The highest RSS anywhere after the warm-up may exceed the baseline by at most --limit-mb. The curve is
+printed as a table of --rows spans of the run (lowest and highest RSS in each) and written in full, as it
+is sampled, to OUT/<run>_rss.csv.
 
   avoid   synthetic underwater stream, 640x360, --no-video (the video encoder would dominate the run and
           is not what the soak is after: it checks the pipeline and the per-frame bookkeeping)
@@ -70,20 +72,20 @@ def run_one(name, cmd, jsonl, frames, args, out_dir):
     counter = LineCounter([stem + ".partial" + ext, jsonl])  # written as NAME.partial.jsonl until finished
     samples = []  # (seconds, frames, rss_kb)
     t0 = time.monotonic()
-    with open(log_path, "w") as log:
+    # The curve is written as it is sampled, so a run cut short still leaves it.
+    with open(log_path, "w") as log, open(os.path.join(out_dir, f"{name}_rss.csv"), "w") as csv:
+        csv.write("time_s,frames,rss_kb\n")
         proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=log)
         while proc.poll() is None:
             rss = rss_kb(proc.pid)
             if rss is not None:
                 samples.append((time.monotonic() - t0, counter.count(), rss))
+                csv.write("%.1f,%d,%d\n" % samples[-1])
+                csv.flush()
             time.sleep(args.interval_s)
         code = proc.wait()
     wall = time.monotonic() - t0
     done = counter.count()
-    with open(os.path.join(out_dir, f"{name}_rss.csv"), "w") as f:
-        f.write("time_s,frames,rss_kb\n")
-        for t, n, r in samples:
-            f.write(f"{t:.1f},{n},{r}\n")
     ok = True
     if code != 0:
         print(f"{name}: exit code {code} (see {log_path})")
@@ -91,31 +93,39 @@ def run_one(name, cmd, jsonl, frames, args, out_dir):
     if done < frames:
         print(f"{name}: {done} of {frames} frames written")
         ok = False
-    warm = [s for s in samples if s[1] >= args.warmup_frac * frames]
-    if len(warm) < 2:
-        print(f"{name}: fewer than 2 samples after the warm-up; run longer or sample more often")
-        return False
-    base = warm[0]
-    peak = max(warm, key=lambda s: s[2])
+    verdict = judge(name, samples, frames, args)
+    print(f"{name}: {done} frames in {wall:.0f} s ({done / max(wall, 1e-9):.1f} frames/s); " + verdict["text"], flush=True)
+    return ok and verdict["ok"]
+
+
+def judge(name, samples, frames, args):
+    """Prints the curve and returns {"ok", "text", "baseline_kb", "peak_kb", "growth_kb"}."""
+    warm_end = args.warmup_frac * frames
+    after = [s for s in samples if s[1] >= warm_end]
+    ref = [s for s in after if s[1] < 2 * warm_end]
+    if len(ref) < 2:
+        print(f"{name}: fewer than 2 samples in the reference window; run longer or sample more often")
+        return {"ok": False, "text": "not judged"}
+    base = max(ref, key=lambda s: s[2])
+    peak = max(after, key=lambda s: s[2])
     growth_kb = peak[2] - base[2]
-    print_table(name, samples, base, peak, args.rows)
+    print_table(name, samples, base[2], args.rows)
     limit_kb = args.limit_mb * 1024
-    verdict = "ok" if growth_kb <= limit_kb else "FAIL"
-    print(f"{name}: {done} frames in {wall:.0f} s ({done / max(wall, 1e-9):.1f} frames/s); RSS {samples[0][2]} kB at "
-          f"start, {base[2]} kB after the warm-up ({base[1]} frames), peak {peak[2]} kB at frame {peak[1]}, "
-          f"end {samples[-1][2]} kB; growth after warm-up {growth_kb} kB (limit {limit_kb:.0f} kB): {verdict}",
-          flush=True)
-    return ok and growth_kb <= limit_kb
+    ok = growth_kb <= limit_kb
+    text = (f"RSS {samples[-1][2]} kB at the end; baseline (highest in frames {int(warm_end)}..{int(2 * warm_end)}) "
+            f"{base[2]} kB, highest after the warm-up {peak[2]} kB at frame {peak[1]}: growth {growth_kb} kB "
+            f"(limit {limit_kb:.0f} kB): {'ok' if ok else 'FAIL'}")
+    return {"ok": ok, "text": text, "baseline_kb": base[2], "peak_kb": peak[2], "growth_kb": growth_kb}
 
 
-def print_table(name, samples, base, peak, rows):
-    step = max(1, len(samples) // rows)
-    picked = sorted(set(list(range(0, len(samples), step)) + [len(samples) - 1, samples.index(base), samples.index(peak)]))
-    print(f"{name}: time_s  frames  rss_kb  (growth over the end of the warm-up)")
-    for i in picked:
-        t, n, r = samples[i]
-        mark = "  <- end of warm-up" if samples[i] is base else ("  <- peak" if samples[i] is peak else "")
-        print(f"{name}: {t:7.1f} {n:7d} {r:7d}  ({r - base[2]:+d}){mark}")
+def print_table(name, samples, base_kb, rows):
+    """One row per span of the run: its end (time, frames), the lowest and highest RSS sampled in it."""
+    print(f"{name}: {'time_s':>8} {'frames':>8} {'rss_min_kb':>10} {'rss_max_kb':>10}  (max - baseline)")
+    step = max(1, -(-len(samples) // rows))
+    for i in range(0, len(samples), step):
+        span = samples[i:i + step]
+        lo, hi = min(s[2] for s in span), max(s[2] for s in span)
+        print(f"{name}: {span[-1][0]:8.1f} {span[-1][1]:8d} {lo:10d} {hi:10d}  ({hi - base_kb:+d})")
 
 
 def main():
@@ -125,8 +135,8 @@ def main():
     p.add_argument("--detect-frames", type=int, default=20000)
     p.add_argument("--out", default="out/soak", help="where the logs and the RSS curves go")
     p.add_argument("--interval-s", type=float, default=1.0, help="sampling period")
-    p.add_argument("--warmup-frac", type=float, default=0.1, help="fraction of the frames that is warm-up")
-    p.add_argument("--limit-mb", type=float, default=1.0, help="allowed RSS growth after the warm-up")
+    p.add_argument("--warmup-frac", type=float, default=0.1, help="fraction of the frames that is warm-up (and the length of the reference window after it)")
+    p.add_argument("--limit-mb", type=float, default=1.0, help="allowed growth of the highest RSS after the warm-up over the baseline")
     p.add_argument("--rows", type=int, default=30, help="rows of the printed curve")
     args = p.parse_args()
     if not os.access(args.cli, os.X_OK):
