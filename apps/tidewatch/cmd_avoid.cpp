@@ -75,19 +75,19 @@ int run_avoid(const AvoidOptions& o) {
   const auto link_start = std::chrono::steady_clock::now();
   const auto link_now = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - link_start).count(); };
   if (vehicle) vehicle->send_neutral(link_now(), link::CommandTrust::kNoFrame);  // stopped until the first frame
-  // However the run ends (the stream's end, an interrupt, an error), the last command is a neutral one.
+  // However the run ends (the stream's end, an interrupt, an error), the link ends with the final neutral
+  // command (stop_neutral: sent final_neutral_copies times, nothing after it; a second call sends nothing).
   struct NeutralOnExit {
     std::optional<link::VehicleLink>& vehicle;
     std::function<double()> now;
-    bool sent = false;
     ~NeutralOnExit() {
-      if (!vehicle || sent) return;
+      if (!vehicle) return;
       try {
-        vehicle->send_neutral(now(), link::CommandTrust::kNoFrame);
+        vehicle->stop_neutral(now());
       } catch (...) {
       }
     }
-  } neutral_on_exit{vehicle, link_now, false};
+  } neutral_on_exit{vehicle, link_now};
   auto source = open_input(o.input, o.frames);
   prepare_output_dir(o.out, o.overwrite);
   install_interrupt_handlers();
@@ -132,8 +132,7 @@ int run_avoid(const AvoidOptions& o) {
     progress.update(done);
   }
   progress.finish();
-  if (vehicle) vehicle->send_neutral(link_now(), link::CommandTrust::kNoFrame);  // the stream ended or was interrupted: stop
-  neutral_on_exit.sent = true;
+  if (vehicle) vehicle->stop_neutral(link_now());  // the stream ended or was interrupted: stop
   video.finish();
   jsonl.finish();
   video.commit();

@@ -62,13 +62,16 @@ TEST_F(AvoidMavlink, NoListenerDoesNotBlockTheFrameLoop) {
   EXPECT_EQ(summary["frames"].get<int>(), 8);
   const auto& m = summary["mavlink"];
   EXPECT_GE(m["heartbeats_sent"].get<int>(), 1);
-  // One per frame plus the neutral command before the first frame and after the last.
-  EXPECT_EQ(m["manual_control_sent"].get<int>() + m["send_errors"].get<int>() + m["dropped_would_block"].get<int>(), 10)
+  // One per frame, the neutral command before the first frame, and the final neutral command after the
+  // last (VehicleLink::stop_neutral: final_neutral_copies = 3 copies).
+  EXPECT_EQ(m["manual_control_sent"].get<int>() + m["send_errors"].get<int>() + m["dropped_would_block"].get<int>(),
+            8 + 1 + 3)
       << m.dump();
 }
 
-// A listening "vehicle": every frame's command arrives as one MANUAL_CONTROL, the first and the last are
-// neutral (x = 0, z = 500, r = 0), and the others agree with the setpoints in frames.jsonl.
+// A listening "vehicle": every frame's command arrives as one MANUAL_CONTROL, the first and the final
+// three (stop_neutral's copies) are neutral (x = 0, z = 500, r = 0), and the others agree with the
+// setpoints in frames.jsonl.
 TEST_F(AvoidMavlink, ManualControlPerFrameMatchesTheSetpoints) {
   tl::UdpSocket vehicle(tl::SocketAddress{0x7F000001u, 0});
   const int port = vehicle.local_address().port;
@@ -88,8 +91,8 @@ TEST_F(AvoidMavlink, ManualControlPerFrameMatchesTheSetpoints) {
   }
   EXPECT_EQ(parser.stats().frames_dropped(), 0u);
   EXPECT_GE(heartbeats, 1);
-  ASSERT_EQ(static_cast<int>(controls.size()), frames + 2);
-  for (const auto* c : {&controls.front(), &controls.back()}) {
+  ASSERT_EQ(static_cast<int>(controls.size()), 1 + frames + 3);
+  for (const auto* c : {&controls.front(), &controls[controls.size() - 3], &controls[controls.size() - 2], &controls.back()}) {
     EXPECT_EQ(c->x, 0);
     EXPECT_EQ(c->z, 500);
     EXPECT_EQ(c->r, 0);
@@ -99,7 +102,7 @@ TEST_F(AvoidMavlink, ManualControlPerFrameMatchesTheSetpoints) {
   int i = 1, moving = 0;
   while (std::getline(in, line)) {
     const auto j = nlohmann::json::parse(line);
-    ASSERT_LT(i, static_cast<int>(controls.size()) - 1);
+    ASSERT_LT(i, static_cast<int>(controls.size()) - 3);
     const auto& c = controls[static_cast<std::size_t>(i)];
     const auto& sp = j["setpoints"];
     const auto unit = [&](const char* key) { return std::clamp(sp[key].get<double>(), -1.0, 1.0); };
