@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -54,6 +55,11 @@ Released push_numbered(LinkFaults& faults, std::uint32_t n) {
   return r;
 }
 
+/// The measured rate, in the test's XML report (--gtest_output=xml) beside what it was set to.
+void record_rate(const std::string& name, double measured) {
+  ::testing::Test::RecordProperty(name, std::to_string(measured));
+}
+
 /// Binomial tolerance: 4.5 standard deviations of a fraction over n trials.
 double tolerance(double p, double n) { return 4.5 * std::sqrt(p * (1.0 - p) / n); }
 
@@ -80,6 +86,7 @@ TEST(LinkFaults, LossAtItsRate) {
     const Released r = push_numbered(faults, kN);
     const double delivered = static_cast<double>(r.out.size()) / kN;
     EXPECT_NEAR(1.0 - delivered, p, tolerance(p, kN)) << "loss " << p;
+    record_rate("loss_" + std::to_string(p), 1.0 - delivered);
     for (std::size_t i = 1; i < r.out.size(); ++i) ASSERT_LT(id_of(r.out[i - 1]), id_of(r.out[i])) << "loss alone reordered";
     EXPECT_EQ(faults.counts().lost + faults.counts().out, kN);
   }
@@ -99,6 +106,7 @@ TEST(LinkFaults, DuplicationAtItsRate) {
   }
   EXPECT_EQ(copies.size(), kN);
   EXPECT_NEAR(static_cast<double>(twice) / kN, 0.2, tolerance(0.2, kN));
+  record_rate("duplicate_0.2", static_cast<double>(twice) / kN);
 }
 
 TEST(LinkFaults, CorruptionFlipsOneBitAtItsRate) {
@@ -118,6 +126,7 @@ TEST(LinkFaults, CorruptionFlipsOneBitAtItsRate) {
     corrupted += bits;
   }
   EXPECT_NEAR(static_cast<double>(corrupted) / kN, 0.2, tolerance(0.2, kN));
+  record_rate("corrupt_0.2", static_cast<double>(corrupted) / kN);
 }
 
 TEST(LinkFaults, ReorderingHoldsADatagramBehindTheNext) {
@@ -128,6 +137,7 @@ TEST(LinkFaults, ReorderingHoldsADatagramBehindTheNext) {
   const Released r = push_numbered(faults, kN);
   ASSERT_EQ(r.out.size(), kN);
   EXPECT_NEAR(overtaken_fraction(r.out, kN), 0.2, tolerance(0.2, kN));
+  record_rate("reorder_0.2", overtaken_fraction(r.out, kN));
   // Held back by at most a few places: behind the next datagram that is not held itself.
   for (std::size_t i = 0; i < r.out.size(); ++i) {
     EXPECT_LE(std::abs(static_cast<long>(id_of(r.out[i])) - static_cast<long>(i)), 12) << i;
@@ -149,6 +159,7 @@ TEST(LinkFaults, DelayAtItsRateAndByItsTime) {
     late += l > 0.0;
   }
   EXPECT_NEAR(static_cast<double>(late) / kN, 0.2, tolerance(0.2, kN));
+  record_rate("delay_0.2", static_cast<double>(late) / kN);
 }
 
 TEST(LinkFaults, AllTogetherAndTheSeedRepeats) {
@@ -165,8 +176,11 @@ TEST(LinkFaults, AllTogetherAndTheSeedRepeats) {
   EXPECT_EQ(n.in, kN);
   EXPECT_EQ(n.out, ra.out.size());
   EXPECT_EQ(n.out, kN - n.lost + n.duplicated);
-  for (std::uint64_t k : {n.lost, n.duplicated, n.reordered, n.delayed, n.corrupted}) {
-    EXPECT_NEAR(static_cast<double>(k) / kN, 0.1, 2.0 * tolerance(0.1, kN));  // of those not lost: 0.09
+  const std::map<std::string, std::uint64_t> counted{{"lost", n.lost}, {"duplicated", n.duplicated},
+      {"reordered", n.reordered}, {"delayed", n.delayed}, {"corrupted", n.corrupted}};
+  for (const auto& [name, k] : counted) {
+    EXPECT_NEAR(static_cast<double>(k) / kN, 0.1, 2.0 * tolerance(0.1, kN)) << name;  // of those not lost: 0.09
+    record_rate("all_0.1_" + name, static_cast<double>(k) / kN);
   }
 }
 
@@ -209,6 +223,7 @@ TEST(UdpFaultProxy, ForwardsBothWaysAndLosesAtItsRate) {
     delivered += s;
   }
   EXPECT_NEAR(1.0 - static_cast<double>(delivered) / n, 0.2, tolerance(0.2, n));
+  record_rate("proxy_loss_0.2", 1.0 - static_cast<double>(delivered) / n);
   EXPECT_EQ(static_cast<std::uint64_t>(delivered), proxy.to_upstream().out);
   ASSERT_TRUE(proxy_back.has_value());
   EXPECT_NE(*proxy_back, controller.local_address()) << "the vehicle should see the proxy as the sender";
