@@ -9,6 +9,7 @@
 #include <set>
 
 #include "tidewatch/io/image_file.hpp"
+#include "tidewatch/io/ros_calibration.hpp"
 
 namespace tidewatch::io {
 namespace fs = std::filesystem;
@@ -65,7 +66,51 @@ FrameScan scan_frames(const std::string& dir) {
   return {ext, std::vector<int>(lr.first.begin(), lr.first.end())};
 }
 
+/// DIR/left.EXT and DIR/right.EXT with one extension of png, jpg, jpeg (either case); "" when none.
+std::string single_pair_extension(const std::string& dir) {
+  std::error_code ec;
+  for (const char* ext : {".png", ".jpg", ".jpeg", ".PNG", ".JPG", ".JPEG"}) {
+    if (fs::is_regular_file(fs::path(dir) / (std::string("left") + ext), ec) &&
+        fs::is_regular_file(fs::path(dir) / (std::string("right") + ext), ec)) {
+      return ext;
+    }
+  }
+  return "";
+}
+
+/// The calibration of `dir` (see StereoSequenceOptions::calibration_files); `source` names what was read.
+StereoCalibration read_calibration(const std::string& dir, const std::vector<std::string>& files, std::string& source) {
+  std::error_code ec;
+  if (files.size() > 2) throw CalibrationError("calibration: expected one file (OpenCV) or two (ROS left, right)");
+  if (files.size() == 1) {
+    source = files[0];
+    return read_stereo_calibration(files[0]);
+  }
+  if (files.size() == 2) {
+    source = files[0] + " + " + files[1];
+    return read_ros_stereo_calibration(files[0], files[1]);
+  }
+  const std::string opencv = (fs::path(dir) / "calibration.yaml").string();
+  if (fs::exists(opencv, ec)) {
+    source = opencv;
+    return read_stereo_calibration(opencv);
+  }
+  const std::string left = (fs::path(dir) / "left.yaml").string(), right = (fs::path(dir) / "right.yaml").string();
+  if (fs::exists(left, ec) && fs::exists(right, ec)) {
+    source = left + " + " + right;
+    return read_ros_stereo_calibration(left, right);
+  }
+  throw CalibrationError(opencv + ": calibration file is missing (expected calibration.yaml, OpenCV M1 D1 M2 D2 R T "
+                         "imageSize, or left.yaml + right.yaml as ROS camera_calibration writes them)");
+}
+
 }  // namespace
+
+bool StereoSequence::has_calibration(const std::string& dir) {
+  std::error_code ec;
+  return fs::exists(fs::path(dir) / "calibration.yaml", ec) ||
+         (fs::exists(fs::path(dir) / "left.yaml", ec) && fs::exists(fs::path(dir) / "right.yaml", ec));
+}
 
 std::string frame_number(int index) {
   char buf[32];
@@ -103,16 +148,23 @@ StereoSequence StereoSequence::open(const std::string& dir, const StereoSequence
     }
   }
   if (s.frames_dir_.empty()) {
+    const std::string ext = single_pair_extension(dir);
+    if (!ext.empty()) {
+      s.frames_dir_ = dir;
+      s.single_pair_ = true;
+      scan = {ext, {0}};
+    }
+  }
+  if (s.frames_dir_.empty()) {
     throw SequenceError(dir + ": no frames (expected frames/%08dL.jpg + %08dR.jpg or framesRectified/%08dL.jpg + "
-                        "%08dR.jpg; .png also accepted)");
+                        "%08dR.jpg, .png also accepted, or one pair left.png + right.png)");
   }
   s.extension_ = scan.extension;
   s.indices_ = scan.indices;
   s.has_imu_dir_ = fs::is_directory(fs::path(dir) / "imu", ec);
 
-  const std::string calib_path = (fs::path(dir) / "calibration.yaml").string();
-  if (!fs::exists(calib_path, ec)) throw CalibrationError(calib_path + ": calibration file is missing");
-  s.calibration_ = read_stereo_calibration(calib_path);
+  s.calibration_ = read_calibration(dir, options.calibration_files, s.calibration_source_);
+  const std::string& calib_path = s.calibration_source_;
 
   // The first pair fixes the image size; it must agree between the views and with the calibration.
   std::string problem;
@@ -126,7 +178,8 @@ StereoSequence StereoSequence::open(const std::string& dir, const StereoSequence
   }
   s.image_size_ = left.size();
   if (s.image_size_ != s.calibration_.image_size) {
-    throw CalibrationError(calib_path + ": field 'imageSize' is [" + std::to_string(s.calibration_.image_size.width) +
+    const bool ros = calib_path.find(" + ") != std::string::npos;
+    throw CalibrationError(calib_path + (ros ? ": fields 'image_width'/'image_height' are [" : ": field 'imageSize' is [") + std::to_string(s.calibration_.image_size.width) +
                            ", " + std::to_string(s.calibration_.image_size.height) + "] but the images are " +
                            size_text(s.image_size_) + " (" + s.left_path(0) + ")");
   }
@@ -144,9 +197,11 @@ int StereoSequence::index(int i) const {
 }
 
 std::string StereoSequence::left_path(int i) const {
+  if (single_pair_) return (fs::path(frames_dir_) / ("left" + extension_)).string();
   return (fs::path(frames_dir_) / (frame_number(index(i)) + "L" + extension_)).string();
 }
 std::string StereoSequence::right_path(int i) const {
+  if (single_pair_) return (fs::path(frames_dir_) / ("right" + extension_)).string();
   return (fs::path(frames_dir_) / (frame_number(index(i)) + "R" + extension_)).string();
 }
 std::string StereoSequence::imu_path(int i) const {

@@ -2,11 +2,14 @@
 // A stereo sequence in the MODD2 layout:
 //   DIR/frames/%08dL.jpg, %08dR.jpg      raw images (.png also accepted)
 //   DIR/framesRectified/%08dL.jpg, ...   already rectified images (preferred when present)
-//   DIR/calibration.yaml                 OpenCV FileStorage: M1 D1 M2 D2 R T imageSize
+//   DIR/calibration.yaml                 OpenCV FileStorage: M1 D1 M2 D2 R T imageSize, or
+//   DIR/left.yaml + DIR/right.yaml       the ROS camera_calibration pair (ros_calibration.hpp)
 //   DIR/imu/%08d.txt                     optional per-frame attitude (see imu.hpp)
 //   DIR/ground_truth/%08d.json           optional synthetic ground truth (sim/maritime_truth.hpp)
 // Frame numbers need not start at 0 or be contiguous: the sequence is the sorted list of numbers for
-// which both the L and the R image exist.
+// which both the L and the R image exist. A directory without frames/ or framesRectified/ but with
+// DIR/left.EXT and DIR/right.EXT (png, jpg) is a sequence of that one raw pair, frame number 0.
+// The calibration files may also be given (StereoSequenceOptions::calibration_files).
 #include <opencv2/core.hpp>
 
 #include <optional>
@@ -30,6 +33,9 @@ struct StereoSequenceOptions {
   bool rectify_raw = true;       ///< read() remaps raw frames with the rectification maps
   bool grayscale = false;        ///< read images as 8-bit grey instead of BGR
   ImuFormat imu;                 ///< how imu/%08d.txt is parsed
+  /// Empty: DIR/calibration.yaml, else DIR/left.yaml + DIR/right.yaml. One file: an OpenCV FileStorage
+  /// calibration; two: the ROS left and right camera files.
+  std::vector<std::string> calibration_files;
   RectificationOptions rectification;
 };
 
@@ -48,6 +54,8 @@ class StereoSequence {
   /// directory exists, frames present and paired, the first pair's sizes agree with each other and
   /// with calibration imageSize. Rectification is computed here, once.
   static StereoSequence open(const std::string& dir, const StereoSequenceOptions& options = {});
+  /// True when `dir` holds a calibration open() would find without calibration_files.
+  static bool has_calibration(const std::string& dir);
 
   int size() const { return static_cast<int>(indices_.size()); }
   /// Frame number of the i-th frame.
@@ -72,11 +80,15 @@ class StereoSequence {
   /// DIR/ground_truth/%08d.json, or "" when that file does not exist.
   std::string ground_truth_path(int i) const;
   bool has_imu_directory() const { return has_imu_dir_; }
+  /// The calibration file(s) read, as named in messages.
+  const std::string& calibration_source() const { return calibration_source_; }
 
  private:
   std::string dir_;
   std::string frames_dir_;
   std::string extension_;  ///< ".jpg" or ".png"
+  bool single_pair_ = false;  ///< DIR/left.EXT + DIR/right.EXT
+  std::string calibration_source_;
   std::vector<int> indices_;
   bool source_rectified_ = false;
   bool has_imu_dir_ = false;
