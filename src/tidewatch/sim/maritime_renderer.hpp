@@ -21,57 +21,13 @@
 #include "tidewatch/io/imu.hpp"
 #include "tidewatch/io/stereo_calibration.hpp"
 #include "tidewatch/sim/maritime_config.hpp"
+#include "tidewatch/sim/maritime_scene.hpp"
 #include "tidewatch/sim/maritime_truth.hpp"
 
 namespace tidewatch::sim {
 
 /// Per-pixel classes of the label images (obstacles carry their id >= 1).
 enum MaritimeLabel : int { kLabelWater = 0, kLabelSky = -1, kLabelShore = -2, kLabelDistractor = -3 };
-
-/// A convex solid or a sphere in object-local coordinates (x right, y down, z forward; origin at the
-/// waterline centre of the object).
-struct MaritimePrimitive {
-  enum class Type { kSphere, kConvex } type = Type::kSphere;
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();  ///< sphere centre
-  double radius_m = 0.0;                              ///< sphere radius
-  std::vector<Eigen::Vector4d> planes;  ///< convex: outward half-spaces n.x + d <= 0 inside
-  std::vector<Eigen::Vector3d> vertices;  ///< convex: the corners (for silhouettes and bounds)
-  cv::Vec3d colour_bgr = {0.5, 0.5, 0.5};  ///< linear 0..1
-};
-
-struct MaritimeObstacle {
-  int id = 0;
-  std::string kind;  ///< buoy, boat, swimmer, pier, ship
-  std::vector<MaritimePrimitive> parts;
-  Eigen::Vector3d position0_m = Eigen::Vector3d::Zero();  ///< waterline centre at t = 0 (W frame)
-  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
-  double heading_rad = 0.0;  ///< rotation about the (down) y axis
-  bool bobs = true;          ///< follows the wave height at its centre
-  bool moving = false;
-  bool has_reflection = false;  ///< draws a false-stereo reflection below itself
-  double bound_radius_m = 0.0;  ///< bounding sphere about the local origin
-};
-
-struct MaritimeGlint {
-  int first_frame = 0;
-  int last_frame = 0;
-  double x_m = 0.0, z_m = 0.0;  ///< position on the sea (W frame)
-  double size_m = 0.5;
-  unsigned texture_seed = 0;
-};
-
-struct MaritimeWave {
-  double amplitude_m, kx, kz, omega, phase;
-};
-
-/// The scene of one sequence, drawn from the seed.
-struct MaritimeScene {
-  std::vector<MaritimeObstacle> obstacles;
-  std::vector<MaritimeGlint> glints;  ///< generated for frames [0, glint_horizon_frames)
-  std::vector<MaritimeWave> waves;
-  double roll_phase = 0, roll_phase2 = 0, pitch_phase = 0, pitch_phase2 = 0, yaw_phase = 0;
-  int glint_horizon_frames = 0;
-};
 
 /// One rendered frame.
 struct MaritimeStereoFrame {
@@ -137,8 +93,5 @@ class MaritimeRawCameras {
   io::StereoCalibration calibration_;
   cv::Mat map1x_, map1y_, map2x_, map2y_;
 };
-
-/// Draws the scene of a config (what the first constructor does).
-MaritimeScene make_maritime_scene(const MaritimeSimConfig& config, int glint_horizon_frames);
 
 }  // namespace tidewatch::sim
