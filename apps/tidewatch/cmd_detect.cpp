@@ -273,6 +273,7 @@ struct Options {
   std::string cloud_axes = "camera";
   std::string imu_columns;
   std::string imu_units;
+  std::vector<std::string> calibration;
   ConfigOptions config;
 };
 
@@ -362,10 +363,11 @@ int run(const Options& opts) {
       renderer = std::make_unique<sim::MaritimeRenderer>(sim_config, n);
       geometry = geometry_from(io::rectification_for_rectified_input(renderer->calibration()));
       available = n;
-    } else if (fs::exists(fs::path(seq) / "calibration.yaml")) {
+    } else if (!opts.calibration.empty() || io::StereoSequence::has_calibration(seq)) {
       kind = Kind::kStereo;
       io::StereoSequenceOptions so;
       so.imu = imu_format;
+      so.calibration_files = opts.calibration;
       stereo = io::StereoSequence::open(seq, so);
       geometry = geometry_from(stereo->rectification());
       available = stereo->size();
@@ -377,7 +379,7 @@ int run(const Options& opts) {
       clouds = io::PointCloudSequence::open(seq, po);
       available = clouds->size();
     } else {
-      throw UserError(kExitInput, seq + ": not a stereo sequence (no calibration.yaml), not a directory of point "
+      throw UserError(kExitInput, seq + ": not a stereo sequence (no calibration.yaml, no left.yaml + right.yaml), not a directory of point "
                                         "clouds (.pcd/.ply/.bin) and not synthetic[:seed]");
     }
   } catch (const io::CalibrationError& e) {
@@ -588,6 +590,11 @@ const bool kRegistered = register_command([](CLI::App& app) {
                   "point-cloud axes: camera (x right, y down, z forward) or flu (x forward, y left, z up; KITTI)")
       ->check(CLI::IsMember({"camera", "flu"}));
   sub->add_option("--imu-columns", opts->imu_columns, "IMU file columns, e.g. roll,pitch,yaw or time,roll,pitch");
+  sub->add_option("--calibration", opts->calibration,
+                  "stereo calibration: one OpenCV file (M1 D1 M2 D2 R T imageSize) or the ROS pair LEFT.yaml,RIGHT.yaml "
+                  "(default: SEQUENCE/calibration.yaml, else SEQUENCE/left.yaml + right.yaml)")
+      ->delimiter(',')
+      ->expected(1, 2);
   sub->add_option("--imu-units", opts->imu_units, "IMU angle units: deg or rad")->check(CLI::IsMember({"deg", "rad"}));
   opts->config.add_to(*sub);
   return [opts]() { return run(*opts); };
