@@ -10,7 +10,6 @@ stereo:
   pre_filter_cap: 31  # pre-filter clipping value; an integer in [1, 63]
   speckle_window_size_px: 100  # speckle filter region size; 0 = off [px]; an integer in [0, 10000]
   speckle_range_px: 0.125  # max disparity difference between neighbours in a speckle (1/16 px steps) [px]; a number in [0, 64]
-  match_left_band: false  # not in the paper: also match the left image's first min_disparity + num_disparities - 1 columns, which the matchers leave empty (both images padded on the left, the disparity cropped back); true or false
   point_stride_px: 1  # reproject every n-th pixel in x and y (cloud subsampling) [px]; an integer in [1, 16]
 range:
   min_range_m: 1  # points closer are dropped (paper: 1 m) [m]; a number in [0, 1000]
@@ -71,7 +70,6 @@ objects:
   max_see_through: 0.15  # support test: objects with more than this share of the points on the rays just below them lying beyond them (water seen under a floating false match) are dropped; 1 = off; a number in [0, 1]
   min_see_through_rays: 10  # support test: fewer points on those rays = no decision (kept) [points]; an integer in [1, 1000000]
   see_through_tolerance_m: 0.1  # support test: beyond = farther than the far side + this + 3 dz(Z) [m]; a number in [0, 10]
-  support_slice_m: 0  # support test: a failing object is cut into vertical slices this wide across its bearing, and the slices seen to stand are kept when together they stand (a reflection patch touching a buoy); 0 = whole objects only (default: the slices kept more false patches than buoys) [m]; a number in [0, 100]
   support_sample_points: 30000  # support test (and local water level): every k-th cloud point, k chosen to draw about this many [points]; an integer in [1000, 10000000]
   max_seen_below: 0.3  # stereo: an object above max_base_height_m is kept (base set on the water) when less than this share of the image window below it was matched (a plain hull under a matched cabin); 0 = off; a number in [0, 1]
   min_window_px: 200  # stereo: smaller windows below a floating object give no such decision (dropped as floating) [px]; an integer in [1, 100000000]
@@ -123,13 +121,11 @@ enclosed:
   min_ring_matched: 0.1  # share of the ring matched, else inconclusive (kept); a number in [0, 1]
   min_nearer_share: 0.85  # share of the ring's matched pixels nearer than the box's obstacle (by the support test's margin) to drop it; a number in [0.01, 1]
 bridge:
-  enabled: false  # stereo only: a box takes another's at the same depth when the pixels between them do not show the water behind (a plain hull found as two parts); off by default (it joins boats into piers); true or false
   max_gap_m: 3  # widest gap bridged, at the larger obstacle's depth [m]; a number in [0.01, 100]
   forward_margin_m: 0.5  # the two forward extents overlap when each is grown by this [m]; a number in [0, 100]
   min_row_overlap: 0.5  # shared rows, share of the shorter box's height; a number in [0.01, 1]
   max_farther_share: 0.2  # at most this share of the gap's pixels matched farther than both obstacles (by the support test's margin); a number in [0, 0.99]
-  min_unmatched_share: 0.4  # ... and at least this share unmatched (the plain body); a number in [0, 1]
-  occluded_gaps: true  # stereo only, whether or not enabled: also join two boxes at one depth across a gap hidden by something nearer (a boat with a buoy in front of its middle); true or false
+  occluded_gaps: true  # not in the paper, stereo only: join two boxes at one depth across a gap hidden by something nearer (a boat with a buoy in front of its middle); true or false
   min_occluded_share: 0.5  # occluded_gaps: at least this share of the gap's pixels matched nearer than both obstacles (by the support test's margin); a number in [0.01, 1]
   occluder_boxes: true  # occluded_gaps: an unmatched gap pixel inside the box of a kept obstacle nearer than both counts as hidden (the plain body of a buoy in front); true or false
   min_occluder_cover: 0.8  # occluder_boxes: ... when those boxes cover at least this share of the gap's pixels; a number in [0.01, 1]

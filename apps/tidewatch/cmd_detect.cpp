@@ -101,7 +101,6 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
                    {"see_through", r.rejected_see_through},
                    {"slope", r.rejected_slope},
                    {"slope_slices", r.slope_slices},
-                   {"see_through_slices", r.see_through_slices},
                    {"reflection", r.reflections.dropped},
                    {"enclosed", r.enclosed.dropped},
                    {"bridged", r.bridge.joined},

@@ -1,5 +1,5 @@
-// Bridging a gap (surface/box_bridge.hpp): two boxes of one plain body, split where the matcher could
-// not follow it, become one; two obstacles with the water, or a matched body, between them do not.
+// Bridging a gap (surface/box_bridge.hpp): two boxes at one depth, split by a nearer obstacle in front of
+// the gap between them, become one; two obstacles with the water between them do not.
 #include <gtest/gtest.h>
 
 #include <opencv2/core.hpp>
@@ -65,19 +65,12 @@ Case body_and_sliver(const cv::Rect& body, const cv::Rect& sliver) {
 
 const cv::Rect kBody(355, 300, 150, 95), kSliver(270, 350, 14, 44), kGap(284, 350, 71, 44);
 
-// The options with the bridge on (it is off by default).
-ts::BridgeOptions on() {
-  ts::BridgeOptions o;
-  o.enabled = true;
-  return o;
+ts::BridgeResult run(Case& c, const Scene& s, const ts::BridgeOptions& options = {}) {
+  return ts::bridge_occluded_gaps(c.obstacles, s.mask(), kSpread, kTolerance, options, c.boxes);
 }
 
-ts::BridgeResult run(Case& c, const Scene& s, const ts::BridgeOptions& options = on()) {
-  return ts::bridge_unmatched_gaps(c.obstacles, s.mask(), kSpread, kTolerance, options, c.boxes);
-}
-
-// A gap with `unmatched` of its pixels unmatched (the first columns), `farther` matched on the far
-// water, and the rest matched on the boat (17 m).
+// The body at 17 m and the sliver at 18 m; the gap matched on the boat (17 m) except `unmatched` of its
+// columns (from the left) and `farther` of them on the far water.
 Scene split_hull(double unmatched, double farther) {
   Scene s;
   s.disparity16(kBody).setTo(disparity16_at(17.0));
@@ -90,54 +83,32 @@ Scene split_hull(double unmatched, double farther) {
   return s;
 }
 
-}  // namespace
-
-TEST(BoxBridge, SplitPlainHullBecomesOneBox) {
-  const Scene s = split_hull(0.5, 0.0);
-  Case c = body_and_sliver(kBody, kSliver);
-  const auto r = run(c, s);
-  EXPECT_EQ(r.joined, 1);
-  EXPECT_EQ(r.joined_into[1], 0);
-  EXPECT_EQ(r.joined_into[0], -1);
-  EXPECT_TRUE(c.boxes.kept[0]);
-  EXPECT_FALSE(c.boxes.kept[1]);
-  // The body's box is the union of the two.
-  const ts::ImageBox& b = c.boxes.boxes[0];
-  EXPECT_DOUBLE_EQ(b.x, 270.0);
-  EXPECT_DOUBLE_EQ(b.y, 300.0);
-  EXPECT_DOUBLE_EQ(b.x + b.width, 505.0);
-  EXPECT_DOUBLE_EQ(b.y + b.height, 395.0);
-  // The gap's shares, against the painted columns (36 of 71 unmatched, none farther).
-  EXPECT_NEAR(r.gap_unmatched[1], 36.0 / 71.0, 1e-9);
-  EXPECT_DOUBLE_EQ(r.gap_farther[1], 0.0);
+// A gap whose first `nearer` share of columns is a buoy at 9 m in front, the rest matched on the boat.
+Scene occluded_hull(double nearer) {
+  Scene s = split_hull(0.0, 0.0);
+  const int nn = static_cast<int>(std::lround(nearer * kGap.width));
+  s.disparity16(cv::Rect(kGap.x, kGap.y, nn, kGap.height)).setTo(disparity16_at(9.0));
+  return s;
 }
 
+}  // namespace
+
 TEST(BoxBridge, WaterSeenBetweenThemKeepsTwoBoxes) {
-  // Half the gap unmatched, 30 % on the far water: seen through, two obstacles.
-  const Scene s = split_hull(0.5, 0.3);
+  // 60 % of the gap in front, 30 % on the far water: seen through, two obstacles.
+  Scene s = occluded_hull(0.6);
+  s.disparity16(cv::Rect(kGap.x + 50, kGap.y, 21, kGap.height)).setTo(disparity16_at(40.0));
   Case c = body_and_sliver(kBody, kSliver);
   EXPECT_EQ(run(c, s).joined, 0);
   EXPECT_TRUE(c.boxes.kept[1]);
   // The same share of water is bridged when more of it is allowed.
-  ts::BridgeOptions loose = on();
+  ts::BridgeOptions loose;
   loose.max_farther_share = 0.35;
   Case d = body_and_sliver(kBody, kSliver);
   EXPECT_EQ(run(d, s, loose).joined, 1);
 }
 
-TEST(BoxBridge, MatchedBodyBetweenThemKeepsTwoBoxes) {
-  // A swimmer beside the boat's textured hull: the gap matched (on the hull), 20 % unmatched.
-  const Scene s = split_hull(0.2, 0.0);
-  Case c = body_and_sliver(kBody, kSliver);
-  EXPECT_EQ(run(c, s).joined, 0);
-  ts::BridgeOptions loose = on();
-  loose.min_unmatched_share = 0.1;
-  Case d = body_and_sliver(kBody, kSliver);
-  EXPECT_EQ(run(d, s, loose).joined, 1);
-}
-
 TEST(BoxBridge, NeedsOneDepthSharedRowsAndANarrowGapRightOfTheBlindBand) {
-  const Scene s = split_hull(0.6, 0.0);
+  const Scene s = occluded_hull(0.8);
   {
     Case c = body_and_sliver(kBody, kSliver);
     c.obstacles[1] = obstacle(12.0, 13.0, 130);  // 3.4 m in front of the body's near side
@@ -148,7 +119,7 @@ TEST(BoxBridge, NeedsOneDepthSharedRowsAndANarrowGapRightOfTheBlindBand) {
     EXPECT_EQ(run(c, s).joined, 0);
   }
   {
-    ts::BridgeOptions narrow = on();
+    ts::BridgeOptions narrow;
     narrow.max_gap_m = 1.0;  // 71 px at 16.4 m is 1.25 m
     Case c = body_and_sliver(kBody, kSliver);
     EXPECT_EQ(run(c, s, narrow).joined, 0);
@@ -162,7 +133,7 @@ TEST(BoxBridge, NeedsOneDepthSharedRowsAndANarrowGapRightOfTheBlindBand) {
     const cv::Rect body(200, 300, 150, 95), sliver(100, 350, 14, 44);
     t.disparity16(body).setTo(disparity16_at(17.0));
     t.disparity16(sliver).setTo(disparity16_at(18.0));
-    t.disparity16(cv::Rect(114, 350, 86, 44)).setTo(-16);
+    t.disparity16(cv::Rect(114, 350, 86, 44)).setTo(disparity16_at(9.0));
     Case c = body_and_sliver(body, sliver);
     EXPECT_EQ(run(c, t).joined, 0);
   }
@@ -176,7 +147,7 @@ TEST(BoxBridge, NeedsOneDepthSharedRowsAndANarrowGapRightOfTheBlindBand) {
 }
 
 TEST(BoxBridge, OverlappingOrDroppedBoxesAreLeftAlone) {
-  const Scene s = split_hull(0.6, 0.0);
+  const Scene s = occluded_hull(0.8);
   {
     Case c = body_and_sliver(kBody, cv::Rect(350, 350, 14, 44));  // overlapping the body: no gap
     EXPECT_EQ(run(c, s).joined, 0);
@@ -187,20 +158,6 @@ TEST(BoxBridge, OverlappingOrDroppedBoxesAreLeftAlone) {
     EXPECT_EQ(run(c, s).joined, 0);
     EXPECT_DOUBLE_EQ(c.boxes.boxes[0].x, 355.0);
   }
-  {
-    ts::BridgeOptions off;
-    off.enabled = false;
-    Case c = body_and_sliver(kBody, kSliver);
-    EXPECT_EQ(run(c, s, off).joined, 0);
-  }
-}
-
-// A gap whose first `nearer` share of columns is a buoy at 9 m in front, the rest matched on the boat.
-Scene occluded_hull(double nearer) {
-  Scene s = split_hull(0.0, 0.0);
-  const int nn = static_cast<int>(std::lround(nearer * kGap.width));
-  s.disparity16(cv::Rect(kGap.x, kGap.y, nn, kGap.height)).setTo(disparity16_at(9.0));
-  return s;
 }
 
 TEST(BoxBridge, GapHiddenByANearerObstacleIsJoinedByDefault) {
@@ -305,14 +262,6 @@ TEST(BoxBridge, AnOccluderBoxedBeyondTheTwoIsNotBetweenThem) {
   EXPECT_EQ(run(d, s, ts::BridgeOptions{}).joined, 1);
 }
 
-TEST(BoxBridge, OffByDefault) {
-  EXPECT_FALSE(ts::BridgeOptions{}.enabled);
-  const Scene s = split_hull(0.5, 0.0);
-  Case c = body_and_sliver(kBody, kSliver);
-  EXPECT_EQ(run(c, s, ts::BridgeOptions{}).joined, 0);  // (the occluded-gap rule finds nothing nearer there)
-  EXPECT_TRUE(c.boxes.kept[1]);
-}
-
 TEST(BoxBridge, BadOptionsAndSizesAreErrors) {
   using tidewatch::testing::expect_error_naming;
   ts::BridgeOptions o;
@@ -325,9 +274,6 @@ TEST(BoxBridge, BadOptionsAndSizesAreErrors) {
   o.max_farther_share = 1.0;
   expect_error_naming<std::invalid_argument>([&] { ts::validate(o); }, "bridge.max_farther_share");
   o = {};
-  o.min_unmatched_share = std::nan("");
-  expect_error_naming<std::invalid_argument>([&] { ts::validate(o); }, "bridge.min_unmatched_share");
-  o = {};
   o.min_occluded_share = 0.0;
   expect_error_naming<std::invalid_argument>([&] { ts::validate(o); }, "bridge.min_occluded_share");
   o = {};
@@ -336,7 +282,7 @@ TEST(BoxBridge, BadOptionsAndSizesAreErrors) {
   ts::SurfaceConfig config;
   config.bridge.forward_margin_m = -1.0;
   expect_error_naming<tidewatch::ConfigError>([&] { config.validate(); }, "bridge.forward_margin_m");
-  const Scene s = split_hull(0.5, 0.0);
+  const Scene s = occluded_hull(0.8);
   Case c = body_and_sliver(kBody, kSliver);
   c.boxes.boxes.pop_back();
   expect_error_naming<std::invalid_argument>([&] { run(c, s); }, "one box per obstacle");

@@ -285,41 +285,6 @@ TEST(DetectorCloud, SupportTestDropsHoveringPatch) {
   }
 }
 
-// The support test's slices (ObstacleOptions::support_slice_m; off by default, 0.2 m here): a slab
-// hovering 15 cm above the water touches a buoy standing in it, and the flood fill joins the two. Tested
-// whole, the component is seen through (the water under the slab) and dropped, buoy and all; tested in
-// slices, the slab's slices are removed and the buoy is kept with a box of its own. The slope test is
-// off, so that the support test alone is measured.
-TEST(DetectorCloud, SupportTestSlicesKeepABuoyJoinedToAHoveringPatch) {
-  const auto cam = tt::vga_camera();
-  tt::RayScene scene;
-  scene.boxes.push_back({{-1.8, 6.0, 0.15}, {-0.3, 6.2, 0.5}});  // hovering, wide
-  scene.boxes.push_back({{-0.3, 6.0, -0.2}, {0.3, 6.4, 0.9}});   // the buoy beside it, touching
-  const tidewatch::PointCloud cloud = ray_cloud(scene, cam);
-  const tt::Rect buoy_truth = tt::ground_truth_box(scene, cam, scene.boxes[1]);
-  for (double slice : {0.0, 0.2}) {
-    ts::SurfaceConfig config;
-    config.objects.min_rise_angle_deg = 0.0;
-    config.objects.max_rise_angle_deg = 180.0;
-    config.objects.support_slice_m = slice;
-    auto detector = make_detector(cam, config);
-    const auto r = detector.detect_cloud(cloud, ts::ImuAttitude{});
-    const double best = best_kept_iou(r, buoy_truth);
-    EXPECT_TRUE(std::none_of(r.obstacles.begin(), r.obstacles.end(),
-                             [](const ts::Obstacle& ob) { return ob.centre.x() < -0.6; }))
-        << slice << ": the slab";
-    if (slice == 0.0) {
-      EXPECT_EQ(best, 0.0) << "whole components: the buoy goes with the slab";
-      EXPECT_EQ(r.rejected_see_through, 1);
-      EXPECT_EQ(r.see_through_slices, 0);
-    } else {
-      EXPECT_GE(best, 0.5) << "slices: the slab is cut off";
-      EXPECT_EQ(r.rejected_see_through, 0);
-      EXPECT_GT(r.see_through_slices, 0);
-    }
-  }
-}
-
 // The slope test (ObstacleOptions::min/max_rise_angle_deg). The water below an obstacle is falsely
 // matched as the maritime renderer's reflections are (paper Fig. 2): 2.5 times its disparity at the
 // obstacle's waterline falling to 1.2 times lower down. Below a wide boat the patch is tall against its

@@ -420,8 +420,7 @@ TEST(DetectorStereo, EnclosureTestDropsAPatchOnABoat) {
 // body and a sliver of its bow, with the buoy between them; the matcher left the buoy's plain body
 // unmatched, so few of the gap's pixels are matched nearer. With bridge.occluder_boxes (on by default)
 // the gap's unmatched pixels inside the buoy's box count as hidden and the occluded-gap rule joins the
-// two: the sliver was a false positive. (The unmatched-body rule, bridge.enabled, off by default, joins
-// them too; this scene was its example.)
+// two: the sliver was a false positive.
 TEST(DetectorStereo, BridgeJoinsAHullSplitByAPlainBuoy) {
   ts::SurfaceConfig off;
   off.bridge.occluder_boxes = false;

@@ -17,27 +17,25 @@ void validate(const BridgeOptions& o) {
   if (!(o.forward_margin_m >= 0.0 && o.forward_margin_m <= 100.0)) bad("forward_margin_m", o.forward_margin_m, "[0, 100]");
   if (!(o.min_row_overlap > 0.0 && o.min_row_overlap <= 1.0)) bad("min_row_overlap", o.min_row_overlap, "(0, 1]");
   if (!(o.max_farther_share >= 0.0 && o.max_farther_share < 1.0)) bad("max_farther_share", o.max_farther_share, "[0, 1)");
-  if (!(o.min_unmatched_share >= 0.0 && o.min_unmatched_share <= 1.0))
-    bad("min_unmatched_share", o.min_unmatched_share, "[0, 1]");
   if (!(o.min_occluded_share > 0.0 && o.min_occluded_share <= 1.0))
     bad("min_occluded_share", o.min_occluded_share, "(0, 1]");
   if (!(o.min_occluder_cover > 0.0 && o.min_occluder_cover <= 1.0))
     bad("min_occluder_cover", o.min_occluder_cover, "(0, 1]");
 }
 
-BridgeResult bridge_unmatched_gaps(const std::vector<Obstacle>& obstacles, const MatchedMask& mask,
+BridgeResult bridge_occluded_gaps(const std::vector<Obstacle>& obstacles, const MatchedMask& mask,
                                    double depth_spread_per_m2, double tolerance_m, const BridgeOptions& options,
                                    BoxResult& boxes) {
   validate(options);
   if (boxes.boxes.size() != obstacles.size() || boxes.kept.size() != obstacles.size()) {
-    throw std::invalid_argument("bridge_unmatched_gaps: one box per obstacle expected");
+    throw std::invalid_argument("bridge_occluded_gaps: one box per obstacle expected");
   }
   BridgeResult result;
   result.joined_into.assign(obstacles.size(), -1);
   result.gap_unmatched.assign(obstacles.size(), 0.0);
   result.gap_farther.assign(obstacles.size(), 0.0);
   result.gap_nearer.assign(obstacles.size(), 0.0);
-  if (!options.runs() || mask.matched.empty() || mask.disparity16.empty() || !(mask.focal_baseline_px_m > 0.0)) {
+  if (!options.occluded_gaps || mask.matched.empty() || mask.disparity16.empty() || !(mask.focal_baseline_px_m > 0.0)) {
     return result;
   }
   const double focal_px = mask.p1(0, 0);
@@ -82,15 +80,13 @@ BridgeResult bridge_unmatched_gaps(const std::vector<Obstacle>& obstacles, const
       const long farther = matched - nearer_pixels(window, mask, beyond_m);
       const auto area = static_cast<double>(gap.area());
       if (static_cast<double>(farther) > options.max_farther_share * area) continue;
-      // Not seen through: an unmatched body (enabled), or something nearer than both in front (occluded_gaps).
-      const bool unmatched_body =
-          options.enabled && static_cast<double>(gap.area() - matched) >= options.min_unmatched_share * area;
+      // Not seen through: something nearer than both in front.
       const double near_z = std::min(a.range_m, b.range_m);
       const double nearer_than_m = near_z - tolerance_m - 3.0 * near_z * near_z * depth_spread_per_m2;
       long nearer = nearer_than_m > 0.0 ? nearer_pixels(window, mask, nearer_than_m) : 0;
       // ... and, with occluder_boxes, the unmatched pixels inside the box of a kept obstacle nearer than
       // both (the plain body of a buoy in front, which the matcher left).
-      if (options.occluded_gaps && options.occluder_boxes && nearer_than_m > 0.0) {
+      if (options.occluder_boxes && nearer_than_m > 0.0) {
         // Only obstacles standing between the two: their boxes within the columns the two span (a pier's
         // near end boxed across the whole image is in front of everything).
         const double span_lo = std::min(ba.x, bb.x), span_hi = std::max(ba.x + ba.width, bb.x + bb.width);
@@ -107,8 +103,7 @@ BridgeResult bridge_unmatched_gaps(const std::vector<Obstacle>& obstacles, const
         // Only where those boxes cover the gap: a gap half water and half buoy is not hidden.
         if (static_cast<double>(inside) >= options.min_occluder_cover * area) nearer += unmatched_inside;
       }
-      const bool occluded = options.occluded_gaps && static_cast<double>(nearer) >= options.min_occluded_share * area;
-      if (!unmatched_body && !occluded) continue;
+      if (static_cast<double>(nearer) < options.min_occluded_share * area) continue;
       ImageBox& grown = boxes.boxes[ai];
       const double gx0 = std::min(ba.x, bb.x), gy0 = std::min(ba.y, bb.y);
       const double gx1 = std::max(ba.x + ba.width, bb.x + bb.width), gy1 = std::max(ba.y + ba.height, bb.y + bb.height);

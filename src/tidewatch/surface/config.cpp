@@ -35,9 +35,6 @@ void SurfaceConfig::describe(ParamList& list) {
              "speckle filter region size; 0 = off");
     list.add("speckle_range_px", &stereo.speckle_range_px, 0.0, 64.0, "px",
              "max disparity difference between neighbours in a speckle (1/16 px steps)");
-    list.add("match_left_band", &stereo.match_left_band,
-             "not in the paper: also match the left image's first min_disparity + num_disparities - 1 columns, "
-             "which the matchers leave empty (both images padded on the left, the disparity cropped back)");
     list.add("point_stride_px", &stereo.point_stride_px, 1, 16, "px",
              "reproject every n-th pixel in x and y (cloud subsampling)");
   }
@@ -148,10 +145,6 @@ void SurfaceConfig::describe(ParamList& list) {
              "support test: fewer points on those rays = no decision (kept)");
     list.add("see_through_tolerance_m", &objects.see_through_tolerance_m, 0.0, 10.0, "m",
              "support test: beyond = farther than the far side + this + 3 dz(Z)");
-    list.add("support_slice_m", &objects.support_slice_m, 0.0, 100.0, "m",
-             "support test: a failing object is cut into vertical slices this wide across its bearing, and the "
-             "slices seen to stand are kept when together they stand (a reflection patch touching a buoy); "
-             "0 = whole objects only (default: the slices kept more false patches than buoys)");
     list.add("support_sample_points", &objects.support_sample_points, 1000, 10000000, "points",
              "support test (and local water level): every k-th cloud point, k chosen to draw about this many");
     list.add("max_seen_below", &objects.max_seen_below, 0.0, 1.0, "1",
@@ -266,20 +259,15 @@ void SurfaceConfig::describe(ParamList& list) {
   }
   {
     ScopedPrefix s(list, "bridge");
-    list.add("enabled", &bridge.enabled,
-             "stereo only: a box takes another's at the same depth when the pixels between them do not show the "
-             "water behind (a plain hull found as two parts); off by default (it joins boats into piers)");
     list.add("max_gap_m", &bridge.max_gap_m, 0.01, 100.0, "m", "widest gap bridged, at the larger obstacle's depth");
     list.add("forward_margin_m", &bridge.forward_margin_m, 0.0, 100.0, "m",
              "the two forward extents overlap when each is grown by this");
     list.add("min_row_overlap", &bridge.min_row_overlap, 0.01, 1.0, "1", "shared rows, share of the shorter box's height");
     list.add("max_farther_share", &bridge.max_farther_share, 0.0, 0.99, "1",
              "at most this share of the gap's pixels matched farther than both obstacles (by the support test's margin)");
-    list.add("min_unmatched_share", &bridge.min_unmatched_share, 0.0, 1.0, "1",
-             "... and at least this share unmatched (the plain body)");
     list.add("occluded_gaps", &bridge.occluded_gaps,
-             "stereo only, whether or not enabled: also join two boxes at one depth across a gap hidden by something "
-             "nearer (a boat with a buoy in front of its middle)");
+             "not in the paper, stereo only: join two boxes at one depth across a gap hidden by something nearer "
+             "(a boat with a buoy in front of its middle)");
     list.add("min_occluded_share", &bridge.min_occluded_share, 0.01, 1.0, "1",
              "occluded_gaps: at least this share of the gap's pixels matched nearer than both obstacles (by the "
              "support test's margin)");

@@ -297,12 +297,10 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
   {
     if (disparity16 != nullptr && stereo_ &&
         (config_.objects.max_seen_below > 0.0 || config_.objects.min_hidden_below > 0.0 || config_.enclosed.enabled ||
-         config_.bridge.runs() || config_.flanks.enabled)) {
+         config_.bridge.occluded_gaps || config_.flanks.enabled)) {
       const StereoOptions& so = stereo_->options();
       matched = matched_mask(*disparity16, so.min_disparity, so.num_disparities, so.block_size_px, geometry_->p1,
                              geometry_->focal_px() * geometry_->baseline_m());
-      // With the band matched on padded images no column is blind by construction.
-      if (so.match_left_band) matched->first_column = 0;
     }
     // The support-test sample grouped by bearing, so that each component reads only its wedge.
     SupportInput& support = support_;
@@ -319,7 +317,6 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     result.rejected_see_through = objects.rejected_see_through;
     result.rejected_slope = objects.rejected_slope;
     result.slope_slices = objects.slope_slices;
-    result.see_through_slices = objects.see_through_slices;
     result.kept_unseen_base = objects.kept_unseen_base;
     result.kept_hidden_base = objects.kept_hidden_base;
     result.obstacles = std::move(objects.obstacles);
@@ -372,8 +369,8 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
                                                 config_.objects.see_through_tolerance_m, config_.enclosed, result.boxes);
     }
     // Not in the paper: two boxes at one depth with no water seen between them are one (box_bridge.hpp).
-    if (matched && config_.bridge.runs()) {
-      result.bridge = bridge_unmatched_gaps(result.obstacles, *matched, support_.depth_spread_per_m2,
+    if (matched && config_.bridge.occluded_gaps) {
+      result.bridge = bridge_occluded_gaps(result.obstacles, *matched, support_.depth_spread_per_m2,
                                             config_.objects.see_through_tolerance_m, config_.bridge, result.boxes);
     }
     // Not in the paper: boxes widened over the unmatched pixels of their obstacle's colour (colour_growth.hpp).

@@ -55,7 +55,6 @@ struct DetectionResult {
   int rejected_see_through = 0;    ///< objects dropped by the support test (objects.max_see_through)
   int rejected_slope = 0;          ///< objects dropped by the slope test (objects.min/max_rise_angle_deg)
   int slope_slices = 0;            ///< slices removed from objects by the slope test (objects.rise_slice_m)
-  int see_through_slices = 0;      ///< slices removed from objects by the support test (objects.support_slice_m)
   int kept_unseen_base = 0;        ///< floating objects kept over an unmatched window (objects.max_seen_below)
   int kept_hidden_base = 0;        ///< floating objects kept over a nearer object (objects.min_hidden_below)
   int widened_unseen = 0;          ///< of which widened over their unmatched bodies (objects.max_unseen_growth_m)

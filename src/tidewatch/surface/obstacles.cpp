@@ -331,12 +331,9 @@ void apply_slope_test(std::vector<Obstacle>& objects, ComponentGeometry& g, cons
 }
 
 /// The support test (see ObstacleOptions::max_see_through): per component, the support sample's points on
-/// the window rays under it, from its bearing wedge's bins; components seen through are dropped, unless
-/// (with support_slice_m) their bearing slices that are seen to stand, kept alone, are seen to stand.
-/// `plane_point(i)` is member i in the plane frame.
-template <class PlanePoint>
+/// the window rays under it, from its bearing wedge's bins; components seen through are dropped.
 std::vector<SeeThrough> apply_support_test(std::vector<Obstacle>& objects, ComponentGeometry& g,
-                                           const PlanePoint& plane_point, const SupportInput& support,
+                                           const SupportInput& support,
                                            const ObstacleOptions& options, ObstacleResult& result) {
   std::vector<SeeThrough> support_of(objects.size());
   const std::vector<Eigen::Vector3f>& pts = *support.plane_points;
@@ -356,72 +353,14 @@ std::vector<SeeThrough> apply_support_test(std::vector<Obstacle>& objects, Compo
   const auto seen_through = [&](const SeeThrough& st) {
     return st.rays >= options.min_see_through_rays && st.fraction() > options.max_see_through;
   };
-  // Standing: enough rays to decide, and not seen through.
-  const auto standing = [&](const SeeThrough& st) {
-    return st.rays >= options.min_see_through_rays && st.fraction() <= options.max_see_through;
-  };
-  const float finf = std::numeric_limits<float>::infinity();
-  std::vector<float> slice_tan_lo, slice_tan_hi, slice_far, slice_low;
-  std::vector<std::uint32_t> slice_index;
-  std::vector<std::uint8_t> slice_fails;
   for (std::size_t k = 0; k < objects.size(); ++k) {
     auto& members = objects[k].members;
     // Components below min_points are dropped anyway.
     if (static_cast<int>(members.size()) < options.min_points) continue;
     support_of[k] = test(g.tan_lo[k], g.tan_hi[k], g.hi[k].y(), g.lo[k].z());
     if (!seen_through(support_of[k])) continue;
-    // Its bearing slices, each with its own far side and lowest point: a false patch that touches a
-    // real obstacle in 3D (a reflection beside a buoy) is one component with it, and only the obstacle's
-    // slices stand on the water. Only slices that are seen to stand are kept (a slice with too few rays
-    // to decide goes with the patch), and what is kept must then be seen to stand whole.
-    bool trimmed = false;
-    if (options.support_slice_m > 0.0 && g.tan_lo[k] < g.tan_hi[k]) {
-      const float width = static_cast<float>(options.support_slice_m) / std::max(g.lo[k].y(), 0.5f);
-      const std::size_t slices = static_cast<std::size_t>((g.tan_hi[k] - g.tan_lo[k]) / width) + 1;
-      if (slices >= 2 && slices <= 100000) {
-        slice_tan_lo.assign(slices, finf);
-        slice_tan_hi.assign(slices, -finf);
-        slice_far.assign(slices, -finf);
-        slice_low.assign(slices, finf);
-        slice_index.assign(members.size(), static_cast<std::uint32_t>(slices));  // no bearing: no slice
-        const int last_slice = static_cast<int>(slices) - 1;
-        for (std::size_t m = 0; m < members.size(); ++m) {
-          const Eigen::Vector3f q = plane_point(static_cast<std::size_t>(members[m]));
-          if (!(q.y() > 0.05f)) continue;
-          const float t = q.x() / q.y();
-          const int slice = std::clamp(static_cast<int>((t - g.tan_lo[k]) / width), 0, last_slice);
-          const auto sl = static_cast<std::size_t>(slice);
-          slice_index[m] = static_cast<std::uint32_t>(sl);
-          slice_tan_lo[sl] = std::min(slice_tan_lo[sl], t);
-          slice_tan_hi[sl] = std::max(slice_tan_hi[sl], t);
-          slice_far[sl] = std::max(slice_far[sl], q.y());
-          slice_low[sl] = std::min(slice_low[sl], q.z());
-        }
-        slice_fails.assign(slices + 1, 1);  // members without a bearing go with the removed slices
-        int failing = 0, occupied = 0;
-        for (std::size_t sl = 0; sl < slices; ++sl) {
-          if (!(slice_tan_lo[sl] <= slice_tan_hi[sl])) continue;  // empty
-          ++occupied;
-          slice_fails[sl] = !standing(test(slice_tan_lo[sl], slice_tan_hi[sl], slice_far[sl], slice_low[sl]));
-          failing += slice_fails[sl];
-        }
-        if (failing > 0 && failing < occupied) {
-          // Keep the standing slices' members, then test what is left whole.
-          const std::size_t kept = keep_unmarked_slices(
-              members, g, k, slice_index, slice_fails,
-              [&](std::size_t m) { return plane_point(static_cast<std::size_t>(members[m])); }, true);
-          if (static_cast<int>(kept) >= options.min_points) {
-            support_of[k] = test(g.tan_lo[k], g.tan_hi[k], g.hi[k].y(), g.lo[k].z());
-            trimmed = standing(support_of[k]);
-            if (trimmed) result.see_through_slices += failing;
-          }
-        }
-      }
-    }
-    if (!trimmed) {
-      members.clear();
-      ++result.rejected_see_through;
-    }
+    members.clear();
+    ++result.rejected_see_through;
   }
   return support_of;
 }
@@ -492,7 +431,6 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     throw std::invalid_argument("obstacle options: min_rise_correlation must be in [0, 1]");
   if (!(options.min_rise_height_m >= 0.0)) throw std::invalid_argument("obstacle options: min_rise_height_m must be >= 0");
   if (!(options.rise_slice_m >= 0.0)) throw std::invalid_argument("obstacle options: rise_slice_m must be >= 0");
-  if (!(options.support_slice_m >= 0.0)) throw std::invalid_argument("obstacle options: support_slice_m must be >= 0");
   if (grid.point_cell.size() != points.size()) {
     throw std::invalid_argument("extract_obstacles: the grid was not built from these points");
   }
@@ -585,7 +523,7 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
   }
   std::vector<SeeThrough> support_of(objects.size());
   if (support != nullptr && support->plane_points != nullptr && options.max_see_through < 1.0) {
-    support_of = apply_support_test(objects, g, plane_point, *support, options, result);
+    support_of = apply_support_test(objects, g, *support, options, result);
   }
   if (options.merge_gap_m > 0.0 && objects.size() > 1) merge_components(objects, g, cells_per, support_of, options, result);
   const double inf = std::numeric_limits<double>::infinity();

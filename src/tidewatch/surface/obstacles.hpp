@@ -65,13 +65,6 @@ struct ObstacleOptions {
   int min_see_through_rays = 10;
   /// "Beyond" margin: tolerance_m + 3 dz(Z), dz the stereo depth spread at the far side's range, metres.
   double see_through_tolerance_m = 0.1;
-  /// A component seen through is cut into vertical slices this wide across its bearing (at its nearest
-  /// forward distance), each tested with its own far side and lowest point; the slices seen to stand
-  /// (at least min_see_through_rays rays, not seen through) are kept when together they are seen to
-  /// stand, the others removed (a reflection patch that touches a buoy in 3D is one component with it).
-  /// 0 = the whole component only (the default: on the rendered stream the slices kept more false
-  /// patches than buoys; docs/surface.md), metres.
-  double support_slice_m = 0.0;
   /// The support test's sample of the cloud (also the local water level's): every k-th point, k chosen
   /// to draw about this many, [1000, 10^7].
   int support_sample_points = 30000;
@@ -247,7 +240,6 @@ struct ObstacleResult {
   int rejected_see_through = 0;     ///< components failing the support test (max_see_through)
   int rejected_slope = 0;           ///< components failing the slope test (min/max_rise_angle_deg)
   int slope_slices = 0;             ///< slices removed from components by the slope test (rise_slice_m)
-  int see_through_slices = 0;       ///< slices removed from components by the support test (support_slice_m)
   int kept_unseen_base = 0;         ///< components above max_base_height_m kept by max_seen_below
   int kept_hidden_base = 0;         ///< components above max_base_height_m kept by min_hidden_below
   int merged = 0;                   ///< components merged into another (merge_gap_m)

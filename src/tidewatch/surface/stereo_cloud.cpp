@@ -166,15 +166,7 @@ StereoCloudResult StereoCloud::compute(const cv::Mat& left, const cv::Mat& right
   }
   r.rectify_ms = ms_since(t0);
   t0 = std::chrono::steady_clock::now();
-  const int band = options_.min_disparity + options_.num_disparities - 1;
-  if (options_.match_left_band && band > 0) {
-    cv::copyMakeBorder(gl, padded_left_, 0, 0, band, 0, cv::BORDER_REPLICATE);
-    cv::copyMakeBorder(gr, padded_right_, 0, 0, band, 0, cv::BORDER_REPLICATE);
-    matcher_->compute(padded_left_, padded_right_, padded_disparity_);
-    padded_disparity_(cv::Rect(band, 0, gl.cols, gl.rows)).copyTo(r.disparity);
-  } else {
-    matcher_->compute(gl, gr, r.disparity);
-  }
+  matcher_->compute(gl, gr, r.disparity);
   if (options_.speckle_window_size_px > 0) {
     // What the matchers do internally, with the range in the disparity's fixed point (1/16 px).
     const int invalid = (options_.min_disparity - 1) * cv::StereoMatcher::DISP_SCALE;

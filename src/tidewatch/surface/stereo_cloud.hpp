@@ -32,12 +32,6 @@ struct StereoOptions {
   /// default, 1/8 px, is what this option's former integer 2 meant to StereoBM; 1 and 2 px keep more
   /// false matches on plain surfaces and do worse on the synthetic stream (docs/surface.md).
   double speckle_range_px = 0.125;
-  /// Match the left image's first min_disparity + num_disparities - 1 columns too, which the matchers
-  /// leave without a disparity (their search would leave the right image): both images are padded on
-  /// the left by that many columns (edge pixels repeated) before matching and the disparity is cropped
-  /// back. A pixel there gets a disparity when its match lies in the right image (true disparity <= u).
-  /// Costs about num_disparities / (width - num_disparities) more matching time.
-  bool match_left_band = false;
   int point_stride_px = 1;         ///< keep every n-th pixel in x and y (subsampling), [1, 16]
   double min_range_m = 1.0;        ///< points closer than this are dropped (paper: 1 m), m
   double max_range_m = 20.0;       ///< points farther are dropped (paper: cloud good to ~20 m), m
@@ -111,7 +105,6 @@ class StereoCloud {
   StereoOptions options_;
   StereoGeometry geometry_;
   cv::Ptr<cv::StereoMatcher> matcher_;
-  mutable cv::Mat padded_left_, padded_right_, padded_disparity_;  ///< match_left_band's buffers
   mutable cv::Mat speckle_buffer_;  ///< cv::filterSpeckles' work buffer, kept between frames
 };
 
