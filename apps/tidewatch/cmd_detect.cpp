@@ -105,7 +105,6 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
                    {"enclosed", r.enclosed.dropped},
                    {"bridged", r.bridge.joined},
                    {"crest", r.boxes.dropped_crest}};
-  j["unseen_base"] = {{"kept", r.kept_unseen_base}, {"widened", r.widened_unseen}};
   j["flanks"] = {{"widened", r.widened_flanks}};
   j["colour_growth"] = {{"grown", r.colour_growth.grown}};
   j["skirts"] = {{"found", r.skirts.found}, {"dropped", r.skirts.dropped}};
@@ -123,7 +122,6 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
                {"centre_range_m", o.centre_range_m},
                {"points", o.point_count},
                {"support", {{"rays", o.support.rays}, {"beyond", o.support.beyond}}},
-               {"base_unseen", o.base_unseen},
                {"base_hidden", o.base_hidden}};
     if (o.rise.fitted) jo["rise"] = {{"angle_deg", o.rise.angle_deg}, {"correlation", o.rise.correlation}};
     if (i < r.boxes.boxes.size()) {
@@ -241,12 +239,10 @@ cv::Mat annotate(const cv::Mat& left, const surface::DetectionResult& r, const s
     for (std::size_t i = 0; i < r.obstacles.size() && i < r.boxes.boxes.size(); ++i) {
       if (!r.boxes.kept[i]) continue;
       const auto& b = r.boxes.boxes[i];
-      // Magenta, range marked '*': kept by the unseen-base rule (its base and width are inferred).
-      const bool inferred = r.obstacles[i].base_unseen;
-      const cv::Scalar colour = inferred ? cv::Scalar(255, 0, 255) : cv::Scalar(0, 0, 255);
+      const cv::Scalar colour(0, 0, 255);
       cv::rectangle(img, cv::Rect2d(b.x, b.y, b.width, b.height), colour, thick, cv::LINE_AA);
       char text[32];
-      std::snprintf(text, sizeof text, inferred ? "%.1f m*" : "%.1f m", r.obstacles[i].range_m);
+      std::snprintf(text, sizeof text, "%.1f m", r.obstacles[i].range_m);
       cv::putText(img, text, cv::Point2d(b.x, std::max(12.0, b.y - 4)), cv::FONT_HERSHEY_SIMPLEX, 0.5 * scale + 0.2,
                   colour, thick, cv::LINE_AA);
     }

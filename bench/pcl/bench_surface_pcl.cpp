@@ -169,7 +169,7 @@ double median(std::vector<double> v) {
 
 // The detector with only Algorithm 1's steps, the steps the PCL pipeline does too: one epsilon (the
 // paper's 20 cm), no thinning of near points, no local water level, none of the false-match tests
-// (floating, support, slope), no merging of fragments. The mirror, enclosure and unseen/hidden-base rules need the images and do not
+// (floating, support, slope), no merging of fragments. The mirror, enclosure and hidden-base rules need the images and do not
 // run on clouds in either configuration.
 ts::SurfaceConfig algorithm1_steps_only() {
   ts::SurfaceConfig c;

@@ -112,7 +112,7 @@ TEST(ProjectObstacles, OverlapNeedsFootprintsToMeet) {
 }
 
 // obstacle_footprint against a direct computation: sort every sampled member's lateral and forward and
-// take the ranks; min/max extents for percentile 0, no members, or an unseen base.
+// take the ranks; min/max extents for percentile 0 or no members.
 TEST(ObstacleFootprint, MatchesSortedPercentilesOfTheSampledMembers) {
   const Eigen::Vector3d up = Eigen::Vector3d(0.02, -0.999, 0.03).normalized();  // a tilted camera
   const auto frame = ts::make_plane_frame(Eigen::Vector4d(up.x(), up.y(), up.z(), 0.7));
@@ -147,8 +147,6 @@ TEST(ObstacleFootprint, MatchesSortedPercentilesOfTheSampledMembers) {
     const ts::Footprint whole = ts::obstacle_footprint(o, frame, 0.0);
     EXPECT_EQ(whole.lo, Eigen::Vector2d(-9, -9));
     EXPECT_EQ(whole.hi, Eigen::Vector2d(9, 9));
-    o.base_unseen = true;
-    EXPECT_EQ(ts::obstacle_footprint(o, frame, 2.0).lo, Eigen::Vector2d(-9, -9));
   }
   EXPECT_EQ(ts::obstacle_footprint(ts::Obstacle{}, frame, 2.0).hi, Eigen::Vector2d::Zero());
 }
@@ -262,11 +260,11 @@ TEST(ObstacleBox, BottomAtTheLocalWaterLevel) {
   };
   EXPECT_NEAR(bottom(o, &level), 240.0 + 500.0 * 0.6 / 8.0, 1e-9);
   EXPECT_NEAR(bottom(o, nullptr), 240.0 + 500.0 * 0.7 / 8.0, 1e-9);
-  // An object kept over an unseen base (its base set on the water, 0): at the level too.
-  ts::Obstacle unseen = o;
-  unseen.min_plane.z() = unseen.min_view.z() = 0.0;
-  unseen.base_unseen = true;
-  EXPECT_NEAR(bottom(unseen, &level), 240.0 + 500.0 * 0.6 / 8.0, 1e-9);
+  // An object kept over a hidden base (its base set on the water, 0): at the level too.
+  ts::Obstacle hidden = o;
+  hidden.min_plane.z() = hidden.min_view.z() = 0.0;
+  hidden.base_hidden = true;
+  EXPECT_NEAR(bottom(hidden, &level), 240.0 + 500.0 * 0.6 / 8.0, 1e-9);
   ts::Obstacle low = o;
   low.min_plane.z() = low.min_view.z() = 0.05;
   EXPECT_NEAR(bottom(low, &level), 240.0 + 500.0 * 0.65 / 8.0, 1e-9);

@@ -93,7 +93,7 @@ TEST(FlankGrowth, WidensACapToItsFaceBelowTheCut) {
   EXPECT_GE(obstacles[0].min_plane.x(), -0.05 - 0.05 - 0.013);
   EXPECT_LE(obstacles[0].max_plane.x(), 0.05 + 0.05 + 0.013);
   EXPECT_LT(obstacles[0].max_plane.x(), 0.13);
-  // Off, without a mask, for objects kept over an unseen base: nothing changes.
+  // Off or without a mask: nothing changes.
   ts::FlankOptions off;
   off.enabled = false;
   obstacles = {cap()};
@@ -101,8 +101,6 @@ TEST(FlankGrowth, WidensACapToItsFaceBelowTheCut) {
   ts::FlankInput no_mask = input_for(mask);
   no_mask.mask = nullptr;
   EXPECT_EQ(ts::grow_flanks(obstacles, frame, no_mask, ts::FlankOptions{}, boxes), 0);
-  obstacles[0].base_unseen = true;
-  EXPECT_EQ(ts::grow_flanks(obstacles, frame, input_for(mask), ts::FlankOptions{}, boxes), 0);
   EXPECT_EQ(obstacles[0].min_plane.x(), -0.05);
 }
 

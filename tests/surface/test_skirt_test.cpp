@@ -253,7 +253,7 @@ TEST(FindSkirts, NoneOnALowObjectANarrowPatchOrABaseSetOnTheWater) {
   // An object whose base was set on the water keeps its extents as they are.
   {
     ts::Obstacle o = object_of(spar_buoy().all());
-    o.base_unseen = true;
+    o.base_hidden = true;
     EXPECT_TRUE(ts::find_skirts(o, frame, nullptr, ts::SkirtOptions{}).side[1].empty());
   }
 }

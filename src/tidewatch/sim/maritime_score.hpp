@@ -13,7 +13,7 @@
 //
 // The box a detection is matched against is by default the whole silhouette's (box_px: a partly hidden
 // obstacle's hidden part included, which the detector reaches by drawing boxes down to the water line,
-// unseen_base.hpp). TruthBox::kVisible takes instead the box of the pixels where the obstacle is the
+// box_projection.hpp). TruthBox::kVisible takes instead the box of the pixels where the obstacle is the
 // nearest surface (visible_box_px, where the renderer computed it), the part an annotator who boxes only
 // what is seen would draw. The ignore test always uses box_px.
 #include <opencv2/core.hpp>

@@ -49,7 +49,7 @@ Footprint obstacle_footprint(const Obstacle& obstacle, const PlaneFrame& frame, 
   f.lo = obstacle.min_plane.head<2>();
   f.hi = obstacle.max_plane.head<2>();
   const std::size_t n = obstacle.member_points.size();
-  if (percentile <= 0.0 || n == 0 || obstacle.base_unseen) return f;
+  if (percentile <= 0.0 || n == 0) return f;
   constexpr std::size_t kMaxSamples = 512;
   const std::size_t step = (n + kMaxSamples - 1) / kMaxSamples;
   std::vector<double> lateral, forward;
@@ -102,7 +102,7 @@ ImageBox obstacle_box(const Obstacle& obstacle, const PlaneFrame& frame, const E
     const double level = options.bottom_at_water_level && water_level != nullptr
                              ? water_level->level_at(obstacle.min_plane.y())
                              : 0.0;
-    lo.z() = obstacle.base_unseen || obstacle.base_hidden ? level : std::min(level, lo.z());
+    lo.z() = obstacle.base_hidden ? level : std::min(level, lo.z());
   }
   ImageBox b = project_cuboid(obstacle.view_cuboid_corners(frame, lo, obstacle.max_view), p1, image_width, image_height,
                               options.min_depth_m);

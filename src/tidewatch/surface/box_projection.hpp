@@ -18,8 +18,8 @@
 //     The footprints are the members' footprint_percentile-th to (100 - footprint_percentile)-th
 //     percentiles of lateral and forward (from at most 512 evenly spaced members): stereo depth noise
 //     grows with the square of the range and stretches a far obstacle's min/max extents towards the
-//     camera by metres, onto an obstacle in front of it. Obstacles without member points, or whose
-//     extents were widened over an unmatched base (base_unseen), use their min/max extents.
+//     camera by metres, onto an obstacle in front of it. Obstacles without member points use their min/max
+//     extents.
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
@@ -95,7 +95,7 @@ struct Footprint {
 /// The footprint the overlap filter compares (see the filtering notes above): the members' percentile-th
 /// and (100 - percentile)-th lateral and forward, over at most 512 members evenly spaced in their order
 /// (rank floor(p / 100 * (m - 1)) and its mirror of the m sorted values); min/max_plane for percentile 0,
-/// no member points, or base_unseen.
+/// or no member points.
 Footprint obstacle_footprint(const Obstacle& obstacle, const PlaneFrame& frame, double percentile);
 
 struct BoxResult {

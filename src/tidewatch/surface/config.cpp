@@ -147,17 +147,11 @@ void SurfaceConfig::describe(ParamList& list) {
              "support test: beyond = farther than the far side + this + 3 dz(Z)");
     list.add("support_sample_points", &objects.support_sample_points, 1000, 10000000, "points",
              "support test (and local water level): every k-th cloud point, k chosen to draw about this many");
-    list.add("max_seen_below", &objects.max_seen_below, 0.0, 1.0, "1",
-             "stereo: an object above max_base_height_m is kept (base set on the water) when less than this "
-             "share of the image window below it was matched (a plain hull under a matched cabin); 0 = off");
+    list.add("min_hidden_below", &objects.min_hidden_below, 0.0, 1.0, "1",
+             "stereo: an object above max_base_height_m is kept (base set on the water) when at least this "
+             "share of the image window below it was matched nearer than it (a nearer obstacle hides its base); 0 = off");
     list.add("min_window_px", &objects.min_window_px, 1, 100000000, "px",
              "stereo: smaller windows below a floating object give no such decision (dropped as floating)");
-    list.add("min_hidden_below", &objects.min_hidden_below, 0.0, 1.0, "1",
-             "stereo: an object above max_base_height_m is also kept (base set on the water) when at least this "
-             "share of that window was matched nearer than it (a nearer obstacle hides its base); 0 = off");
-    list.add("max_unseen_growth_m", &objects.max_unseen_growth_m, 0.0, 50.0, "m",
-             "stereo: such an object's lateral extent grows over the unmatched body beside the window by at "
-             "most this on each side; 0 = off");
     list.add("min_rise_angle_deg", &objects.min_rise_angle_deg, 0.0, 89.0, "deg",
              "slope test: components rising away from the camera at less than this angle (least-squares fit "
              "of forward on height) are dropped as false matches on the water; 0 = off");

@@ -10,7 +10,6 @@
 #include <stdexcept>
 
 #include "tidewatch/core/cpu_dispatch.hpp"
-#include "tidewatch/surface/unseen_growth.hpp"
 
 namespace tidewatch::surface {
 namespace {
@@ -292,11 +291,11 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
                               ? LeftImage{*left, geometry_->left_map_x, geometry_->left_map_y,
                                           disparity16 != nullptr ? *disparity16 : cv::Mat(), geometry_->q}
                               : LeftImage{};
-  // Stereo: where the matcher found a disparity, for the unseen- and hidden-base rules and the enclosure test.
+  // Stereo: where the matcher found a disparity, for the hidden-base rule and the enclosure test.
   std::optional<MatchedMask> matched;
   {
     if (disparity16 != nullptr && stereo_ &&
-        (config_.objects.max_seen_below > 0.0 || config_.objects.min_hidden_below > 0.0 || config_.enclosed.enabled ||
+        (config_.objects.min_hidden_below > 0.0 || config_.enclosed.enabled ||
          config_.bridge.occluded_gaps || config_.flanks.enabled)) {
       const StereoOptions& so = stereo_->options();
       matched = matched_mask(*disparity16, so.min_disparity, so.num_disparities, so.block_size_px, geometry_->p1,
@@ -317,7 +316,6 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
     result.rejected_see_through = objects.rejected_see_through;
     result.rejected_slope = objects.rejected_slope;
     result.slope_slices = objects.slope_slices;
-    result.kept_unseen_base = objects.kept_unseen_base;
     result.kept_hidden_base = objects.kept_hidden_base;
     result.obstacles = std::move(objects.obstacles);
     // Not in the paper: reflection patches the flood fill joined to an object's side (skirt_test.hpp).
@@ -334,12 +332,8 @@ void SurfaceDetector::detect_from_cloud(const std::vector<Point3f>& cloud, bool 
       skirt.reflections = config_.reflections;
       result.skirts = cut_reflected_skirts(result.obstacles, skirt, config_.skirts);
     }
-    // Stereo: objects kept over an unmatched window are widened over their unmatched bodies.
+    // Stereo: objects found from their tops are widened over their flanks below the cut (flank_growth.hpp).
     if (matched) {
-      result.widened_unseen =
-          grow_unseen_bodies(result.obstacles, result.frame, *matched, config_.objects.max_unseen_growth_m,
-                             config_.boxes, &result.water_level);
-      // ... and objects found from their tops are widened over their flanks below the cut (flank_growth.hpp).
       FlankInput flank;
       flank.mask = &*matched;
       flank.water_level = &result.water_level;

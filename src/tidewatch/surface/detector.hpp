@@ -30,7 +30,7 @@ struct StageTimes {
   double above_ms = 0;      ///< step 7
   double upright_ms = 0;    ///< stereo: the upright points below the cut (upright.*; not in the paper)
   double density_ms = 0;    ///< steps 8-9 (voxelise, box filter, threshold); with the level, its cut (voxelise_above)
-  double objects_ms = 0;    ///< steps 10-11 (flood fill, MeanMinMax), the support test and the unseen-base rule
+  double objects_ms = 0;    ///< steps 10-11 (flood fill, MeanMinMax), the support test and the hidden-base rule
   double boxes_ms = 0;      ///< section 4 box projection and filtering
   double post_stereo_ms() const { return range_ms + plane_ms + level_ms + above_ms + upright_ms + density_ms + objects_ms + boxes_ms; }
   double total_ms() const { return rectify_ms + stereo_ms + reproject_ms + post_stereo_ms(); }
@@ -55,9 +55,7 @@ struct DetectionResult {
   int rejected_see_through = 0;    ///< objects dropped by the support test (objects.max_see_through)
   int rejected_slope = 0;          ///< objects dropped by the slope test (objects.min/max_rise_angle_deg)
   int slope_slices = 0;            ///< slices removed from objects by the slope test (objects.rise_slice_m)
-  int kept_unseen_base = 0;        ///< floating objects kept over an unmatched window (objects.max_seen_below)
   int kept_hidden_base = 0;        ///< floating objects kept over a nearer object (objects.min_hidden_below)
-  int widened_unseen = 0;          ///< of which widened over their unmatched bodies (objects.max_unseen_growth_m)
   long upright_points = 0;         ///< stereo: points of upright surfaces added below the cut (upright.*)
   int widened_flanks = 0;          ///< obstacles widened over their flanks below the cut (flanks.*)
   std::array<int, 3> grid_dims{0, 0, 0};
@@ -92,7 +90,7 @@ class SurfaceDetector {
 
  private:
   /// Steps 3-11 and the boxes; with apply_range the range limits are applied on the way.
-  /// `disparity16`: the stereo matcher's output (stereo input; the unseen-base rule), else null;
+  /// `disparity16`: the stereo matcher's output (stereo input; the hidden-base rule), else null;
   /// `left`: the colour left image for the mirror test, else null.
   void detect_from_cloud(const std::vector<Point3f>& cloud, bool apply_range, const std::optional<ImuAttitude>& imu,
                          const cv::Mat* disparity16, const cv::Mat* left, DetectionResult& result);

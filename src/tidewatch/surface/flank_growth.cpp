@@ -36,7 +36,7 @@ int grow_flanks(std::vector<Obstacle>& obstacles, const PlaneFrame& frame, const
   for (Obstacle& o : obstacles) {
     const ImageBox box = obstacle_box(o, frame, mask.p1, width, height, boxes, input.water_level);
     const cv::Rect rect = box.area() > 0.0 ? box.pixel_rect() : cv::Rect();
-    if (o.base_unseen || rect.area() <= 0) {
+    if (rect.area() <= 0) {
       nearer.push_back(rect);
       continue;
     }

@@ -58,7 +58,7 @@ struct FlankInput {
   int fattening_px = 0;                         ///< the side is this far inside the last flank column (detector: fattening_blocks x block)
 };
 
-/// Widens the obstacles (sorted by range, nearest first) that are not base_unseen. Returns how many grew.
+/// Widens the obstacles (sorted by range, nearest first). Returns how many grew.
 int grow_flanks(std::vector<Obstacle>& obstacles, const PlaneFrame& frame, const FlankInput& input,
                 const FlankOptions& options, const BoxOptions& boxes);
 

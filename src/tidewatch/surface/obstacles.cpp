@@ -419,8 +419,6 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
                                  const SupportInput* support) {
   if (options.min_points < 1) throw std::invalid_argument("obstacle options: min_points must be >= 1");
   if (!(options.max_base_height_m >= 0.0)) throw std::invalid_argument("obstacle options: max_base_height_m must be >= 0");
-  if (!(options.max_seen_below >= 0.0 && options.max_seen_below <= 1.0))
-    throw std::invalid_argument("obstacle options: max_seen_below must be in [0, 1]");
   if (!(options.min_hidden_below >= 0.0 && options.min_hidden_below <= 1.0))
     throw std::invalid_argument("obstacle options: min_hidden_below must be in [0, 1]");
   if (!(options.min_rise_angle_deg >= 0.0 && options.min_rise_angle_deg < 90.0))
@@ -574,37 +572,32 @@ ObstacleResult extract_obstacles(const std::vector<Point3f>& points, const Voxel
     const double base_level =
         support != nullptr && support->water_level != nullptr ? support->water_level->level_at(o.min_plane.y()) : 0.0;
     if (options.max_base_height_m > 0.0 && o.min_plane.z() - base_level > options.max_base_height_m) {
-      // Floating: a false match, unless the matcher saw nothing of what lies below it, or saw a nearer
-      // object there that hides its base (unseen_base.hpp).
-      bool unseen = false, hidden = false;
-      if ((options.max_seen_below > 0.0 || options.min_hidden_below > 0.0) && support != nullptr &&
-          support->matched != nullptr) {
+      // Floating: a false match, unless the matcher saw a nearer object below it that hides its base
+      // (unseen_base.hpp).
+      bool hidden = false;
+      if (options.min_hidden_below > 0.0 && support != nullptr && support->matched != nullptr) {
         window = base_window(o.min_plane.x(), o.max_plane.x(), o.min_plane.y(), o.min_plane.z(), frame,
                              *support->matched);
-        const bool decides = window.pixels >= options.min_window_px;
-        unseen = decides && options.max_seen_below > 0.0 && window.seen_fraction() < options.max_seen_below;
-        if (decides && !unseen && options.min_hidden_below > 0.0) {
+        if (window.pixels >= options.min_window_px) {
           const double near_z = static_cast<double>(o.min_camera.z());
           const double margin = options.see_through_tolerance_m + 3.0 * support->depth_spread_per_m2 * near_z * near_z;
           window.nearer = nearer_pixels(window, *support->matched, near_z - margin);
           hidden = window.nearer_fraction() >= options.min_hidden_below;
         }
       }
-      if (!unseen && !hidden) {
+      if (!hidden) {
         ++result.rejected_floating;
         continue;
       }
-      o.base_unseen = unseen;
-      o.base_hidden = hidden;
-      if (unseen) o.unseen_window_px = window.rect;
+      o.base_hidden = true;
       o.min_plane.z() = 0.0;
-      ++(unseen ? result.kept_unseen_base : result.kept_hidden_base);
+      ++result.kept_hidden_base;
     }
     o.centre = sum / o.point_count;
     const Eigen::Vector3d c_plane = frame.to_plane(o.centre);
     o.view_bearing_rad = std::atan2(c_plane.x(), c_plane.y());
     // The view frame turns about the up axis (view_from_plane): its height is the plane frame's (with
-    // an unseen base, 0 as min_plane.z), and only lateral and forward are turned, as the matrix would.
+    // a hidden base, 0 as min_plane.z), and only lateral and forward are turned, as the matrix would.
     const double cb = std::cos(o.view_bearing_rad), sb = std::sin(o.view_bearing_rad);
     Eigen::Vector3d min_view(inf, inf, o.min_plane.z()), max_view(-inf, -inf, o.max_plane.z());
     for (int idx : o.members) {

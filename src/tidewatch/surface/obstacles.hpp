@@ -68,22 +68,13 @@ struct ObstacleOptions {
   /// The support test's sample of the cloud (also the local water level's): every k-th point, k chosen
   /// to draw about this many, [1000, 10^7].
   int support_sample_points = 30000;
-  /// Unseen base (not in the paper; stereo input only, see unseen_base.hpp): an object above
-  /// max_base_height_m is kept, with its base set on the water, when the matcher found a disparity on
-  /// less than this share of the image window between its lowest point and the water at its near side
-  /// (a body too plain to match, such as a painted hull, under a matched cabin). 0 = off, [0, 1].
-  double max_seen_below = 0.3;
-  /// The window must cover at least this many matchable pixels (else the object is dropped as floating).
-  int min_window_px = 200;
   /// Hidden base (not in the paper; stereo input only, see unseen_base.hpp): an object above
-  /// max_base_height_m is also kept, with its base set on the water, when at least this share of that
+  /// max_base_height_m is kept, with its base set on the water, when at least this share of that
   /// window was matched nearer than the object's near side (by see_through_tolerance_m + 3 dz(Z)): a
   /// nearer obstacle hides its base. 0 = off, [0, 1].
   double min_hidden_below = 0.5;
-  /// Such an object's unmatched body is often wider than its matched part (a hull under a cabin): its
-  /// lateral extent grows over the unmatched region beside the window, by at most this much on each
-  /// side (grow_unseen_bodies, unseen_growth.hpp). Metres; 0 = off, [0, 50].
-  double max_unseen_growth_m = 6.0;
+  /// The window must cover at least this many matchable pixels (else the object is dropped as floating).
+  int min_window_px = 200;
   /// Slope test (not in the paper): an obstacle's surface facing the camera is steep; a component whose
   /// points rise away from the camera as a gentle ramp -- fitted rise angle (RiseFit) below this, with
   /// forward and height correlated at least min_rise_correlation over at least min_rise_height_m of
@@ -215,11 +206,6 @@ struct Obstacle {
   /// The slope test's fit over all members (after merging); fitted only when every merged component was
   /// tested (wholly below the camera, at least min_rise_height_m of height).
   RiseFit rise;
-  /// The object floated above max_base_height_m over an unmatched window (ObstacleOptions::max_seen_below):
-  /// min_plane.z and min_view.z were set to 0 (its base on the water); the members, centre and camera
-  /// extents are as measured. grow_unseen_bodies (unseen_growth.hpp) may widen the plane and view extents.
-  bool base_unseen = false;
-  cv::Rect unseen_window_px;    ///< that window in the left image (base_unseen only)
   /// The object floated above max_base_height_m over a window matched nearer than it
   /// (ObstacleOptions::min_hidden_below): min_plane.z and min_view.z were set to 0; not widened.
   bool base_hidden = false;
@@ -240,7 +226,6 @@ struct ObstacleResult {
   int rejected_see_through = 0;     ///< components failing the support test (max_see_through)
   int rejected_slope = 0;           ///< components failing the slope test (min/max_rise_angle_deg)
   int slope_slices = 0;             ///< slices removed from components by the slope test (rise_slice_m)
-  int kept_unseen_base = 0;         ///< components above max_base_height_m kept by max_seen_below
   int kept_hidden_base = 0;         ///< components above max_base_height_m kept by min_hidden_below
   int merged = 0;                   ///< components merged into another (merge_gap_m)
 };
@@ -271,7 +256,7 @@ struct SupportInput {
   const WaterLevelResult* water_level = nullptr;
   /// dz(Z) = depth_spread_per_m2 * Z^2 (sigma_d / (f b)); 0 for LIDAR.
   double depth_spread_per_m2 = 0.0;
-  /// Stereo input: where the matcher found a disparity (the unseen-base rule); null for other clouds.
+  /// Stereo input: where the matcher found a disparity (the hidden-base rule); null for other clouds.
   const MatchedMask* matched = nullptr;
 };
 

@@ -45,7 +45,7 @@ void validate(const SkirtOptions& o) {
 SkirtMembers find_skirts(const Obstacle& o, const PlaneFrame& frame, const WaterLevelResult* water_level,
                          const SkirtOptions& options) {
   SkirtMembers skirts;
-  if (o.base_unseen || o.base_hidden || o.members.size() != o.member_points.size() || o.member_points.empty()) {
+  if (o.base_hidden || o.members.size() != o.member_points.size() || o.member_points.empty()) {
     return skirts;
   }
   const double level = level_under(o, water_level);

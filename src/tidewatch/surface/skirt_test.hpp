@@ -23,7 +23,7 @@
 // that is not a reflection stays: the low ends of a kayak with its paddler between them, a swimmer
 // beside a buoy.
 //
-// Objects whose base was set on the water (base_unseen, base_hidden) are left as they are.
+// Objects whose base was set on the water (base_hidden) are left as they are.
 #include <Eigen/Core>
 
 #include <vector>

@@ -1,22 +1,14 @@
 #pragma once
-// Unseen base (not in the paper): what the stereo matcher saw of the image window below an object.
-//
-// A block matcher returns nothing over a plain painted hull: its texture is too weak (measured on a
-// synthetic dark hull: grey level s.d. 5 against 20 on the water). The boat's cabin or superstructure is
-// matched and pops out of the water, but its lowest point is then half a metre or more above the water,
-// and the floating-object rule (ObstacleOptions::max_base_height_m) would drop it as a false match. A
-// false match -- a reflection or glint matched with k times the water's disparity -- floats in front of
-// water that the matcher does see: the real water behind it, textured and matched. So the two differ in
-// the window of the left image between the object's lowest point and the water at its near side: mostly
-// matched below a false match, mostly unmatched below a body the matcher cannot see.
-//
-// This works on the matcher's validity mask, so it applies to stereo input only (a LIDAR cloud has no
-// such mask and keeps the plain floating rule).
+// What the stereo matcher saw (not in the paper; stereo input only): the mask of matched pixels and the
+// image window below an object, for the hidden-base rule (ObstacleOptions::min_hidden_below), the
+// enclosure test and the gap bridge.
 //
 // Hidden base: an obstacle standing behind a nearer one (a buoy behind a boat) is seen only above the
-// nearer one, so it also floats, over a window that is matched -- but matched on the nearer body, at a
-// smaller depth than the obstacle. Below a false match the window shows the water behind it, farther
-// than the false match. So the depth of the window's matched pixels tells the two apart as well.
+// nearer one, so it floats above the water (the floating rule, max_base_height_m, would drop it as a false
+// match), over a window that is matched -- but matched on the nearer body, at a smaller depth than the
+// obstacle. Below a false match (a reflection or glint matched with k times the water's disparity) the
+// window shows the water behind it, farther than the false match. The depth of the window's matched
+// pixels tells the two apart. A LIDAR cloud has no such mask and keeps the plain floating rule.
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
@@ -66,23 +58,5 @@ BaseWindow base_window(double lateral_lo_m, double lateral_hi_m, double near_m, 
 /// The pixels of the window matched at a depth (camera z) less than depth_m: disparity above
 /// f b / depth_m. 0 when f b is unknown, the window empty or depth_m not positive.
 long nearer_pixels(const BaseWindow& window, const MatchedMask& mask, double depth_m);
-
-/// The ray of pixel (u, v) of the left rectified image in the plane frame: the camera centre and a
-/// direction (not normalised).
-struct PixelRay {
-  Eigen::Vector3d origin, direction;
-};
-PixelRay pixel_ray(double u, double v, const PlaneFrame& frame, const Eigen::Matrix<double, 3, 4>& p1);
-
-/// How far the unmatched part of the window's rows reaches beyond the window, left and right. Per row a
-/// walk outwards from the window's edge stops at the first pixel where at least half of the last run_px
-/// walked pixels are matched (the water beside the body) or at the image edge; it gives up after
-/// max_walk_px pixels or at first_column (beyond which nothing is ever matched, so the body's end is
-/// unknown). A pixel inside one of the `blocked` rectangles (nearer objects, which hide what lies behind
-/// them) also stops the walk, just before it. A side grows to the median of the rows' stopping columns
-/// when at least half of the rows stopped, else not at all. Returns a column interval [left, right)
-/// that contains the window.
-std::pair<int, int> unmatched_span(const BaseWindow& window, const MatchedMask& mask, int max_walk_px,
-                                   const std::vector<cv::Rect>& blocked = {}, int run_px = 8);
 
 }  // namespace tidewatch::surface
