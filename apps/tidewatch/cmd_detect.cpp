@@ -102,12 +102,10 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
                    {"see_through", r.rejected_see_through},
                    {"slope", r.rejected_slope},
                    {"slope_slices", r.slope_slices},
-                   {"see_through_slices", r.see_through_slices},
                    {"reflection", r.reflections.dropped},
                    {"enclosed", r.enclosed.dropped},
                    {"bridged", r.bridge.joined},
                    {"crest", r.boxes.dropped_crest}};
-  j["unseen_base"] = {{"kept", r.kept_unseen_base}, {"widened", r.widened_unseen}};
   j["flanks"] = {{"widened", r.widened_flanks}};
   j["colour_growth"] = {{"grown", r.colour_growth.grown}};
   j["skirts"] = {{"found", r.skirts.found}, {"dropped", r.skirts.dropped}};
@@ -125,7 +123,6 @@ json frame_json(int frame, const std::string& name, const surface::DetectionResu
                {"centre_range_m", o.centre_range_m},
                {"points", o.point_count},
                {"support", {{"rays", o.support.rays}, {"beyond", o.support.beyond}}},
-               {"base_unseen", o.base_unseen},
                {"base_hidden", o.base_hidden}};
     if (o.rise.fitted) jo["rise"] = {{"angle_deg", o.rise.angle_deg}, {"correlation", o.rise.correlation}};
     if (i < r.boxes.boxes.size()) {
@@ -243,12 +240,10 @@ cv::Mat annotate(const cv::Mat& left, const surface::DetectionResult& r, const s
     for (std::size_t i = 0; i < r.obstacles.size() && i < r.boxes.boxes.size(); ++i) {
       if (!r.boxes.kept[i]) continue;
       const auto& b = r.boxes.boxes[i];
-      // Magenta, range marked '*': kept by the unseen-base rule (its base and width are inferred).
-      const bool inferred = r.obstacles[i].base_unseen;
-      const cv::Scalar colour = inferred ? cv::Scalar(255, 0, 255) : cv::Scalar(0, 0, 255);
+      const cv::Scalar colour(0, 0, 255);
       cv::rectangle(img, cv::Rect2d(b.x, b.y, b.width, b.height), colour, thick, cv::LINE_AA);
       char text[32];
-      std::snprintf(text, sizeof text, inferred ? "%.1f m*" : "%.1f m", r.obstacles[i].range_m);
+      std::snprintf(text, sizeof text, "%.1f m", r.obstacles[i].range_m);
       cv::putText(img, text, cv::Point2d(b.x, std::max(12.0, b.y - 4)), cv::FONT_HERSHEY_SIMPLEX, 0.5 * scale + 0.2,
                   colour, thick, cv::LINE_AA);
     }
@@ -274,6 +269,7 @@ struct Options {
   std::string cloud_axes = "camera";
   std::string imu_columns;
   std::string imu_units;
+  std::vector<std::string> calibration;
   ConfigOptions config;
 };
 
@@ -358,10 +354,11 @@ int run(const Options& opts) {
       renderer = std::make_unique<sim::MaritimeRenderer>(sim_config, n);
       geometry = geometry_from(io::rectification_for_rectified_input(renderer->calibration()));
       available = n;
-    } else if (fs::exists(fs::path(seq) / "calibration.yaml")) {
+    } else if (!opts.calibration.empty() || io::StereoSequence::has_calibration(seq)) {
       kind = Kind::kStereo;
       io::StereoSequenceOptions so;
       so.imu = imu_format;
+      so.calibration_files = opts.calibration;
       stereo = io::StereoSequence::open(seq, so);
       geometry = geometry_from(stereo->rectification());
       available = stereo->size();
@@ -373,7 +370,7 @@ int run(const Options& opts) {
       clouds = io::PointCloudSequence::open(seq, po);
       available = clouds->size();
     } else {
-      throw UserError(kExitInput, seq + ": not a stereo sequence (no calibration.yaml), not a directory of point "
+      throw UserError(kExitInput, seq + ": not a stereo sequence (no calibration.yaml, no left.yaml + right.yaml), not a directory of point "
                                         "clouds (.pcd/.ply/.bin) and not synthetic[:seed]");
     }
   } catch (const io::CalibrationError& e) {
@@ -584,6 +581,11 @@ const bool kRegistered = register_command([](CLI::App& app) {
                   "point-cloud axes: camera (x right, y down, z forward) or flu (x forward, y left, z up; KITTI)")
       ->check(CLI::IsMember({"camera", "flu"}));
   sub->add_option("--imu-columns", opts->imu_columns, "IMU file columns, e.g. roll,pitch,yaw or time,roll,pitch");
+  sub->add_option("--calibration", opts->calibration,
+                  "stereo calibration: one OpenCV file (M1 D1 M2 D2 R T imageSize) or the ROS pair LEFT.yaml,RIGHT.yaml "
+                  "(default: SEQUENCE/calibration.yaml, else SEQUENCE/left.yaml + right.yaml)")
+      ->delimiter(',')
+      ->expected(1, 2);
   sub->add_option("--imu-units", opts->imu_units, "IMU angle units: deg or rad")->check(CLI::IsMember({"deg", "rad"}));
   opts->config.add_to(*sub);
   return [opts]() { return run(*opts); };
