@@ -139,7 +139,7 @@ if(TIDEWATCH_BUILD_BENCH)
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
     target_compile_options(${name} PRIVATE ${TIDEWATCH_WARNINGS})
   endforeach()
-  # PCL side by side (issue 3): only on request, the default build and CI need no PCL.
+  # PCL side by side: only on request, the default build and CI need no PCL.
   if(TIDEWATCH_WITH_PCL)
     # pkg-config rather than PCLConfig.cmake: Debian's PCL config drags in VTK, whose targets need MPI.
     find_package(PkgConfig REQUIRED)

@@ -34,7 +34,7 @@ soak-short: build
 	/usr/bin/python3 scripts/soak.py --cli $(BUILD_DIR)/tidewatch --avoid-frames 1000 --detect-frames 30 \
 	  --warmup-frac 0.25 --interval-s 0.5 $(SOAK_ARGS)
 
-# The surface detector against PCL (issue 3); a separate build tree, so the default one never needs PCL.
+# The surface detector against PCL; a separate build tree, so the default one never needs PCL.
 pcl-bench:
 	@scripts/install-deps.sh --with-pcl
 	@cmake -S . -B $(BUILD_DIR)-pcl -DCMAKE_BUILD_TYPE=Release -DTIDEWATCH_WITH_PCL=ON > /dev/null

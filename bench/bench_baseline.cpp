@@ -1,6 +1,6 @@
 // Per-frame time of the superpixel baseline at 640x360 (paper 000, Table I: 0.7604 s per frame for their
 // implementation of [12]; NOTES: OpenCV SLICO, region 20, 10 iterations ~120 ms). Report the median of the
-// repetitions. Single thread (cv::setNumThreads(1)), like the comparison of issue 5.
+// repetitions. Single thread (cv::setNumThreads(1)), as `tidewatch compare` times it.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core.hpp>

@@ -1,5 +1,5 @@
 // Render time of the synthetic maritime stereo pair (both views + ground truth), by image width and
-// OpenCV thread count. Goal (issue 3): a few frames per second at 1278x958 with both cores.
+// OpenCV thread count. Goal: a few frames per second at 1278x958 with both cores.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core/utility.hpp>

@@ -1,4 +1,4 @@
-// Synthetic underwater renderer at 640x360 (issue 2 target: >= 30 frames/s on this 2-core machine).
+// Synthetic underwater renderer at 640x360 (target: >= 30 frames/s on this 2-core machine).
 //   BM_RenderStream       full frames of the default stream (flicker, caustics, particles, noise), OpenCV's
 //                         default thread count (cv::parallel_for_ over screen-tile rows)
 //   BM_RenderStream/1thr  the same on one thread

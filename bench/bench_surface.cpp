@@ -111,12 +111,12 @@ void BM_StereoBM(benchmark::State& state) {
 BENCHMARK(BM_StereoBM)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Stages after stereo on the real stereo clouds of rendered frames (one core), side by side. Arg: 0 the
-// local water level (level.enabled) off, 1 the defaults, 2 the defaults before the eleventh session (one
-// epsilon everywhere, no hidden-base rule), 3 the eleventh session's defaults (no enclosure test), 4 the
-// twelfth session's (no thinning of near points), 5 the thirteenth session's (no upright points below the
-// cut, no flank growth), 6 the fifteenth session's (box tops from the cuboid, one mirror residual), 7 the
-// sixteenth session's (box bottoms at the plane, no mirror height floor, no colour growth), 8 the
-// seventeenth session's (no skirt test, no occluder boxes in the bridging), 9 the eighteenth session's
+// local water level (level.enabled) off, 1 the defaults, 2 the defaults before revision 11 (one
+// epsilon everywhere, no hidden-base rule), 3 revision 11's defaults (no enclosure test), 4 revision
+// 12's (no thinning of near points), 5 revision 13's (no upright points below the
+// cut, no flank growth), 6 revision 15's (box tops from the cuboid, one mirror residual), 7 revision
+// 16's (box bottoms at the plane, no mirror height floor, no colour growth), 8 revision
+// 17's (no skirt test, no occluder boxes in the bridging), 9 revision 18's
 // (no two-source mix in the mirror test, no wave-crest rule). 2-4 do not thin; 2-5 have neither of 5's
 // stages; 2-6 have neither of 6's; 2-7 have none of 7's; 2-8 none of 8's; 2-9 not 9's.
 void BM_PostStereo_RenderedCloud(benchmark::State& state) {
@@ -260,7 +260,7 @@ void BM_FullPipelineOverlapped(benchmark::State& state) {
 }
 BENCHMARK(BM_FullPipelineOverlapped)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The support-test sample's grouping by bearing (60000 points, the sample's size until the tenth session;
+// The support-test sample's grouping by bearing (60000 points, the sample's size until revision 10;
 // 30000 now; in cloud order, where neighbours mostly
 // share a bin), on the same input:
 //   - ts::bin_support_sample: four interleaved counting sorts, each destination's next cache line

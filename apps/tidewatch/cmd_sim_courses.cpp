@@ -1,7 +1,7 @@
 // `tidewatch sim courses --n 100 --seed S [-o OUT] [--methods udcp,superpixel,straight] [--threads 2]
 //                        [--no-pool] [--plot K] [-c FILE] [--set key=value]... [--overwrite]`
 //
-// The course benchmark of issue 6 (docs/courses.md): N seeded obstacle courses (UnderwaterWorld::course,
+// The course benchmark (docs/courses.md): N seeded obstacle courses (UnderwaterWorld::course,
 // seeds S .. S+N-1) and the paper's pool, each flown in-process by every method with the same vehicle,
 // mixing, renderer and lock-step as `tidewatch sim vehicle` (courses::fly). Prints the markdown table of the
 // courses and of the pool on stdout; with -o writes OUT/courses.md, OUT/courses.jsonl (one line per

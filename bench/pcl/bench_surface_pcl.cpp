@@ -189,7 +189,7 @@ ts::SurfaceConfig algorithm1_steps_only() {
 // of their sum over each scenario's frames (the benchmark's time is the mean over all 8 frames; the
 // reflections frames, with a boat filling the view, take about twice as long as the open ones).
 // Arg: 0 the defaults, 1 Algorithm 1's steps only (algorithm1_steps_only), 2 the defaults without the
-// thinning of near points (above.thin_face_points 0, the defaults before 2026-12-17's thirteenth session).
+// thinning of near points (above.thin_face_points 0, the defaults before 2026-12-17, revision 13).
 ts::SurfaceConfig bench_config(long arg) {
   if (arg == 1) return algorithm1_steps_only();
   ts::SurfaceConfig c;

@@ -157,8 +157,8 @@ void expect_only_false_positives_dropped(const Score& with, const Score& without
 
 }  // namespace
 
-// The issue's goal is F >= 0.9. Over the 96 open seeds of 20 frames it is reached since the nineteenth
-// session (0.904), though not on every group of 24 seeds (docs/surface.md, measured with
+// The goal is F >= 0.9. Over the 96 open seeds of 20 frames it is reached since revision 19 (0.904),
+// though not on every group of 24 seeds (docs/surface.md, measured with
 // `tidewatch detect synthetic:SEED --scenario S --frames N --score`); these few frames are regression
 // floors, not that measurement. Obstacles mostly hidden behind
 // nearer ones no longer count (MaritimeObstacleTruth::visible_fraction). The remaining misses are
@@ -178,7 +178,7 @@ TEST(DetectorStereo, OpenSeaFScore) {
   }
   std::cout << "[ synthetic stereo, open ] frames " << total.frames << ": TP " << total.tp << ", FP " << total.fp
             << ", FN " << total.fn << ", F = " << total.f_score() << ", aFP = " << total.afp() << "\n";
-  // Measured 0.894 (TP 21, FP 2, FN 3 over 6 frames; 0.875 with FP 3 before the sixteenth session).
+  // Measured 0.894 (TP 21, FP 2, FN 3 over 6 frames; 0.875 with FP 3 before revision 16).
   EXPECT_GE(total.f_score(), 0.8);
   EXPECT_LE(total.afp(), 0.75);     // measured 0.33
 }
@@ -187,8 +187,8 @@ TEST(DetectorStereo, ReflectionsScenario) {
   const Score s = run_scenario("reflections", 23, 3);
   std::cout << "[ synthetic stereo, reflections ] frames " << s.frames << ": TP " << s.tp << ", FP " << s.fp
             << ", FN " << s.fn << ", F = " << s.f_score() << ", aFP = " << s.afp() << "\n";
-  // Measured 0.83 (TP 10, FP 2, FN 2; 0.80 with FP 3 before the nineteenth session's two-source mix,
-  // 0.69 with TP 9, FP 5, FN 3 before the sixteenth session).
+  // Measured 0.83 (TP 10, FP 2, FN 2; 0.80 with FP 3 before revision 19's two-source mix,
+  // 0.69 with TP 9, FP 5, FN 3 before revision 16).
   EXPECT_GE(s.f_score(), 0.65);
   // Measured 0.67 (2 FP in 3 frames; one FP moves it by 0.33). Reflections and glints are the paper's
   // Fig. 2 false positives; over 60 frames (3 seeds x 20) aFP is 1.17 (docs/surface.md).
@@ -198,7 +198,7 @@ TEST(DetectorStereo, ReflectionsScenario) {
 TEST(DetectorStereo, EmptySeaHasFewFalsePositives) {
   const Score s = run_scenario("empty", 24, 3, nullptr);
   std::cout << "[ synthetic stereo, empty ] frames " << s.frames << ": FP " << s.fp << ", aFP = " << s.afp() << "\n";
-  EXPECT_LE(s.afp(), 0.34);  // measured 0 (0.33 before the thirteenth session)
+  EXPECT_LE(s.afp(), 0.34);  // measured 0 (0.33 before revision 13)
 }
 
 // detect_stereo_result on a stereo result computed outside the detector (as a two-thread pipeline does)
@@ -236,7 +236,7 @@ TEST(DetectorStereo, AStereoResultComputedElsewhereGivesTheSameBoxes) {
 // colour residual of 0.4 (dropped by reflections.mirror_colour_residual; docs/surface.md, "A reflection
 // is as tall as its object"): against the same detector without the test, every box it drops lies on a
 // reflection or glint of the renderer's ground truth and on no obstacle that counts, and no true
-// positive is lost. (Seed 9, used until the sixteenth session, no longer has a drop in its first three
+// positive is lost. (Seed 9, used until revision 16, no longer has a drop in its first three
 // frames: with the box tops from the members, its boat's lower rows give the patch a colour share of
 // 0.24, under min_colour_share.)
 TEST(DetectorStereo, MirrorTestDropsReflectionsOnly) {

@@ -1,4 +1,4 @@
-// The pipeline against the synthetic renderer's ground truth (issue 2's acceptance checks).
+// The pipeline against the synthetic renderer's ground truth (the stream's acceptance checks).
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>

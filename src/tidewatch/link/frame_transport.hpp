@@ -1,5 +1,5 @@
 #pragma once
-// Camera frames from the simulated vehicle to the controller over TCP on loopback (issue 6).
+// Camera frames from the simulated vehicle to the controller over TCP on loopback.
 //
 // `tidewatch sim vehicle` listens on tcp:HOST:PORT (FrameServer); the controller connects (FrameClient)
 // and receives one message per rendered frame. Wire format, little-endian:

@@ -118,7 +118,7 @@ BoxResult project_obstacles(const std::vector<Obstacle>& obstacles, const PlaneF
 /// as wide as it is tall; returns how many (also added to boxes.dropped_crest). Such an object exists only
 /// because the cut was lowered below the paper's epsilon near the camera (above.near_epsilon_m) or
 /// because upright points below the cut joined it, both for swimmers' heads, which are about as wide as
-/// they are tall (box aspect up to 2.3 in the nineteenth session's runs); a swell crest or a run of false
+/// they are tall (box aspect up to 2.3 in revision 19's runs); a swell crest or a run of false
 /// matches along the water is wide and low. An obstacle that stands as high as epsilon_m is never
 /// dropped, so this removes nothing the paper's detector would have found. Off when crest_min_aspect is 0.
 int drop_wave_crests(const std::vector<Obstacle>& obstacles, double epsilon_m, const BoxOptions& options,

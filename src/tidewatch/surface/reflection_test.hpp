@@ -20,7 +20,7 @@
 //   least-squares a and b lie in [mix_min_object_share, mix_max_object_share] and
 //   [mix_min_water_share, mix_max_water_share] and the fit leaves at most mix_max_residual of |A - W|.
 //   The water share is what separates it from an obstacle in front of a farther one of the same colour
-//   (a red buoy before a red buoy: B = 0.85 A + 0.05-0.1 W in the nineteenth session's runs), which
+//   (a red buoy before a red buoy: B = 0.85 A + 0.05-0.1 W in revision 19's runs), which
 //   carries no water; A and W must be at least mix_min_sine apart in direction, or a and b are not
 //   determined.
 // Geometry alone does not separate them (the geometry of a false match at k times the water's disparity
@@ -57,7 +57,7 @@
 // one whose colour came within 0.45 of the line were swimmers in front of boats and ships, 0.12-0.36
 // of it (docs/surface.md, "A reflection is as tall as its object"). Under min_mirror_height_fraction
 // (0.3) of the object's box height a candidate is not in mirror geometry with that object at all: of the
-// boxes the test dropped against a detected object in the sixteenth session's runs, those under 0.3 of
+// boxes the test dropped against a detected object in revision 16's runs, those under 0.3 of
 // its height were 35 swimmers and 12 reflection patches, those from 0.5 up 180 patches and no obstacle
 // (docs/surface.md, "Too short to be its mirror image").
 #include <Eigen/Core>
