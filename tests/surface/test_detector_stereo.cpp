@@ -162,7 +162,7 @@ void expect_only_false_positives_dropped(const Score& with, const Score& without
 // `tidewatch detect synthetic:SEED --scenario S --frames N --score`); these few frames are regression
 // floors, not that measurement. Obstacles mostly hidden behind
 // nearer ones no longer count (MaritimeObstacleTruth::visible_fraction). The remaining misses are
-// (a) swimmers: the head's top is 1.6 r = 0.18-0.21 m above the water, at epsilon (0.2 m, the issue's
+// (a) swimmers: the head's top is 1.6 r = 0.18-0.21 m above the water, at epsilon (0.2 m, the paper's
 // default; 0.12-0.2 m with the ramp), so few of its points are above the surface (the upright points
 // below the cut bring some of the rest, UprightPointsFindASwimmerAtTheCut); (b) obstacles joined in one flood-fill component with
 // an adjacent false-match patch (another obstacle's reflection), whose box is then too wide for IoU 0.5.
