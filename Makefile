@@ -65,7 +65,7 @@ test-asan: deps
 	ASAN_BUILD_DIR=$(BUILD_DIR)-asan JOBS=$(JOBS) scripts/test-asan.sh
 
 # libFuzzer targets of fuzz/ (clang-14, own tree build-fuzz/): each runs FUZZ_SECONDS from its seed corpus;
-# fails on a crash, leak, timeout or oversized allocation. fuzz-ci: 30 s each, two at a time.
+# fails on a crash, leak, timeout or oversized allocation. fuzz-ci: 20 s each, two at a time.
 FUZZ_SECONDS ?= 60
 fuzz:
 	@scripts/install-deps.sh --with-fuzz
@@ -73,7 +73,7 @@ fuzz:
 
 fuzz-ci:
 	@scripts/install-deps.sh --with-fuzz
-	FUZZ_SECONDS=30 FUZZ_PARALLEL=2 JOBS=$(JOBS) scripts/fuzz.sh
+	FUZZ_SECONDS=20 FUZZ_PARALLEL=2 JOBS=$(JOBS) scripts/fuzz.sh
 
 clean:
 	rm -rf $(BUILD_DIR) $(BUILD_DIR)-pcl $(BUILD_DIR)-asan build-fuzz

@@ -2,15 +2,16 @@
 # Runs every test binary of a sanitizer build tree (default build-asan/) from the project root, as ctest
 # does, in SHARDS processes per binary (GoogleTest sharding; a process per test case would start the
 # instrumented binaries over a thousand times), JOBS processes at a time, longest binaries first.
-# Left out are the statistical sweeps listed in ASAN_SKIP: they repeat the code paths of shorter tests of
-# the same stage over many seeds and frames, and take 50-250 s each under the sanitizers; `make test` runs
-# them. A sanitizer report fails the binary (halt_on_error / abort), and so does a failing test.
+# Left out (ASAN_SKIP) are the statistical sweeps, which repeat the code paths of shorter tests of the same
+# stage over many seeds and frames (20-250 s each under the sanitizers), and the end-to-end track runs
+# (TrackEndToEnd: renderer, detector and tracker, each covered by its own tests here); `make test` runs
+# them all. A sanitizer report fails the binary (halt_on_error / abort), and so does a failing test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${ASAN_BUILD_DIR:-build-asan}
 jobs=${JOBS:-$(nproc)}
 shards=${SHARDS:-2}
-skip=${ASAN_SKIP:-Synthetic.EscapeCircleLiesInTrueFreeSpace:Synthetic.ParticlesDoNotBreakTheDefaultGlobalLight:Steps/AnalysisStep.AgreesWithFullResolutionAndStaysSafe/*:GlobalLight/SyntheticSpearman.*}
+skip=${ASAN_SKIP:-Synthetic.EscapeCircleLiesInTrueFreeSpace:Synthetic.ParticlesDoNotBreakTheDefaultGlobalLight:Steps/AnalysisStep.AgreesWithFullResolutionAndStaysSafe/*:GlobalLight/SyntheticSpearman.*:DetectorStereo.OpenSeaFScore:TrackEndToEnd.*}
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0
 export LSAN_OPTIONS=suppressions=$PWD/scripts/lsan.supp:print_suppressions=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
