@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "support/child_process.hpp"
+#include "support/csv_rows.hpp"
 #include "support/cli_run.hpp"
 #include "support/link_faults.hpp"
 #include "tidewatch/link/frame_transport.hpp"
@@ -38,20 +39,6 @@ nlohmann::json read_json(const fs::path& path) {
   return nlohmann::json::parse(in);
 }
 
-std::vector<std::vector<double>> read_csv(const fs::path& p) {
-  std::ifstream in(p);
-  std::string line;
-  std::getline(in, line);  // header
-  std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) row.push_back(std::stod(cell));
-    rows.push_back(row);
-  }
-  return rows;
-}
 
 // trajectory.csv columns
 constexpr std::size_t kColTime = 1, kColSurge = 6, kColFailsafe = 11, kColThrust = 18;
@@ -139,7 +126,7 @@ void expect_failsafe(const fs::path& vehicle_dir, double timeout_s) {
   EXPECT_GT(trip - last_input, timeout_s);
   EXPECT_LE(trip - last_input, timeout_s + 0.005 + 1e-9);
   EXPECT_TRUE(f["thrust_neutral_at_end"].get<bool>());
-  const auto rows = read_csv(vehicle_dir / "trajectory.csv");
+  const auto rows = tidewatch::testing::read_csv_rows(vehicle_dir / "trajectory.csv");
   ASSERT_FALSE(rows.empty());
   bool thrust_before = false;
   for (const auto& row : rows) {

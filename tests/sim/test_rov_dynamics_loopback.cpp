@@ -16,6 +16,7 @@
 #include <string>
 #include <thread>
 
+#include "support/csv_rows.hpp"
 #include "tidewatch/link/frame_transport.hpp"
 #include "tidewatch/link/udp.hpp"
 #include "tidewatch/link/vehicle_link.hpp"
@@ -80,20 +81,6 @@ struct FlightResult {
   std::uint64_t link_heartbeats = 0;
 };
 
-std::vector<std::vector<double>> read_csv(const fs::path& p) {
-  std::ifstream in(p);
-  std::string line;
-  std::getline(in, line);  // header
-  std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) row.push_back(std::stod(cell));
-    rows.push_back(row);
-  }
-  return rows;
-}
 
 // trajectory.csv columns
 constexpr std::size_t kColTime = 1, kColSurge = 6, kColFailsafe = 11, kColSurgeSetpoint = 12, kColInput = 17, kColThrust = 18;
@@ -171,7 +158,7 @@ FlightResult fly(const std::vector<std::string>& scene, const Controller& c, dou
   std::ifstream js(out / "summary.json");
   EXPECT_TRUE(js.good()) << "no summary.json in " << out;
   if (js) run.summary = nlohmann::json::parse(js);
-  run.rows = read_csv(out / "trajectory.csv");
+  run.rows = tidewatch::testing::read_csv_rows(out / "trajectory.csv");
   EXPECT_TRUE(fs::exists(out / "world.json"));
   return run;
 }
